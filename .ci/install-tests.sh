@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Packages the test suite needs (owner: tests helper). Run by .ci/run after apt-get update.
+# cmocka: the unit-test framework; binutils: nm/objcopy for the MUL64=0 core copy in
+# test_fixed; dpkg-dev is not needed (apt-get download + dpkg-deb fetch the MRI volume).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+apt-get install -y --no-install-recommends build-essential libcmocka-dev binutils ca-certificates

@@ -1,0 +1,172 @@
+/*
+ * animate.c - animations for `qvr stream` (see animate.h for the definitions).
+ */
+#include "animate.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int anim_parse(const char *name, anim_kind *out)
+{
+    if (!strcmp(name, "orbit"))
+        *out = ANIM_ORBIT;
+    else if (!strcmp(name, "tf-sweep"))
+        *out = ANIM_TF_SWEEP;
+    else if (!strcmp(name, "slice"))
+        *out = ANIM_SLICE;
+    else if (!strcmp(name, "none"))
+        *out = ANIM_NONE;
+    else
+        return -1;
+    return 0;
+}
+
+const char *anim_name(anim_kind k)
+{
+    switch (k) {
+    case ANIM_ORBIT: return "orbit";
+    case ANIM_TF_SWEEP: return "tf-sweep";
+    case ANIM_SLICE: return "slice";
+    case ANIM_NONE: break;
+    }
+    return "none";
+}
+
+int anim_changes(anim_kind kind)
+{
+    switch (kind) {
+    case ANIM_ORBIT: return 1;
+    case ANIM_TF_SWEEP: return 2;
+    case ANIM_SLICE: return 3;
+    case ANIM_NONE: break;
+    }
+    return 0;
+}
+
+/* floor(a / b) for b > 0 and any sign of a. */
+static int64_t floor_div(int64_t a, int64_t b)
+{
+    int64_t q = a / b;
+    return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+/* The TF (UQ24.8 values, UQ16.16 channels) at value x, UQ24.8, as a point at x. */
+static qvr_tf_point tf_at(const qvr_tf_point *tf, size_t n, int64_t x)
+{
+    qvr_tf_point p;
+    if (x <= (int64_t)tf[0].value) {
+        p = tf[0];
+    } else if (x >= (int64_t)tf[n - 1].value) {
+        p = tf[n - 1];
+    } else {
+        size_t i = 0;
+        while (i + 1 < n && (int64_t)tf[i + 1].value < x)
+            i++;
+        /* tf[i].value < x <= tf[i+1].value, so the segment has positive length. */
+        const qvr_tf_point *a = &tf[i], *b = &tf[i + 1];
+        int64_t num = x - a->value, den = (int64_t)b->value - a->value;
+        const uint32_t *ca = &a->r, *cb = &b->r;
+        uint32_t *cp = &p.r;
+        for (int c = 0; c < 4; c++) { /* r, g, b, a are consecutive uint32_t */
+            int64_t d = (int64_t)cb[c] - ca[c];
+            cp[c] = (uint32_t)(ca[c] + floor_div(2 * d * num + den, 2 * den)); /* round half up */
+        }
+    }
+    p.value = (uint32_t)(x < 0 ? 0 : x);
+    return p;
+}
+
+size_t anim_shift_tf(const qvr_tf_point *tf, size_t n, int64_t shift, uint32_t vmax,
+                     qvr_tf_point *out)
+{
+    const int64_t top = (int64_t)vmax * 256; /* UQ24.8 */
+    size_t m = 0;
+    out[m++] = tf_at(tf, n, 0 - shift);
+    out[0].value = 0;
+    for (size_t i = 0; i < n; i++) {
+        int64_t v = (int64_t)tf[i].value + shift;
+        if (v > 0 && v < top) {
+            out[m] = tf[i];
+            out[m].value = (uint32_t)v;
+            m++;
+        }
+    }
+    out[m] = tf_at(tf, n, top - shift);
+    out[m].value = (uint32_t)top;
+    m++;
+    return m;
+}
+
+int anim_init(anim_state *a, const qvr_scene *base, anim_kind kind, uint32_t period, char *err,
+              size_t errlen)
+{
+    memset(a, 0, sizeof *a);
+    a->kind = kind;
+    a->period = period;
+    if (period == 0) {
+        snprintf(err, errlen, "the animation period must be at least 1 frame");
+        return -1;
+    }
+    if (kind == ANIM_TF_SWEEP && base->tf_n + 2 > QVR_MAX_TF_POINTS) {
+        snprintf(err, errlen, "--animate tf-sweep needs at most %d TF points (the TF has %zu)",
+                 QVR_MAX_TF_POINTS - 2, base->tf_n);
+        return -1;
+    }
+    if (kind == ANIM_SLICE) {
+        size_t bytes = (size_t)base->vol.nx * base->vol.ny * base->vol.nz *
+                       (base->vol.type == QVR_VOXEL_U16 ? 2u : 1u);
+        a->slab_voxels = malloc(bytes ? bytes : 1);
+        if (!a->slab_voxels) {
+            snprintf(err, errlen, "out of memory for the slice animation's volume copy");
+            return -1;
+        }
+        a->voxel_bytes = bytes;
+    }
+    return 0;
+}
+
+void anim_frame(anim_state *a, const qvr_scene *base, uint64_t k, qvr_scene *frame)
+{
+    *frame = *base;
+    frame->voxel_storage = NULL;
+    const int64_t p = (int64_t)(k % a->period), P = a->period;
+    switch (a->kind) {
+    case ANIM_ORBIT: {
+        int64_t add = floor_div(360 * 65536 * p, P);
+        int64_t az = (int64_t)base->cam.azimuth_deg + add;
+        /* Keep it in Q16.16 range; the core reduces modulo 360 anyway. */
+        az = az % (360 * 65536);
+        frame->cam.azimuth_deg = (qvr_q16)az;
+        break;
+    }
+    case ANIM_TF_SWEEP: {
+        const uint32_t vmax = base->vol.type == QVR_VOXEL_U16 ? 65535u : 255u;
+        const int64_t m256 = (int64_t)vmax * 256;
+        int64_t shift = -(m256 / 2) + floor_div(m256 * p, P);
+        frame->tf_n = anim_shift_tf(base->tf, base->tf_n, shift, vmax, frame->tf);
+        break;
+    }
+    case ANIM_SLICE: {
+        const size_t nx = base->vol.nx, ny = base->vol.ny, nz = base->vol.nz;
+        const size_t bpv = base->vol.type == QVR_VOXEL_U16 ? 2 : 1;
+        const size_t layer = nx * ny * bpv;
+        const size_t t = nz / 4 > 0 ? nz / 4 : 1;
+        const size_t z0 = (size_t)floor_div((int64_t)(nz - t + 1) * p, P);
+        uint8_t *dst = a->slab_voxels;
+        const uint8_t *src = base->vol.voxels;
+        memset(dst, 0, a->voxel_bytes);
+        memcpy(dst + z0 * layer, src + z0 * layer, t * layer);
+        frame->vol.voxels = dst;
+        break;
+    }
+    case ANIM_NONE:
+        break;
+    }
+}
+
+void anim_free(anim_state *a)
+{
+    free(a->slab_voxels);
+    a->slab_voxels = NULL;
+}

@@ -1,0 +1,81 @@
+/*
+ * cli.h - the render options of `qvr render` / `qvr reference` (and of commands built on them,
+ * such as `qvr stream`): parsing into qvr_cli, then building the one integer qvr_scene.
+ *
+ * Decimal options are kept as typed until cli_make_scene() quantises each of them exactly once
+ * (scene_to_q16, or UQ0.16 for the background); --distance and --view-height are world units on
+ * the command line and become multiples of the volume's bounding radius R (scene_radius()).
+ *
+ * Functions return 0 on success, -1 with ONE line (no newline) in err.
+ */
+#ifndef QVR_HOST_CLI_H
+#define QVR_HOST_CLI_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "scene.h"
+#include "volume_io.h"
+
+typedef struct {
+    /* volume */
+    const char *volume_path;      /* NULL: a demo */
+    const char *demo_name;        /* default "ml41" */
+    bool have_dims, have_type, have_offset, have_spacing;
+    vio_raw_params raw;           /* --dims, --type (default u8), --offset (default 0) */
+    double spacing[3];
+    vio_window window;
+    const char *tf_spec;          /* default "vtk-ramp" */
+    /* rendering */
+    qvr_method method;
+    qvr_integration integration;
+    qvr_order order;
+    double step;                  /* default 1 */
+    bool have_ert;
+    double ert;                   /* default QVR_ERT_DEFAULT */
+    bool no_leap;
+    bool have_unit_distance, have_gamma, have_tau, have_strip_rows;
+    double unit_distance, gamma, tau;
+    uint32_t strip_rows;
+    bool dither;
+    /* camera */
+    qvr_projection projection;
+    bool have_fov, have_distance, have_view_height;
+    double fov, azimuth, elevation, distance, view_height;
+    /* output */
+    uint32_t width, height;       /* default 256x256 */
+    qvr_pixel_format format;      /* default rgb888 */
+    bool have_background;
+    double background[3];
+    const char *out_png;
+    const char *out_raw16;
+    bool stats, stats_json;
+    bool have_tolerance;          /* --tolerance: qvr reference only */
+    double tolerance;
+} qvr_cli;
+
+/** Fills the documented defaults. */
+void cli_defaults(qvr_cli *o);
+
+/**
+ * Parses the option at argv[*i] (also the --opt=value form). Returns 1 if it was a render option
+ * (*i is advanced past its value), 0 if it is not one (so a caller can handle its own options),
+ * -1 on a bad value or a missing value.
+ */
+int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_t errlen);
+
+/** Parses argv[first..argc) entirely as render options; unknown options are errors. Also checks
+ *  combinations (cli_check). */
+int cli_parse(qvr_cli *o, int argc, char **argv, int first, char *err, size_t errlen);
+
+/** Checks option combinations (e.g. --fov needs --perspective). */
+int cli_check(const qvr_cli *o, char *err, size_t errlen);
+
+/** Loads the volume and TF and builds the scene. On failure the scene holds nothing. */
+int cli_make_scene(const qvr_cli *o, qvr_scene *s, char *err, size_t errlen);
+
+/** The option summary for usage texts. */
+extern const char cli_usage_options[];
+
+#endif

@@ -1,0 +1,261 @@
+/*
+ * main.c - the host program `qvr`: render (fixed-point core), reference (double precision),
+ * compare, help; `qvr stream` when the streaming code is linked in.
+ *
+ * Exit status: 0 success; 2 a bad option, unreadable or inconsistent input, or a failed render
+ * or write (one line on stderr naming the problem, and no output file written).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "compare.h"
+#include "pixels.h"
+#include "png_out.h"
+#include "reference.h"
+#include "scene.h"
+
+/* Provided by host-sim/stream*.c when present (another area); weak so qvr builds without it. */
+extern int qvr_stream_main(int argc, char **argv) __attribute__((weak));
+/* Provided by host-sim/reference.c; weak so qvr builds (and says so) until it is there. */
+extern qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+                                 const qvr_camera *cam, const qvr_render_config *cfg,
+                                 double *rgba, qvr_ref_options *opts) __attribute__((weak));
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "qvr - fixed-point direct volume rendering, host simulator\n"
+            "\n"
+            "  qvr render    [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
+            "                the fixed-point core\n"
+            "  qvr reference [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
+            "                the same scene in double precision (the accuracy yardstick)\n"
+            "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
+            "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
+            "                per channel R G B A and overall, of two --raw16 images\n"
+            "  qvr stream    --device /dev/videoN [options] ... (when built with streaming)\n"
+            "  qvr help\n"
+            "\n%s"
+            "\nExit status 0; 2 for a bad option or input (one line on stderr, no output file).\n",
+            cli_usage_options);
+}
+
+static int fail(const char *cmd, const char *msg)
+{
+    fprintf(stderr, "qvr %s: %s\n", cmd, msg);
+    return 2;
+}
+
+static void print_core_stats(const qvr_stats *st, bool json)
+{
+    if (json) {
+        printf("{\"rays_cast\":%u,\"pixels_skipped\":%u,\"samples\":%llu,\"cells_visited\":%llu,"
+               "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u}\n",
+               st->rays_cast, st->pixels_skipped, (unsigned long long)st->samples,
+               (unsigned long long)st->cells_visited, (unsigned long long)st->blocks_leapt,
+               st->rays_terminated_early);
+        return;
+    }
+    printf("rays_cast %u\n", st->rays_cast);
+    printf("pixels_skipped %u\n", st->pixels_skipped);
+    printf("samples %llu\n", (unsigned long long)st->samples);
+    printf("cells_visited %llu\n", (unsigned long long)st->cells_visited);
+    printf("blocks_leapt %llu\n", (unsigned long long)st->blocks_leapt);
+    printf("rays_terminated_early %u\n", st->rays_terminated_early);
+}
+
+/*
+ * Writes the outputs atomically: the PNG from pixels in format (gray8, rgb565, rgb888) and the
+ * raw16 file from native RGBA16 pixels; either may be absent.
+ */
+static int write_outputs(const char *cmd, const qvr_cli *o, const void *pixels,
+                         const uint16_t *rgba16)
+{
+    char err[512];
+    const size_t npix = (size_t)o->width * o->height;
+    out_pending png = {0}, raw = {0};
+    if (o->out_png) {
+        uint8_t *rows = malloc(npix * 3);
+        if (!rows)
+            return fail(cmd, "out of memory for the PNG rows");
+        int channels = pixels_to_png8(pixels, npix, o->format, rows);
+        int rc = out_png_prepare(&png, o->out_png, rows, o->width, o->height, channels, err,
+                                 sizeof err);
+        free(rows);
+        if (rc != 0)
+            return fail(cmd, err);
+    }
+    if (o->out_raw16) {
+        uint8_t *le = malloc(npix * 8);
+        if (!le) {
+            out_abort(&png);
+            return fail(cmd, "out of memory for the raw16 image");
+        }
+        pixels_rgba16_to_le(rgba16, npix, le);
+        int rc = out_bytes_prepare(&raw, o->out_raw16, le, npix * 8, err, sizeof err);
+        free(le);
+        if (rc != 0) {
+            out_abort(&png);
+            return fail(cmd, err);
+        }
+    }
+    if (out_commit(&png, err, sizeof err) != 0) {
+        out_abort(&raw);
+        return fail(cmd, err);
+    }
+    if (out_commit(&raw, err, sizeof err) != 0) {
+        if (o->out_png)
+            remove(o->out_png); /* all or nothing */
+        return fail(cmd, err);
+    }
+    return 0;
+}
+
+static int parse_render_options(const char *cmd, qvr_cli *o, int argc, char **argv)
+{
+    char err[512];
+    cli_defaults(o);
+    if (cli_parse(o, argc, argv, 2, err, sizeof err) != 0)
+        return fail(cmd, err);
+    if (!o->out_png && !o->out_raw16 && !o->stats && !o->stats_json)
+        return fail(cmd, "nothing to do: give -o OUT.png, --raw16 OUT.rgba or --stats");
+    return 0;
+}
+
+static int cmd_render(int argc, char **argv)
+{
+    const char *cmd = "render";
+    qvr_cli o;
+    char err[512];
+    if (parse_render_options(cmd, &o, argc, argv) != 0)
+        return 2;
+    if (o.have_tolerance)
+        return fail(cmd, "--tolerance applies to qvr reference only");
+    qvr_scene s;
+    if (cli_make_scene(&o, &s, err, sizeof err) != 0)
+        return fail(cmd, err);
+    const size_t npix = (size_t)o.width * o.height;
+    void *pixels = NULL;
+    uint16_t *rgba16 = NULL;
+    qvr_stats stats = {0};
+    int rc = 0;
+    /* The PNG is the core's own output in --format; the raw16 file is a second frame in RGBA16
+     * (so both are exactly what the core produces in that format). */
+    if (o.out_png || !o.out_raw16) {
+        pixels = malloc(npix * qvr_pixel_bytes(s.cfg.format));
+        if (!pixels) {
+            rc = fail(cmd, "out of memory for the image");
+            goto done;
+        }
+        qvr_status st = scene_render_core(&s, pixels, &stats);
+        if (st != QVR_OK) {
+            snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(st));
+            rc = fail(cmd, err);
+            goto done;
+        }
+    }
+    if (o.out_raw16) {
+        qvr_scene s16 = s;
+        s16.cfg.format = QVR_PIXEL_RGBA16;
+        s16.cfg.dither = false;
+        rgba16 = malloc(npix * 8);
+        if (!rgba16) {
+            rc = fail(cmd, "out of memory for the raw16 image");
+            goto done;
+        }
+        qvr_stats stats16 = {0};
+        qvr_status st = scene_render_core(&s16, rgba16, &stats16);
+        if (st != QVR_OK) {
+            snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(st));
+            rc = fail(cmd, err);
+            goto done;
+        }
+        if (!pixels)
+            stats = stats16;
+    }
+    rc = write_outputs(cmd, &o, pixels, rgba16);
+    if (rc == 0 && (o.stats || o.stats_json))
+        print_core_stats(&stats, o.stats_json);
+done:
+    free(pixels);
+    free(rgba16);
+    scene_free(&s);
+    return rc;
+}
+
+static int cmd_reference(int argc, char **argv)
+{
+    const char *cmd = "reference";
+    qvr_cli o;
+    char err[512];
+    if (parse_render_options(cmd, &o, argc, argv) != 0)
+        return 2;
+    if (o.dither)
+        return fail(cmd, "--dither: the reference renders without dithering");
+    if (!qvr_ref_render)
+        return fail(cmd, "the reference renderer (host-sim/reference.c) is not built into "
+                         "this qvr");
+    qvr_scene s;
+    if (cli_make_scene(&o, &s, err, sizeof err) != 0)
+        return fail(cmd, err);
+    const size_t npix = (size_t)o.width * o.height;
+    double *rgba = malloc(npix * 4 * sizeof *rgba);
+    void *pixels = malloc(npix * 3);
+    uint16_t *rgba16 = malloc(npix * 8);
+    int rc = 0;
+    if (!rgba || !pixels || !rgba16) {
+        rc = fail(cmd, "out of memory for the image");
+        goto done;
+    }
+    qvr_ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0};
+    qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
+    if (st != QVR_OK) {
+        snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));
+        rc = fail(cmd, err);
+        goto done;
+    }
+    pixels_from_double(rgba, npix, s.cfg.background, o.format, pixels);
+    pixels_from_double(rgba, npix, s.cfg.background, QVR_PIXEL_RGBA16, rgba16);
+    rc = write_outputs(cmd, &o, pixels, rgba16);
+    if (rc == 0 && o.stats_json)
+        printf("{\"evaluations\":%llu}\n", ropt.evaluations);
+    else if (rc == 0 && o.stats)
+        printf("evaluations %llu\n", ropt.evaluations);
+done:
+    free(rgba);
+    free(pixels);
+    free(rgba16);
+    scene_free(&s);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    const char *c = argv[1];
+    if (!strcmp(c, "render"))
+        return cmd_render(argc, argv);
+    if (!strcmp(c, "reference"))
+        return cmd_reference(argc, argv);
+    if (!strcmp(c, "compare"))
+        return compare_main(argc, argv);
+    if (!strcmp(c, "stream")) {
+        if (!qvr_stream_main) {
+            fprintf(stderr, "qvr stream: streaming is not built into this qvr\n");
+            return 2;
+        }
+        return qvr_stream_main(argc, argv);
+    }
+    if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    fprintf(stderr, "qvr: unknown command %s (commands: render, reference, compare, stream, "
+            "help)\n", c);
+    return 2;
+}

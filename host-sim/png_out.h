@@ -1,0 +1,34 @@
+/*
+ * png_out.h - output files written atomically: each is written to a temporary file in the same
+ * folder and renamed into place only when every output of the command has been written, so an
+ * error never leaves a half-written (or a stale-looking new) file behind.
+ *
+ * Use: out_*_prepare() for each output, then out_commit() for each (or out_abort() for each on
+ * an error). All return 0, or -1 with one line in err.
+ */
+#ifndef QVR_HOST_PNG_OUT_H
+#define QVR_HOST_PNG_OUT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct {
+    char *final_path; /* malloc'd copies; NULL when nothing is pending */
+    char *tmp_path;
+} out_pending;
+
+/** Writes an 8-bit PNG (channels 1: grey, 3: RGB; rows top-down, tightly packed) to a temp file. */
+int out_png_prepare(out_pending *p, const char *path, const uint8_t *pixels, uint32_t width,
+                    uint32_t height, int channels, char *err, size_t errlen);
+
+/** Writes len bytes to a temp file. */
+int out_bytes_prepare(out_pending *p, const char *path, const void *data, size_t len, char *err,
+                      size_t errlen);
+
+/** Renames the temp file to its final name. */
+int out_commit(out_pending *p, char *err, size_t errlen);
+
+/** Removes the temp file (if any); safe on a zeroed or committed out_pending. */
+void out_abort(out_pending *p);
+
+#endif

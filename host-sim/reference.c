@@ -1,0 +1,864 @@
+/*
+ * reference.c - the double-precision reference renderer (the accuracy yardstick).
+ *
+ * It shares the scene description with the core (qvr.h conventions) and none of its code.
+ *
+ * METHOD
+ *  Scene. Integer fields are converted exactly: Q16.16 / 65536, TF values UQ24.8 / 256, TF
+ *  channels UQ16.16 / 65536. TF opacities are clamped at the control points to at most
+ *  1 - 2^-16 (raw 65535), so the clamped TF is still piecewise linear. Angles are reduced modulo
+ *  360 degrees exactly in the integer domain and to an octant, then libm sin/cos/tan are used;
+ *  multiples of 90 degrees therefore give exact 0 and +-1 (axis-parallel rays stay exactly
+ *  axis-parallel).
+ *  Rays. One ray per pixel, built literally from the qvr.h camera formulas; only t >= 0 counts
+ *  (perspective: from the eye; orthographic: from the eye-plane point). The ray is clipped to the
+ *  closed domain box in voxel-index space (slab test), re-based at its entry point, and its cells
+ *  are walked exactly: the crossings with every integer plane are computed directly as
+ *  t = (k - u0) / du (no accumulated increments), segments are processed in t order, and each
+ *  segment's cell is found from its midpoint (clamped into the grid), so rounding can at worst
+ *  hand a sliver of ~1e-16 of a cell to its neighbour; the field is continuous across cell faces,
+ *  so that costs nothing measurable.
+ *  Field. In a cell the trilinear interpolant along the ray is an exact cubic
+ *  f(s) = c0 + c1 s + c2 s^2 + c3 s^3 in the segment parameter s in [0,1] (coefficients expanded
+ *  from the 8 corner values).
+ *  Emission-absorption. The TF is piecewise linear in f, so each segment is split at every s where
+ *  f crosses a TF control value (the cubic is split into monotone pieces at the roots of f', and
+ *  each crossing is found by safeguarded Newton/bisection to full precision). On a sub-piece the TF
+ *  is one linear function: alpha(f) = a0 + a1 f, colour c(f) = c0 + c1 f (vector), and
+ *  sigma = -log1p(-alpha(f(s))) / unit distance. With tau(s) the optical depth from the sub-piece
+ *  start, dtau its total and phi(x) = 1 - exp(-x) = -expm1(-x), integration by parts gives
+ *      E = int c sigma e^(-tau) ds = c(f(end)) phi(dtau) - c1 * int f'(s) phi(tau(s)) ds,
+ *  which is exact for constant colour whatever the quadrature, and keeps full relative accuracy
+ *  for thin media (no 1 - e^(-x) cancellation). dtau and the last integral are computed with a
+ *  nested pair of Clenshaw-Curtis rules (9 and 5 Chebyshev-Lobatto nodes; tau at the nodes from
+ *  the spectral integration matrix of the interpolant through the same nodes), and the leaf is
+ *  bisected recursively until the difference of the two rules is within the leaf's share of the
+ *  tolerance; the 9-node result is kept. Closed forms are used where the integrand is constant
+ *  (constant cells: all 8 corners equal; TF constant over the cell's value range), and cells whose
+ *  value range is fully transparent are skipped (the trilinear field lies between the corner
+ *  minimum and maximum, and voxel values are integers, so the test is exact).
+ *  Front-to-back accumulation, exact: C += T_start * E, tau_total += dtau, T = exp(-tau_total);
+ *  A = -expm1(-tau_total).
+ *  Sabella. Emission g = rho^gamma and extinction tau*g are proportional, so
+ *  B = int g exp(-tau int g) = (1 - exp(-tau G)) / tau exactly, with G = int g ds: only G, a plain
+ *  integral, is computed (closed form for gamma = 1 and for constant cells, else the same adaptive
+ *  Clenshaw-Curtis pair).
+ *  MIP. The maximum of the cubic on each segment is taken exactly at the segment ends and at the
+ *  real roots of f' inside it; cells whose corner maximum cannot beat the current maximum are
+ *  skipped.
+ *
+ * ERROR CONTROL (tol = opts->tolerance, default 1e-5, absolute, on each output channel)
+ *  - A leaf [sa,sb] is accepted when T_start * (max_channel |E9 - E5| + |phi(dtau9) - phi(dtau5)|)
+ *    <= (tol/2) * (its length / the ray's clipped length). The first term is the error of the
+ *    leaf's own light, the second bounds both the alpha error and the change it makes to all the
+ *    light behind it (which is at most T_after <= T_start). Summed over the ray: <= tol/2
+ *    (as far as the 5-vs-9 difference over-estimates the 9-node error, which for these smooth
+ *    integrands it does by orders of magnitude). Bisection stops at depth 48 (a leaf of 2^-48 of a
+ *    cell, whose contribution is negligible) so singular integrands cannot loop.
+ *  - A ray stops once T < tol/8 (emission-absorption) or T * max(1, 1/tau) < tol/8 (Sabella):
+ *    what is left can change no channel by more than that.
+ *  - Sabella leaves use the weight T * max(1, tau) on |G9 - G5| (dB/dG = T, dA/dG = tau T).
+ *  - MIP, the camera, clipping and the closed forms have rounding error only (~1e-15).
+ *  Tolerances below 1e-12 are raised to 1e-12 (double rounding of long rays would dominate).
+ */
+#include "reference.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define REF_DEFAULT_TOLERANCE 1e-5
+#define REF_MIN_TOLERANCE 1e-12
+#define REF_MAX_DEPTH 48
+/* The TF opacity clamp of qvr.h: 1 - 2^-16, as raw UQ16.16. */
+#define REF_ALPHA_MAX_RAW 65535u
+#define REF_PI 3.14159265358979323846
+
+/* ---- quadrature rules -------------------------------------------------------------------- */
+
+/* Nested Clenshaw-Curtis pair on [-1,1]: 9 Chebyshev-Lobatto nodes (ascending) and the 5 nodes
+ * at even indices. w: weights; m[j][i] = int_{-1}^{x_j} L_i(x) dx (integration matrix of the
+ * interpolant), so tau(x_j) = sum_i m[j][i] sigma_i. */
+typedef struct {
+    double x9[9], w9[9], m9[9][9];
+    double w5[5], m5[5][5];
+} ref_rule;
+
+static double lagrange(const double *x, int n, int i, double t)
+{
+    double p = 1.0;
+    for (int m = 0; m < n; m++)
+        if (m != i) p *= (t - x[m]) / (x[i] - x[m]);
+    return p;
+}
+
+/* int_{-1}^{b} L_i over nodes x[0..n-1] (degree n-1 <= 8) by 5-point Gauss-Legendre, exact to
+ * degree 9. */
+static double lagrange_integral(const double *x, int n, int i, double b)
+{
+    const double r1 = sqrt(5.0 - 2.0 * sqrt(10.0 / 7.0)) / 3.0;
+    const double r2 = sqrt(5.0 + 2.0 * sqrt(10.0 / 7.0)) / 3.0;
+    const double gx[5] = { -r2, -r1, 0.0, r1, r2 };
+    const double gw[5] = { (322.0 - 13.0 * sqrt(70.0)) / 900.0, (322.0 + 13.0 * sqrt(70.0)) / 900.0,
+                           128.0 / 225.0, (322.0 + 13.0 * sqrt(70.0)) / 900.0,
+                           (322.0 - 13.0 * sqrt(70.0)) / 900.0 };
+    double h = 0.5 * (b + 1.0), sum = 0.0;
+    for (int g = 0; g < 5; g++) sum += gw[g] * lagrange(x, n, i, -1.0 + h * (gx[g] + 1.0));
+    return h * sum;
+}
+
+static void rule_init(ref_rule *r)
+{
+    double x5[5];
+    for (int j = 0; j < 9; j++) r->x9[j] = -cos(REF_PI * j / 8.0);
+    r->x9[0] = -1.0; r->x9[8] = 1.0; r->x9[4] = 0.0;
+    for (int j = 0; j < 4; j++) r->x9[8 - j] = -r->x9[j];
+    for (int j = 0; j < 5; j++) x5[j] = r->x9[2 * j];
+    for (int j = 0; j < 9; j++)
+        for (int i = 0; i < 9; i++) r->m9[j][i] = lagrange_integral(r->x9, 9, i, r->x9[j]);
+    for (int j = 0; j < 5; j++)
+        for (int i = 0; i < 5; i++) r->m5[j][i] = lagrange_integral(x5, 5, i, x5[j]);
+    for (int i = 0; i < 9; i++) r->w9[i] = r->m9[8][i];
+    for (int i = 0; i < 5; i++) r->w5[i] = r->m5[4][i];
+}
+
+/* ---- the scene in double ----------------------------------------------------------------- */
+
+/* One linear piece of the TF: alpha(f) = a0 + da (f - f0), colour c0 + dc (f - f0). */
+typedef struct {
+    double f0, a0, da, c0[3], dc[3];
+    int colour_varies, alpha_varies;
+} tf_lin;
+
+typedef struct {
+    /* volume */
+    const uint8_t *v8;
+    const uint16_t *v16;
+    int n[3];
+    size_t stride[3];
+    double sp[3];
+    int vmax;              /* largest voxel value of the type: 255 or 65535 */
+    /* transfer function (alpha clamped) */
+    int tf_n;
+    double tv[QVR_MAX_TF_POINTS], ta[QVR_MAX_TF_POINTS], tc[QVR_MAX_TF_POINTS][3];
+    int *nz_prefix;        /* [b] = number of unit bins [j,j+1], j < b, where alpha is not 0 */
+    int *ctrl_lt, *ctrl_le;/* [b] = number of control values < b, <= b */
+    /* model */
+    qvr_method method;
+    double unit_world;     /* unit distance in world units */
+    double gamma, tau_s;   /* Sabella */
+    int gamma_is_one;
+    /* error control */
+    double tol_q, t_term;
+    ref_rule rule;
+    unsigned long long evals;
+} ref_ctx;
+
+/* Per-ray state. */
+typedef struct {
+    double u0[3], du[3];   /* voxel-index position at t = 0 and per unit t */
+    double t_len;          /* clipped ray length in t */
+    double dist_per_t;     /* unit distances per unit t */
+    /* accumulation */
+    double c[3], tau, T, g_total, mip;
+    int done, mip_seen;
+} ref_ray;
+
+/* One cell segment: the cubic of the field in s in [0,1] and its length. */
+typedef struct {
+    double k[4];           /* f(s) = k0 + k1 s + k2 s^2 + k3 s^3 */
+    double length;         /* unit distances */
+    double t_share;        /* segment t length / ray t length (tolerance share) */
+} ref_seg;
+
+static inline double cubic(const double *k, double s) { return k[0] + s * (k[1] + s * (k[2] + s * k[3])); }
+static inline double cubic_d(const double *k, double s) { return k[1] + s * (2.0 * k[2] + s * 3.0 * k[3]); }
+static inline double phi(double x) { return -expm1(-x); }
+static inline double clamp01(double x) { return x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x; }
+
+static inline double voxel(const ref_ctx *c, size_t idx) { return c->v8 ? c->v8[idx] : c->v16[idx]; }
+
+/* Number of TF values <= f: the piece of f is that minus 1 (-1: below the first point). With
+ * repeated values this picks the last point, so the TF is right-continuous at a step. */
+static int tf_upper(const ref_ctx *c, double f)
+{
+    int lo = 0, hi = c->tf_n;
+    while (lo < hi) {
+        int m = (lo + hi) / 2;
+        if (c->tv[m] <= f) lo = m + 1; else hi = m;
+    }
+    return lo;
+}
+
+static tf_lin tf_piece(const ref_ctx *c, double f)
+{
+    tf_lin L;
+    int p = tf_upper(c, f) - 1;
+    if (p < 0) p = 0;
+    L.f0 = c->tv[p];
+    L.a0 = c->ta[p];
+    for (int ch = 0; ch < 3; ch++) L.c0[ch] = c->tc[p][ch];
+    if (p >= c->tf_n - 1 || f < c->tv[0]) {
+        L.da = 0.0;
+        for (int ch = 0; ch < 3; ch++) L.dc[ch] = 0.0;
+    } else {
+        double w = c->tv[p + 1] - c->tv[p]; /* > 0: f in [tv[p], tv[p+1]) */
+        L.da = (c->ta[p + 1] - c->ta[p]) / w;
+        for (int ch = 0; ch < 3; ch++) L.dc[ch] = (c->tc[p + 1][ch] - c->tc[p][ch]) / w;
+    }
+    L.alpha_varies = L.da != 0.0;
+    L.colour_varies = L.dc[0] != 0.0 || L.dc[1] != 0.0 || L.dc[2] != 0.0;
+    return L;
+}
+
+static inline double lin_alpha(const ref_ctx *c, const tf_lin *L, double f)
+{
+    double a = L->a0 + L->da * (f - L->f0);
+    double amax = REF_ALPHA_MAX_RAW / 65536.0;
+    (void)c;
+    return a < 0.0 ? 0.0 : a > amax ? amax : a;
+}
+
+static inline double lin_colour(const tf_lin *L, int ch, double f)
+{
+    return clamp01(L->c0[ch] + L->dc[ch] * (f - L->f0));
+}
+
+/* ---- emission-absorption ----------------------------------------------------------------- */
+
+static void ea_accumulate(const ref_ctx *c, ref_ray *r, const double E[3], double dtau)
+{
+    for (int ch = 0; ch < 3; ch++) r->c[ch] += r->T * E[ch];
+    r->tau += dtau;
+    r->T = exp(-r->tau);
+    if (r->T < c->t_term) r->done = 1;
+}
+
+/* Adaptive integration of one sub-piece [sa,sb] (TF linear there). */
+static void ea_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, const tf_lin *L, double sa,
+                     double sb, int depth)
+{
+    const ref_rule *R = &c->rule;
+    double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb);
+    double sig[9], f[9];
+    for (int j = 0; j < 9; j++) {
+        double s = mid + half * R->x9[j];
+        f[j] = cubic(g->k, s);
+        sig[j] = -log1p(-lin_alpha(c, L, f[j]));
+    }
+    c->evals += 9;
+    double scale = g->length * half;
+    double dt9 = 0.0, dt5 = 0.0;
+    for (int j = 0; j < 9; j++) dt9 += R->w9[j] * sig[j];
+    for (int j = 0; j < 5; j++) dt5 += R->w5[j] * sig[2 * j];
+    dt9 *= scale;
+    dt5 *= scale;
+    if (dt9 < 0.0) dt9 = 0.0;
+    if (dt5 < 0.0) dt5 = 0.0;
+    double p9 = phi(dt9), p5 = phi(dt5);
+    double k9 = 0.0, k5 = 0.0;
+    if (L->colour_varies) {
+        for (int j = 0; j < 9; j++) {
+            double tj = 0.0;
+            for (int i = 0; i < 9; i++) tj += R->m9[j][i] * sig[i];
+            k9 += R->w9[j] * cubic_d(g->k, mid + half * R->x9[j]) * phi(scale * tj);
+        }
+        for (int j = 0; j < 5; j++) {
+            double tj = 0.0;
+            for (int i = 0; i < 5; i++) tj += R->m5[j][i] * sig[2 * i];
+            k5 += R->w5[j] * cubic_d(g->k, mid + half * R->x9[2 * j]) * phi(scale * tj);
+        }
+        k9 *= half;
+        k5 *= half;
+    }
+    double E9[3], diff = fabs(p9 - p5);
+    double de = 0.0;
+    for (int ch = 0; ch < 3; ch++) {
+        double cend = lin_colour(L, ch, f[8]);
+        E9[ch] = cend * p9 - L->dc[ch] * k9;
+        double e5 = cend * p5 - L->dc[ch] * k5;
+        double d = fabs(E9[ch] - e5);
+        if (d > de) de = d;
+        if (E9[ch] < 0.0) E9[ch] = 0.0;
+    }
+    double err = r->T * (de + diff);
+    double allowed = c->tol_q * (sb - sa) * g->t_share;
+    if (err <= allowed || depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) {
+        ea_accumulate(c, r, E9, dt9);
+        return;
+    }
+    ea_adapt(c, r, g, L, sa, mid, depth + 1);
+    if (!r->done) ea_adapt(c, r, g, L, mid, sb, depth + 1);
+}
+
+/* Root of f(s) = v in [a,b], where f(a) - v and f(b) - v have opposite signs (f monotone). */
+static double cubic_solve(const double *k, double v, double a, double b)
+{
+    double ga = cubic(k, a) - v;
+    double s = 0.5 * (a + b);
+    for (int it = 0; it < 200; it++) {
+        double gs = cubic(k, s) - v;
+        if (gs == 0.0) return s;
+        if ((gs < 0.0) == (ga < 0.0)) { a = s; ga = gs; } else b = s;
+        if (b - a <= 2.0 * DBL_EPSILON * fmax(1.0, fabs(a))) break;
+        double d = cubic_d(k, s), sn = d != 0.0 ? s - gs / d : a - 1.0;
+        s = (sn > a && sn < b) ? sn : 0.5 * (a + b);
+    }
+    return s;
+}
+
+/* Roots of k1 + 2 k2 s + 3 k3 s^2 strictly inside (0,1), ascending; returns their count. */
+static int cubic_critical(const double *k, double out[2])
+{
+    double qa = 3.0 * k[3], qb = 2.0 * k[2], qc = k[1];
+    double r[2];
+    int n = 0;
+    if (qa == 0.0) {
+        if (qb != 0.0) r[n++] = -qc / qb;
+    } else {
+        double disc = qb * qb - 4.0 * qa * qc;
+        if (disc > 0.0) {
+            double q = -0.5 * (qb + (qb >= 0.0 ? sqrt(disc) : -sqrt(disc)));
+            r[n++] = q / qa;
+            if (q != 0.0) r[n++] = qc / q;
+        }
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (r[i] > 0.0 && r[i] < 1.0) out[m++] = r[i];
+    if (m == 2 && out[0] > out[1]) { double t = out[0]; out[0] = out[1]; out[1] = t; }
+    return m;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void ea_segment(ref_ctx *c, ref_ray *r, const double v[8], int vlo, int vhi, ref_seg *g)
+{
+    if (vlo < vhi && c->nz_prefix[vhi] - c->nz_prefix[vlo] == 0) return; /* transparent */
+    tf_lin L = tf_piece(c, 0.5 * ((double)vlo + (double)vhi));
+    int inner = vlo < vhi ? c->ctrl_lt[vhi] - c->ctrl_le[vlo] : 0;
+    if (vlo == vhi || (inner == 0 && !L.alpha_varies && !L.colour_varies)) {
+        /* constant integrand: closed form */
+        if (vlo == vhi) L = tf_piece(c, (double)vlo);
+        double sigma = -log1p(-lin_alpha(c, &L, (double)vlo));
+        double dtau = sigma * g->length, E[3];
+        for (int ch = 0; ch < 3; ch++) E[ch] = lin_colour(&L, ch, (double)vlo) * phi(dtau);
+        c->evals++;
+        ea_accumulate(c, r, E, dtau);
+        return;
+    }
+    (void)v;
+    double split[3 * QVR_MAX_TF_POINTS + 4];
+    int ns = 0;
+    split[ns++] = 0.0;
+    if (inner > 0) {
+        double crit[2], bnd[4];
+        int nc = cubic_critical(g->k, crit), nb = 0;
+        bnd[nb++] = 0.0;
+        for (int i = 0; i < nc; i++) bnd[nb++] = crit[i];
+        bnd[nb++] = 1.0;
+        for (int i = 0; i < nc; i++) split[ns++] = crit[i];
+        int first = c->ctrl_le[vlo], last = c->ctrl_lt[vhi];
+        for (int b = 0; b + 1 < nb; b++) {
+            double fa = cubic(g->k, bnd[b]), fb = cubic(g->k, bnd[b + 1]);
+            double lo = fmin(fa, fb), hi = fmax(fa, fb);
+            for (int p = first; p < last; p++) {
+                double val = c->tv[p];
+                if (val > lo && val < hi && (p == first || c->tv[p] != c->tv[p - 1]))
+                    split[ns++] = cubic_solve(g->k, val, bnd[b], bnd[b + 1]);
+            }
+        }
+        qsort(split + 1, (size_t)(ns - 1), sizeof split[0], cmp_double);
+    }
+    split[ns++] = 1.0;
+    for (int i = 0; i + 1 < ns && !r->done; i++) {
+        double sa = split[i], sb = split[i + 1];
+        if (!(sb > sa)) continue;
+        L = tf_piece(c, cubic(g->k, 0.5 * (sa + sb)));
+        if (!L.alpha_varies && !L.colour_varies) {
+            double sigma = -log1p(-lin_alpha(c, &L, L.f0));
+            double dtau = sigma * g->length * (sb - sa), E[3];
+            for (int ch = 0; ch < 3; ch++) E[ch] = lin_colour(&L, ch, L.f0) * phi(dtau);
+            c->evals++;
+            ea_accumulate(c, r, E, dtau);
+            continue;
+        }
+        if (!L.alpha_varies && L.a0 <= 0.0) continue; /* transparent piece */
+        ea_adapt(c, r, g, &L, sa, sb, 0);
+    }
+}
+
+/* ---- Sabella ----------------------------------------------------------------------------- */
+
+static void sab_accumulate(const ref_ctx *c, ref_ray *r, double dg)
+{
+    r->g_total += dg;
+    r->T = exp(-c->tau_s * r->g_total);
+    if (r->T * fmax(1.0, 1.0 / c->tau_s) < c->t_term) r->done = 1;
+}
+
+static inline double sab_g(const ref_ctx *c, double f)
+{
+    double rho = f / c->vmax;
+    if (rho <= 0.0) return 0.0;
+    return pow(rho, c->gamma);
+}
+
+static void sab_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, double sa, double sb, int depth)
+{
+    const ref_rule *R = &c->rule;
+    double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb), y[9];
+    for (int j = 0; j < 9; j++) y[j] = sab_g(c, cubic(g->k, mid + half * R->x9[j]));
+    c->evals += 9;
+    double g9 = 0.0, g5 = 0.0;
+    for (int j = 0; j < 9; j++) g9 += R->w9[j] * y[j];
+    for (int j = 0; j < 5; j++) g5 += R->w5[j] * y[2 * j];
+    g9 *= g->length * half;
+    g5 *= g->length * half;
+    double err = r->T * fmax(1.0, c->tau_s) * fabs(g9 - g5);
+    double allowed = c->tol_q * (sb - sa) * g->t_share;
+    if (err <= allowed || depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) {
+        sab_accumulate(c, r, g9 > 0.0 ? g9 : 0.0);
+        return;
+    }
+    sab_adapt(c, r, g, sa, mid, depth + 1);
+    if (!r->done) sab_adapt(c, r, g, mid, sb, depth + 1);
+}
+
+static void sab_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
+{
+    if (vhi == 0) return;
+    if (vlo == vhi) {
+        c->evals++;
+        sab_accumulate(c, r, sab_g(c, (double)vlo) * g->length);
+    } else if (c->gamma_is_one) {
+        const double *k = g->k;
+        double mean = k[0] + k[1] / 2.0 + k[2] / 3.0 + k[3] / 4.0;
+        c->evals++;
+        sab_accumulate(c, r, (mean > 0.0 ? mean : 0.0) / c->vmax * g->length);
+    } else {
+        sab_adapt(c, r, g, 0.0, 1.0, 0);
+    }
+}
+
+/* ---- MIP --------------------------------------------------------------------------------- */
+
+static void mip_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
+{
+    double crit[2], m = fmax(cubic(g->k, 0.0), cubic(g->k, 1.0));
+    int nc = cubic_critical(g->k, crit);
+    for (int i = 0; i < nc; i++) m = fmax(m, cubic(g->k, crit[i]));
+    c->evals += 2 + (unsigned)nc;
+    /* the trilinear field lies within the corner range: remove rounding beyond it */
+    if (m > vhi) m = vhi;
+    if (m < vlo) m = vlo;
+    if (!r->mip_seen || m > r->mip) r->mip = m;
+    r->mip_seen = 1;
+}
+
+/* ---- the cell walk ----------------------------------------------------------------------- */
+
+/* Trilinear value at voxel-index position u (clamped into the grid). */
+static double field_at(const ref_ctx *c, const double u[3])
+{
+    int i0[3], i1[3];
+    double w[3];
+    for (int a = 0; a < 3; a++) {
+        int hi = c->n[a] > 1 ? c->n[a] - 2 : 0;
+        double fl = floor(u[a]);
+        int ci = fl < 0.0 ? 0 : fl > hi ? hi : (int)fl;
+        i0[a] = ci;
+        i1[a] = ci + 1 < c->n[a] ? ci + 1 : ci;
+        w[a] = clamp01(u[a] - ci);
+    }
+    double f = 0.0;
+    for (int corner = 0; corner < 8; corner++) {
+        double wt = 1.0;
+        size_t idx = 0;
+        for (int a = 0; a < 3; a++) {
+            int bit = (corner >> a) & 1;
+            wt *= bit ? w[a] : 1.0 - w[a];
+            idx += (size_t)(bit ? i1[a] : i0[a]) * c->stride[a];
+        }
+        f += wt * voxel(c, idx);
+    }
+    return f;
+}
+
+static void process_segment(ref_ctx *c, ref_ray *r, double ta, double tb)
+{
+    double tm = 0.5 * (ta + tb), x0[3], dx[3];
+    int ci[3], i1[3];
+    for (int a = 0; a < 3; a++) {
+        int hi = c->n[a] > 1 ? c->n[a] - 2 : 0;
+        double fl = floor(r->u0[a] + tm * r->du[a]);
+        ci[a] = fl < 0.0 ? 0 : fl > hi ? hi : (int)fl;
+        i1[a] = ci[a] + 1 < c->n[a] ? ci[a] + 1 : ci[a];
+        x0[a] = r->u0[a] + ta * r->du[a] - ci[a];
+        dx[a] = (tb - ta) * r->du[a];
+    }
+    /* corners v[bx + 2 by + 4 bz] */
+    double v[8];
+    int vmin = INT32_MAX, vmaxc = -1;
+    for (int corner = 0; corner < 8; corner++) {
+        size_t idx = (size_t)((corner & 1) ? i1[0] : ci[0]) * c->stride[0] +
+                     (size_t)((corner & 2) ? i1[1] : ci[1]) * c->stride[1] +
+                     (size_t)((corner & 4) ? i1[2] : ci[2]) * c->stride[2];
+        v[corner] = voxel(c, idx);
+        int iv = (int)v[corner];
+        if (iv < vmin) vmin = iv;
+        if (iv > vmaxc) vmaxc = iv;
+    }
+    if (c->method == QVR_METHOD_MIP && r->mip_seen && vmaxc <= r->mip) return;
+    if (c->method == QVR_METHOD_SABELLA && vmaxc == 0) return;
+
+    ref_seg g;
+    g.length = (tb - ta) * r->dist_per_t;
+    g.t_share = (tb - ta) / r->t_len;
+    if (vmin == vmaxc) {
+        g.k[0] = v[0]; g.k[1] = g.k[2] = g.k[3] = 0.0;
+    } else {
+        double A = v[0], Bx = v[1] - v[0], By = v[2] - v[0], Bz = v[4] - v[0];
+        double Cxy = v[3] - v[1] - v[2] + v[0];
+        double Cxz = v[5] - v[1] - v[4] + v[0];
+        double Cyz = v[6] - v[2] - v[4] + v[0];
+        double D = v[7] - v[3] - v[5] - v[6] + v[1] + v[2] + v[4] - v[0];
+        double x = x0[0], y = x0[1], z = x0[2], p = dx[0], q = dx[1], s = dx[2];
+        g.k[0] = A + Bx * x + By * y + Bz * z + Cxy * x * y + Cxz * x * z + Cyz * y * z + D * x * y * z;
+        g.k[1] = Bx * p + By * q + Bz * s + Cxy * (x * q + y * p) + Cxz * (x * s + z * p) +
+                 Cyz * (y * s + z * q) + D * (x * y * s + x * q * z + p * y * z);
+        g.k[2] = Cxy * p * q + Cxz * p * s + Cyz * q * s + D * (x * q * s + p * y * s + p * q * z);
+        g.k[3] = D * p * q * s;
+    }
+    switch (c->method) {
+    case QVR_METHOD_EMISSION_ABSORPTION: ea_segment(c, r, v, vmin, vmaxc, &g); break;
+    case QVR_METHOD_SABELLA: sab_segment(c, r, vmin, vmaxc, &g); break;
+    default: mip_segment(c, r, vmin, vmaxc, &g); break;
+    }
+}
+
+static void walk(ref_ctx *c, ref_ray *r)
+{
+    double tn[3];
+    long k[3];
+    int step[3];
+    for (int a = 0; a < 3; a++) {
+        if (r->du[a] > 0.0) {
+            step[a] = 1;
+            k[a] = (long)floor(r->u0[a]) + 1;
+        } else if (r->du[a] < 0.0) {
+            step[a] = -1;
+            k[a] = (long)ceil(r->u0[a]) - 1;
+        } else {
+            step[a] = 0;
+            k[a] = 0;
+        }
+        tn[a] = step[a] ? ((double)k[a] - r->u0[a]) / r->du[a] : INFINITY;
+    }
+    double t = 0.0;
+    long guard = (long)c->n[0] + c->n[1] + c->n[2] + 8;
+    while (t < r->t_len && !r->done && guard-- > 0) {
+        double tb = fmin(fmin(tn[0], tn[1]), fmin(tn[2], r->t_len));
+        if (tb > t) process_segment(c, r, t, tb);
+        for (int a = 0; a < 3; a++)
+            while (step[a] && tn[a] <= tb) {
+                k[a] += step[a];
+                tn[a] = ((double)k[a] - r->u0[a]) / r->du[a];
+            }
+        t = tb;
+    }
+}
+
+/* Clips o + t d (world), t >= 0, to the domain; fills the ray. Returns 0 on a miss. */
+static int ray_setup(const ref_ctx *c, const double o[3], const double d[3], ref_ray *r)
+{
+    double t0 = 0.0, t1 = INFINITY, u0[3], du[3];
+    for (int a = 0; a < 3; a++) {
+        double hi = c->n[a] - 1;
+        u0[a] = o[a] / c->sp[a] + 0.5 * hi;
+        du[a] = d[a] / c->sp[a];
+        if (du[a] == 0.0) {
+            if (u0[a] < 0.0 || u0[a] > hi) return 0;
+        } else {
+            double ta = (0.0 - u0[a]) / du[a], tb = (hi - u0[a]) / du[a];
+            if (ta > tb) { double x = ta; ta = tb; tb = x; }
+            if (ta > t0) t0 = ta;
+            if (tb < t1) t1 = tb;
+        }
+    }
+    if (!(t0 <= t1)) return 0;
+    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    memset(r, 0, sizeof *r);
+    for (int a = 0; a < 3; a++) {
+        /* re-base at the entry point to keep the index coordinates small */
+        double oa = o[a] + t0 * d[a];
+        r->u0[a] = oa / c->sp[a] + 0.5 * (c->n[a] - 1);
+        r->du[a] = du[a];
+    }
+    r->t_len = t1 - t0;
+    r->dist_per_t = len / c->unit_world;
+    r->T = 1.0;
+    return 1;
+}
+
+static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4])
+{
+    ref_ray r;
+    out[0] = out[1] = out[2] = out[3] = 0.0;
+    if (!ray_setup(c, o, d, &r)) return;
+    if (c->method == QVR_METHOD_MIP) {
+        if (r.t_len > 0.0) walk(c, &r);
+        if (!r.mip_seen) { /* the ray touches the domain in a point (or a flat domain) */
+            r.mip = field_at(c, r.u0);
+            c->evals++;
+        }
+        tf_lin L = tf_piece(c, r.mip);
+        double a = lin_alpha(c, &L, r.mip);
+        for (int ch = 0; ch < 3; ch++) out[ch] = lin_colour(&L, ch, r.mip) * a;
+        out[3] = a;
+        return;
+    }
+    if (r.t_len > 0.0) walk(c, &r);
+    if (c->method == QVR_METHOD_SABELLA) {
+        double A = phi(c->tau_s * r.g_total), B = A / c->tau_s;
+        out[0] = out[1] = out[2] = B < 1.0 ? B : 1.0;
+        out[3] = A;
+    } else {
+        for (int ch = 0; ch < 3; ch++) out[ch] = clamp01(r.c[ch]);
+        out[3] = phi(r.tau);
+    }
+}
+
+/* ---- camera ------------------------------------------------------------------------------ */
+
+/* sin and cos of a Q16.16 angle in degrees: exact reduction modulo 360 and to [-45, 45]. */
+static void sincos_deg_q16(qvr_q16 deg, double *s, double *co)
+{
+    const int64_t full = 360LL * 65536, quarter = 90LL * 65536;
+    int64_t a = (int64_t)deg % full;
+    if (a < 0) a += full;
+    int q = (int)(a / quarter);
+    int64_t rem = a - q * quarter;
+    if (rem > quarter / 2) { rem -= quarter; q++; }
+    double x = (double)rem / 65536.0 * (REF_PI / 180.0), sx = sin(x), cx = cos(x);
+    switch (q & 3) {
+    case 0: *s = sx; *co = cx; break;
+    case 1: *s = cx; *co = -sx; break;
+    case 2: *s = -sx; *co = -cx; break;
+    default: *s = -cx; *co = sx; break;
+    }
+}
+
+/* ---- validation -------------------------------------------------------------------------- */
+
+static qvr_status check_volume(const qvr_volume *vol)
+{
+    if (!vol->voxels) return QVR_ERR_NULL;
+    if (vol->nx < 1 || vol->nx > QVR_MAX_DIM || vol->ny < 1 || vol->ny > QVR_MAX_DIM ||
+        vol->nz < 1 || vol->nz > QVR_MAX_DIM)
+        return QVR_ERR_DIMS;
+    for (int a = 0; a < 3; a++)
+        if (vol->spacing[a] <= 0 || (int64_t)vol->spacing[a] > (int64_t)QVR_MAX_SPACING * 65536)
+            return QVR_ERR_SPACING;
+    if (vol->type != QVR_VOXEL_U8 && vol->type != QVR_VOXEL_U16) return QVR_ERR_VOXEL_TYPE;
+    if (vol->type == QVR_VOXEL_U16 && !QVR_ENABLE_U16) return QVR_ERR_PARAM;
+    return QVR_OK;
+}
+
+static qvr_status check_config(const qvr_render_config *cfg)
+{
+    if (cfg->width < 1 || cfg->width > QVR_MAX_IMAGE_DIM || cfg->height < 1 ||
+        cfg->height > QVR_MAX_IMAGE_DIM)
+        return QVR_ERR_IMAGE_SIZE;
+    if (cfg->strip_rows < 1 || cfg->strip_rows > cfg->height) return QVR_ERR_STRIP;
+    if ((unsigned)cfg->format > (unsigned)QVR_PIXEL_RGBA16) return QVR_ERR_FORMAT;
+    if (cfg->dither && !QVR_ENABLE_DITHER) return QVR_ERR_PARAM;
+    switch (cfg->method) {
+    case QVR_METHOD_EMISSION_ABSORPTION: break;
+    case QVR_METHOD_SABELLA: if (!QVR_ENABLE_SABELLA) return QVR_ERR_PARAM; break;
+    case QVR_METHOD_MIP: if (!QVR_ENABLE_MIP) return QVR_ERR_PARAM; break;
+    default: return QVR_ERR_PARAM;
+    }
+    if (cfg->integration != QVR_INTEGRATE_UNIFORM &&
+        !(cfg->integration == QVR_INTEGRATE_CELL && QVR_ENABLE_CELL))
+        return QVR_ERR_PARAM;
+    if (cfg->order != QVR_ORDER_FRONT_TO_BACK &&
+        !(cfg->order == QVR_ORDER_BACK_TO_FRONT && QVR_ENABLE_B2F))
+        return QVR_ERR_PARAM;
+    if (cfg->step < 64 || cfg->step > 262144) return QVR_ERR_PARAM;      /* [1/1024, 4] */
+    if (cfg->unit_distance < 0) return QVR_ERR_PARAM;                     /* 0 = default 1 */
+    if (cfg->ert < 1 || cfg->ert > 65536) return QVR_ERR_PARAM;           /* (0, 1] */
+    if (cfg->sabella_gamma < 6554 || cfg->sabella_gamma > 8 * 65536)      /* [0.1, 8] */
+        return QVR_ERR_PARAM;
+    if (cfg->sabella_tau < 66 || cfg->sabella_tau > 1000 * 65536)         /* [1e-3, 1e3] */
+        return QVR_ERR_PARAM;
+    return QVR_OK;
+}
+
+static qvr_status check_tf(const qvr_tf_point *tf, size_t n)
+{
+    if (n < 1 || n > QVR_MAX_TF_POINTS) return QVR_ERR_TF;
+    for (size_t i = 0; i < n; i++) {
+        if (tf[i].r > 65536 || tf[i].g > 65536 || tf[i].b > 65536 || tf[i].a > 65536)
+            return QVR_ERR_TF;
+        if (i > 0 && tf[i].value < tf[i - 1].value) return QVR_ERR_TF;
+    }
+    return QVR_OK;
+}
+
+static qvr_status check_camera(const qvr_camera *cam)
+{
+    if (cam->projection != QVR_ORTHOGRAPHIC && cam->projection != QVR_PERSPECTIVE)
+        return QVR_ERR_CAMERA;
+    if (cam->projection == QVR_PERSPECTIVE && !QVR_ENABLE_PERSPECTIVE) return QVR_ERR_PARAM;
+    if (cam->fov_deg != 0 && (cam->fov_deg < 65536 || cam->fov_deg > 170 * 65536))
+        return QVR_ERR_CAMERA;
+    if (cam->view_height_r < 0 || cam->distance_r < 0) return QVR_ERR_CAMERA;
+    return QVR_OK;
+}
+
+/* ---- set-up and the pixel loop ----------------------------------------------------------- */
+
+static int build_tables(ref_ctx *c)
+{
+    int F = c->vmax;
+    c->nz_prefix = malloc((size_t)(F + 1) * sizeof(int));
+    c->ctrl_lt = malloc((size_t)(F + 1) * sizeof(int));
+    c->ctrl_le = malloc((size_t)(F + 1) * sizeof(int));
+    char *nz = calloc((size_t)F + 1, 1);
+    if (!c->nz_prefix || !c->ctrl_lt || !c->ctrl_le || !nz) {
+        free(nz);
+        return 0;
+    }
+    /* alpha is not 0 somewhere on [j, j+1] iff it is at an end or at a control point inside */
+    for (int j = 0; j < F; j++) {
+        tf_lin a = tf_piece(c, (double)j), b = tf_piece(c, (double)j + 1.0);
+        /* left limit at j+1 matters too: evaluate the piece of [j, j+1)'s end with a's line */
+        if (lin_alpha(c, &a, (double)j) > 0.0 || lin_alpha(c, &a, (double)j + 1.0) > 0.0 ||
+            lin_alpha(c, &b, (double)j + 1.0) > 0.0)
+            nz[j] = 1;
+    }
+    /* a control point with alpha > 0 marks the bin(s) holding it (both, if on a bin edge: it
+     * may be the left limit of a step) */
+    for (int p = 0; p < c->tf_n; p++) {
+        double fl = floor(c->tv[p]);
+        if (!(c->ta[p] > 0.0) || fl > F) continue;
+        if (fl < F) nz[(int)fl] = 1;
+        if (fl == c->tv[p] && fl >= 1.0) nz[(int)fl - 1] = 1;
+    }
+    c->nz_prefix[0] = 0;
+    for (int b = 1; b <= F; b++) c->nz_prefix[b] = c->nz_prefix[b - 1] + nz[b - 1];
+    free(nz);
+    for (int b = 0; b <= F; b++) {
+        c->ctrl_le[b] = tf_upper(c, (double)b);
+        int lo = 0, hi = c->tf_n;
+        while (lo < hi) {
+            int m = (lo + hi) / 2;
+            if (c->tv[m] < (double)b) lo = m + 1; else hi = m;
+        }
+        c->ctrl_lt[b] = lo;
+    }
+    return 1;
+}
+
+qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+                          const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
+                          qvr_ref_options *opts)
+{
+    if (!vol || !tf || !cam || !cfg || !rgba) return QVR_ERR_NULL;
+    qvr_status st = check_volume(vol);
+    if (st == QVR_OK) st = check_config(cfg);
+    if (st == QVR_OK) st = check_tf(tf, tf_n);
+    if (st == QVR_OK) st = check_camera(cam);
+    if (st != QVR_OK) return st;
+    double tol = REF_DEFAULT_TOLERANCE;
+    if (opts) {
+        if (!(opts->tolerance >= 0.0) || isinf(opts->tolerance)) return QVR_ERR_PARAM;
+        if (opts->tolerance > 0.0) tol = opts->tolerance;
+        if (tol < REF_MIN_TOLERANCE) tol = REF_MIN_TOLERANCE;
+    }
+
+    ref_ctx *c = calloc(1, sizeof *c);
+    if (!c) return QVR_ERR_MEM;
+    c->n[0] = (int)vol->nx; c->n[1] = (int)vol->ny; c->n[2] = (int)vol->nz;
+    c->stride[0] = 1;
+    c->stride[1] = vol->nx;
+    c->stride[2] = (size_t)vol->nx * vol->ny;
+    if (vol->type == QVR_VOXEL_U8) { c->v8 = vol->voxels; c->vmax = 255; }
+    else { c->v16 = vol->voxels; c->vmax = 65535; }
+    double smin = INFINITY, r2 = 0.0, smaxs = 0.0;
+    for (int a = 0; a < 3; a++) {
+        c->sp[a] = vol->spacing[a] / 65536.0;
+        smin = fmin(smin, c->sp[a]);
+        smaxs = fmax(smaxs, c->sp[a]);
+        double ext = (c->n[a] - 1) * c->sp[a];
+        r2 += ext * ext;
+    }
+    double R = r2 > 0.0 ? 0.5 * sqrt(r2) : 0.5 * smaxs;
+    c->tf_n = (int)tf_n;
+    for (size_t i = 0; i < tf_n; i++) {
+        c->tv[i] = tf[i].value / 256.0;
+        c->ta[i] = (tf[i].a < REF_ALPHA_MAX_RAW ? tf[i].a : REF_ALPHA_MAX_RAW) / 65536.0;
+        c->tc[i][0] = tf[i].r / 65536.0;
+        c->tc[i][1] = tf[i].g / 65536.0;
+        c->tc[i][2] = tf[i].b / 65536.0;
+    }
+    c->method = cfg->method;
+    c->unit_world = (cfg->unit_distance ? cfg->unit_distance / 65536.0 : 1.0) * smin;
+    c->gamma = cfg->sabella_gamma / 65536.0;
+    c->gamma_is_one = cfg->sabella_gamma == 65536;
+    c->tau_s = cfg->sabella_tau / 65536.0;
+    c->tol_q = tol / 2.0;
+    c->t_term = tol / 8.0;
+    rule_init(&c->rule);
+    if (!build_tables(c)) {
+        free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c);
+        return QVR_ERR_MEM;
+    }
+
+    /* camera */
+    double sa, ca, se, ce;
+    sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
+    sincos_deg_q16(cam->elevation_deg, &se, &ce);
+    int persp = cam->projection == QVR_PERSPECTIVE;
+    double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * (REF_PI / 180.0);
+    double tanh_fov = tan(0.5 * fov);
+    double dist = cam->distance_r ? cam->distance_r / 65536.0 * R
+                                  : (persp ? R / sin(0.5 * fov) : 2.0 * R);
+    double hview = cam->view_height_r ? cam->view_height_r / 65536.0 * R : 2.0 * R;
+    double eye[3] = { dist * ce * sa, -dist * ce * ca, dist * se };
+    double fwd[3] = { -ce * sa, ce * ca, -se };
+    double right[3] = { fwd[1], -fwd[0], 0.0 }; /* forward x Z */
+    double rn = sqrt(right[0] * right[0] + right[1] * right[1]);
+    if (rn > 0.0) { right[0] /= rn; right[1] /= rn; }
+    else { right[0] = ca; right[1] = sa; }
+    double up[3] = { right[1] * fwd[2] - right[2] * fwd[1], right[2] * fwd[0] - right[0] * fwd[2],
+                     right[0] * fwd[1] - right[1] * fwd[0] };
+    double W = cfg->width, H = cfg->height, aspect = W / H;
+
+    for (uint32_t py = 0; py < cfg->height; py++) {
+        double v = 1.0 - 2.0 * (py + 0.5) / H;
+        for (uint32_t px = 0; px < cfg->width; px++) {
+            double u = 2.0 * (px + 0.5) / W - 1.0, o[3], d[3];
+            for (int a = 0; a < 3; a++) {
+                if (persp) {
+                    o[a] = eye[a];
+                    d[a] = fwd[a] + u * tanh_fov * aspect * right[a] + v * tanh_fov * up[a];
+                } else {
+                    o[a] = eye[a] + u * (hview * aspect) / 2.0 * right[a] + v * (hview / 2.0) * up[a];
+                    d[a] = fwd[a];
+                }
+            }
+            trace(c, o, d, rgba + 4 * ((size_t)py * cfg->width + px));
+        }
+    }
+    if (opts) opts->evaluations = c->evals;
+    free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c);
+    return QVR_OK;
+}

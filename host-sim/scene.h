@@ -1,0 +1,42 @@
+/*
+ * scene.h - the host program's description of one rendering: the volume (as the core sees it,
+ * after loading and windowing), the transfer function, the camera and the render configuration,
+ * all in the core's integer formats. The fixed-point core and the double-precision reference both
+ * render from this one description, so they describe exactly the same scene: the user's decimal
+ * options are quantised once, here, and the reference converts the quantised values back to double.
+ */
+#ifndef QVR_HOST_SCENE_H
+#define QVR_HOST_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "qvr.h"
+
+typedef struct {
+    qvr_volume vol;          /* vol.voxels points at voxel_storage */
+    void *voxel_storage;     /* malloc'd, owned by the scene (scene_free) */
+    qvr_tf_point tf[QVR_MAX_TF_POINTS];
+    size_t tf_n;
+    qvr_camera cam;
+    qvr_render_config cfg;
+    char name[64];           /* demo name or file base name, for messages and bench rows */
+} qvr_scene;
+
+/* Converts a double to Q16.16 with rounding; 0 on success, -1 if out of range. */
+int scene_to_q16(double x, qvr_q16 *out);
+
+/* The bounding-sphere radius R of a volume, in world units, from its quantised spacing
+ * (see qvr.h). Used by the host to convert --distance and --view-height to multiples of R. */
+double scene_radius(const qvr_volume *vol);
+
+/* Frees what the scene owns; safe on a zeroed scene. */
+void scene_free(qvr_scene *s);
+
+/*
+ * Renders the scene with the fixed-point core into out (width*height*qvr_pixel_bytes(format)
+ * bytes, rows top-down, tightly packed). Returns QVR_OK or the core's status.
+ */
+qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats);
+
+#endif

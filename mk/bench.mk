@@ -1,0 +1,43 @@
+# mk/bench.mk - the bench (owner: bench helper). Included by the top Makefile.
+#
+#   make bench        qvr against VTK's fixed-point ray caster and VolPack, time per frame against
+#                     error on six scenes and three image sizes, plus the scaling runs; writes
+#                     build/bench/results.csv (contract), scaling.csv, stats.csv, prep.csv,
+#                     build/bench/plot-<scene>.png and the README table between the bench markers.
+#                     About 10 minutes; the peers are optional (a missing one is reported).
+#   make bench-smoke  a tiny version (ml41 and blobs at 64x64, one frame, no timing assertions)
+#                     with the peer-alignment test; part of `make test`.
+# Packages: .ci/install-bench.sh. Code and details: tools/bench/.
+
+BENCH_DIR    := $(BUILD)/bench
+BENCH_CFLAGS := $(HOST_CFLAGS) -Itools/bench
+BENCH_COMMON := tools/bench/bench_common.c
+BENCH_HDRS   := tools/bench/bench_common.h $(wildcard src/*.h) $(wildcard host-sim/*.h)
+# VolPack is optional: its harness is built only where its header is installed.
+BENCH_VOLPACK := $(if $(wildcard /usr/include/volpack.h),$(BENCH_DIR)/volpack-bench)
+BENCH_TOOLS  := $(BENCH_DIR)/qvr-bench $(BENCH_DIR)/volconv $(BENCH_VOLPACK)
+
+.PHONY: bench bench-smoke bench-tools
+
+$(BENCH_DIR):
+	mkdir -p $@
+
+$(BENCH_DIR)/qvr-bench: tools/bench/qvr_bench.c $(BENCH_COMMON) $(BENCH_HDRS) $(HOST_LIB) $(CORE_LIB) | $(BENCH_DIR)
+	$(CC) $(BENCH_CFLAGS) $(HOST_LDFLAGS) tools/bench/qvr_bench.c $(BENCH_COMMON) $(HOST_LIB) $(CORE_LIB) \
+	  $(HOST_LIBS) -o $@
+
+$(BENCH_DIR)/volpack-bench: tools/bench/volpack_bench.c $(BENCH_COMMON) tools/bench/bench_common.h | $(BENCH_DIR)
+	$(CC) $(BENCH_CFLAGS) $(HOST_LDFLAGS) tools/bench/volpack_bench.c $(BENCH_COMMON) -lvolpack -lm -o $@
+
+$(BENCH_DIR)/volconv: tools/bench/volconv.c | $(BENCH_DIR)
+	$(CC) $(BENCH_CFLAGS) $(HOST_LDFLAGS) tools/bench/volconv.c -lz -lm -o $@
+
+bench-tools: $(BENCH_TOOLS)
+
+bench: $(BENCH_TOOLS)
+	tools/bench/run_bench.sh full $(BUILD)
+
+bench-smoke: $(BENCH_TOOLS)
+	tools/bench/run_bench.sh smoke $(BUILD)
+
+TEST_TARGETS += bench-smoke

@@ -1,0 +1,13 @@
+# The portable core: src/*.c -> $(BUILD)/core/*.o -> $(BUILD)/libqvr.a
+CORE_SRCS := $(wildcard src/*.c)
+CORE_OBJS := $(patsubst src/%.c,$(BUILD)/core/%.o,$(CORE_SRCS))
+CORE_LIB  := $(BUILD)/libqvr.a
+
+$(BUILD)/core/%.o: src/%.c $(wildcard src/*.h) | $(BUILD)/core
+	$(CC) $(CORE_CFLAGS) -c $< -o $@
+
+$(CORE_LIB): $(CORE_OBJS)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/core:
+	mkdir -p $@

@@ -1,0 +1,235 @@
+# mk/ports.mk - ports, cross builds and the nine-target tests (owner: ports helper, issue 3).
+#
+#   make TARGET=cortex-m4f     cross-build the core and the firmware test images for one target
+#                              (x86-64 aarch64 armhf s390x powerpc cortex-m4f cortex-m3 cortex-m0 rv32imc)
+#   make targets               the same for all nine
+#   make test-targets          golden scenes on all nine targets, byte-compared with the x86-64 host
+#   make test-integer-only     no floating point in the core: soft-float M0/M3 objects reference no
+#                              FP helper or libm; host cores built -mgeneral-regs-only have no FP insns
+#   make test-matrix           every feature configuration built for every target, tested on the host
+#   make size                  flash/RAM table per target and feature set, plus qvr_mem_required
+#   make bench-targets         instructions per frame and per sample on every emulated target
+#
+# Everything lands in $(BUILD)/targets/<target>/<config>/. Target builds never use SANFLAGS (the
+# sanitizers exist on the host only); the x86-64 "target" is the host build of the same test image.
+
+PORT_TARGETS := x86-64 aarch64 armhf s390x powerpc cortex-m4f cortex-m3 cortex-m0 rv32imc
+PORT_BAREMETAL := cortex-m4f cortex-m3 cortex-m0 rv32imc
+TGT := $(BUILD)/targets
+TGT_TOOLS := $(TGT)/tools
+TGT_VOL := $(TGT)/vol
+# Per-run QEMU limit: every image finishes in well under a second; a crashed or hung one must not
+# stall the suite (a locked-up Cortex-M spins until killed).
+PORT_TIMEOUT ?= 60
+
+# ---- toolchains and flags per target --------------------------------------------------------
+TCC_x86-64     := gcc
+TCC_aarch64    := aarch64-linux-gnu-gcc
+TCC_armhf      := arm-linux-gnueabihf-gcc
+TCC_s390x      := s390x-linux-gnu-gcc
+TCC_powerpc    := powerpc-linux-gnu-gcc
+TCC_cortex-m4f := arm-none-eabi-gcc
+TCC_cortex-m3  := arm-none-eabi-gcc
+TCC_cortex-m0  := arm-none-eabi-gcc
+TCC_rv32imc    := riscv64-unknown-elf-gcc
+
+TARCH_cortex-m4f := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+TARCH_cortex-m3  := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+TARCH_cortex-m0  := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft
+# -misa-spec=2.2 keeps the CSR instructions (rdcycle) in rv32imc; rv32imc_zicsr would pick a
+# 64-bit multilib and fail to link.
+TARCH_rv32imc    := -march=rv32imc -mabi=ilp32 -misa-spec=2.2 -mcmodel=medany
+
+TKIND_x86-64 := hosted
+TKIND_aarch64 := hosted
+TKIND_armhf := hosted
+TKIND_s390x := hosted
+TKIND_powerpc := hosted
+TKIND_cortex-m4f := cortex-m
+TKIND_cortex-m3 := cortex-m
+TKIND_cortex-m0 := cortex-m
+TKIND_rv32imc := riscv
+
+TBOARD_cortex-m4f := mps2
+TBOARD_cortex-m3  := mps2
+TBOARD_cortex-m0  := microbit
+TDEFS_cortex-m0   := -DPORT_CPU_HZ=16000000u
+
+# How each target's program is run (hosted: a command prefix; bare metal: QEMU up to -kernel).
+TRUN_x86-64  :=
+TRUN_aarch64 := qemu-aarch64 -L /usr/aarch64-linux-gnu
+TRUN_armhf   := qemu-arm -L /usr/arm-linux-gnueabihf
+TRUN_s390x   := qemu-s390x -L /usr/s390x-linux-gnu
+TRUN_powerpc := qemu-ppc -L /usr/powerpc-linux-gnu
+QEMU_SEMI := -nographic -monitor none -semihosting-config enable=on,target=native
+TRUN_cortex-m4f := qemu-system-arm -M mps2-an386 $(QEMU_SEMI) -serial none -kernel
+TRUN_cortex-m3  := qemu-system-arm -M mps2-an385 $(QEMU_SEMI) -serial none -kernel
+TRUN_cortex-m0  := qemu-system-arm -M microbit $(QEMU_SEMI) -serial none -kernel
+TRUN_rv32imc    := qemu-system-riscv32 -M virt -bios none $(QEMU_SEMI) -serial stdio -kernel
+
+PORT_SRCS_hosted   := port/host/port_host.c
+PORT_SRCS_common   := port/common/semihost.c port/common/port_semihost_frames.c port/common/mini_libc.c
+PORT_SRCS_cortex-m := port/cortex-m/startup.c port/cortex-m/port_cortex_m.c port/common/semihost_arm.S $(PORT_SRCS_common)
+PORT_SRCS_riscv    := port/riscv-virt/crt0.S port/riscv-virt/port_riscv_virt.c port/common/semihost_riscv.S $(PORT_SRCS_common)
+
+TLD_hosted   :=
+TLD_cortex-m  = -nostdlib -nostartfiles -Wl,--gc-sections -T port/cortex-m/cortex-m.ld -Lport/cortex-m/$(TBOARD_$(1)) -lgcc
+TLD_riscv    := -Wl,--no-warn-rwx-segments -nostdlib -nostartfiles -Wl,--gc-sections -T port/riscv-virt/riscv-virt.ld -lgcc
+TLDDEPS_cortex-m := port/cortex-m/cortex-m.ld port/cortex-m/mps2/board_memory.ld port/cortex-m/microbit/board_memory.ld
+TLDDEPS_riscv := port/riscv-virt/riscv-virt.ld
+TFREE_hosted   := -D_GNU_SOURCE
+TFREE_cortex-m := -ffreestanding -fno-builtin
+TFREE_riscv    := -ffreestanding -fno-builtin
+
+# ---- feature configurations (the build matrix) ----------------------------------------------
+PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER
+lc = $(shell echo $(1) | tr A-Z a-z)
+MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
+CFGDEF_default :=
+CFGDEF_minimal := $(foreach f,$(PORT_FEATURES),-DQVR_ENABLE_$(f)=0)
+$(foreach f,$(PORT_FEATURES),$(eval CFGDEF_no-$(call lc,$(f)) := -DQVR_ENABLE_$(f)=0))
+# Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
+# emission-absorption, front to back, orthographic, u8: the minimal set).
+SIZE_CONFIGS := os-full os-raycast
+CFGDEF_os-full :=
+CFGDEF_os-raycast := $(CFGDEF_minimal)
+CFGOPT_os-full := -Os
+CFGOPT_os-raycast := -Os
+ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS)
+TOPT_DEFAULT := -O2
+
+# The core's sources; until the lead's src/*.c exist, a placeholder lets the plumbing be tested.
+PORT_CORE_SRCS := $(if $(shell grep -l '^qvr_status qvr_render' $(CORE_SRCS) /dev/null),$(CORE_SRCS),$(wildcard tests/targets/placeholder_core.c))
+PORT_APP_SRCS := tests/targets/target_test.c tests/targets/scenes.c
+PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h $(wildcard src/*.h)
+VOLSETS := ml41 ml41u16 brain64
+# Warnings of the core build, without -Werror-worthy noise from the cross compilers' headers.
+PORT_WARN := -Wall -Wextra -Wshadow
+
+# ---- host tools: demo2raw (the host program's own demo generator) and vol2c ------------------
+$(TGT_TOOLS) $(TGT_VOL):
+	mkdir -p $@
+
+$(TGT_TOOLS)/vol2c: tools/vol2c.c | $(TGT_TOOLS)
+	gcc -std=c11 -O2 -Wall -Wextra $< -lm -o $@
+
+$(TGT_TOOLS)/demo2raw: tools/demo2raw.c host-sim/demo_volumes.c host-sim/demo_volumes.h | $(TGT_TOOLS)
+	gcc -std=c11 -O2 -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim tools/demo2raw.c host-sim/demo_volumes.c -lm -o $@
+
+$(TGT_TOOLS)/framecmp: tests/targets/framecmp.c | $(TGT_TOOLS)
+	gcc -std=c11 -O2 -Wall -Wextra $< -o $@
+
+INSN_PLUGIN := $(TGT_TOOLS)/libinsn_count.so
+$(INSN_PLUGIN): tests/targets/insn_count.c tests/targets/qemu_plugin_v1.h | $(TGT_TOOLS)
+	gcc -std=c11 -O2 -Wall -Wextra -shared -fPIC $< -o $@
+
+# ---- the volumes compiled into the firmware (generated on the host, identical for all) -------
+$(TGT_VOL)/ml41.raw: $(TGT_TOOLS)/demo2raw | $(TGT_VOL)
+	$(TGT_TOOLS)/demo2raw ml41 $@ >/dev/null
+$(TGT_VOL)/ml41.c: $(TGT_VOL)/ml41.raw $(TGT_TOOLS)/vol2c
+	$(TGT_TOOLS)/vol2c --input $< --dims 41,41,41 --name ml41 --symbol test_volume -o $@
+$(TGT_VOL)/ml41u16.c: $(TGT_VOL)/ml41.raw $(TGT_TOOLS)/vol2c
+	$(TGT_TOOLS)/vol2c --input $< --dims 41,41,41 --to-u16 --name ml41u16 --symbol test_volume -o $@
+$(TGT_VOL)/brainsmall.den: tests/targets/fetch_brainsmall.sh | $(TGT_VOL)
+	tests/targets/fetch_brainsmall.sh $@
+# brainsmall.den 128x128x84 averaged 2x2x2 -> 64x64x42 (172 KB: fits the micro:bit's 256 KiB flash).
+$(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(TGT_TOOLS)/vol2c
+	$(TGT_TOOLS)/vol2c --input $< --dims 128,128,84 --offset 62 --downsample 2 --name brain64 --symbol test_volume -o $@
+
+.SECONDARY: $(TGT_VOL)/ml41.raw $(TGT_VOL)/brainsmall.den $(foreach v,$(VOLSETS),$(TGT_VOL)/$(v).c)
+
+# ---- per (target, config) rules ---------------------------------------------------------------
+# $(1) target, $(2) config. Objects: $(TGT)/$(1)/$(2)/obj/<source path>.o
+define PORT_TARGET_RULES
+TD_$(1)_$(2) := $(TGT)/$(1)/$(2)
+TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2))
+TCORE_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$$(PORT_CORE_SRCS))
+TPORT_OBJS_$(1)_$(2) := $$(patsubst %,$(TGT)/$(1)/$(2)/obj/%.o,$$(basename $$(PORT_SRCS_$(TKIND_$(1)))))
+TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS))
+
+# The core: freestanding C99, exactly as the host's mk/core.mk builds it (plus the target's flags).
+$(TGT)/$(1)/$(2)/obj/src/%.o: src/%.c $$(wildcard src/*.h)
+	@mkdir -p $$(@D)
+	$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
+$(TGT)/$(1)/$(2)/obj/tests/targets/placeholder_core.o: tests/targets/placeholder_core.c src/qvr.h
+	@mkdir -p $$(@D)
+	$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
+# Port, test image and volumes.
+$(TGT)/$(1)/$(2)/obj/%.o: %.c $(PORT_APP_HDRS)
+	@mkdir -p $$(@D)
+	$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) $(TFREE_$(TKIND_$(1))) -DQVR_TARGET_NAME='"$(1)"' -Isrc -Iport -Iport/common -Itests/targets -c $$< -o $$@
+$(TGT)/$(1)/$(2)/obj/%.o: %.S
+	@mkdir -p $$(@D)
+	$(TCC_$(1)) $(TARCH_$(1)) -c $$< -o $$@
+$(TGT)/$(1)/$(2)/obj/vol/%.o: $(TGT_VOL)/%.c src/qvr.h
+	@mkdir -p $$(@D)
+	$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(TFREE_$(TKIND_$(1))) -Isrc -c $$< -o $$@
+
+$(TGT)/$(1)/$(2)/libqvr.a: $$(TCORE_OBJS_$(1)_$(2))
+	rm -f $$@ && $(patsubst %gcc,%ar,$(TCC_$(1))) rcs $$@ $$^
+
+$(TGT)/$(1)/$(2)/qvr_test_%.elf: $$(TAPP_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/%.o $(TGT)/$(1)/$(2)/libqvr.a $(TLDDEPS_$(TKIND_$(1)))
+	$(TCC_$(1)) $(TARCH_$(1)) -g -o $$@ $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/$$*.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/libqvr.a $(call TLD_$(TKIND_$(1)),$(1)) -Wl,-Map=$$@.map
+
+TIMAGES_$(1)_$(2) := $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/qvr_test_$(v).elf)
+.SECONDARY: $$(TCORE_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $$(TAPP_OBJS_$(1)_$(2)) $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/obj/vol/$(v).o)
+endef
+
+$(foreach t,$(PORT_TARGETS),$(foreach c,$(ALL_CONFIGS),$(eval $(call PORT_TARGET_RULES,$(t),$(c)))))
+
+.PHONY: targets test-targets test-integer-only test-matrix size bench-targets $(addprefix target-,$(PORT_TARGETS))
+$(foreach t,$(PORT_TARGETS),$(eval target-$(t): $$(TIMAGES_$(t)_default)))
+targets: $(addprefix target-,$(PORT_TARGETS))
+
+# `make TARGET=cortex-m4f` builds that target instead of the host program.
+ifdef TARGET
+ifeq ($(filter $(TARGET),$(PORT_TARGETS)),)
+$(error TARGET=$(TARGET) is not one of: $(PORT_TARGETS))
+endif
+.DEFAULT_GOAL := target-$(TARGET)
+endif
+
+# Shell snippets the scripts use to run one target's program.
+port_run_env = $(foreach t,$(PORT_TARGETS),TRUN_$(subst -,_,$(t))='$(TRUN_$(t))' TKIND_$(subst -,_,$(t))=$(TKIND_$(t)))
+
+# ---- make test-targets ----------------------------------------------------------------------
+test-targets: targets $(TGT_TOOLS)/framecmp
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/run.sh $(TGT) default $(TGT_TOOLS)/framecmp "$(PORT_TARGETS)" "$(VOLSETS)"
+TEST_TARGETS += test-targets
+
+# ---- make test-integer-only -----------------------------------------------------------------
+# Soft-float Cortex-M0/M3 core objects, and host cores built with -mgeneral-regs-only.
+INTONLY_DIR := $(TGT)/integer-only
+INTONLY_X86_OBJS := $(patsubst %.c,$(INTONLY_DIR)/x86-64/%.o,$(PORT_CORE_SRCS))
+INTONLY_A64_OBJS := $(patsubst %.c,$(INTONLY_DIR)/aarch64/%.o,$(PORT_CORE_SRCS))
+$(INTONLY_DIR)/x86-64/%.o: %.c $(wildcard src/*.h)
+	@mkdir -p $(@D)
+	gcc -std=c99 -O2 -mgeneral-regs-only -ffreestanding -fno-builtin -Isrc -c $< -o $@
+$(INTONLY_DIR)/aarch64/%.o: %.c $(wildcard src/*.h)
+	@mkdir -p $(@D)
+	aarch64-linux-gnu-gcc -std=c99 -O2 -mgeneral-regs-only -ffreestanding -fno-builtin -Isrc -c $< -o $@
+test-integer-only: $(TCORE_OBJS_cortex-m0_default) $(TCORE_OBJS_cortex-m3_default) $(TCORE_OBJS_cortex-m0_os-full) $(INTONLY_X86_OBJS) $(INTONLY_A64_OBJS)
+	@sh tests/targets/check_integer_only.sh \
+	  "$(TCORE_OBJS_cortex-m0_default) $(TCORE_OBJS_cortex-m0_os-full)" "$(TCORE_OBJS_cortex-m3_default)" \
+	  "$(INTONLY_X86_OBJS)" "$(INTONLY_A64_OBJS)"
+TEST_TARGETS += test-integer-only
+
+# ---- make test-matrix -----------------------------------------------------------------------
+MATRIX_LIBS := $(foreach t,$(PORT_TARGETS),$(foreach c,$(MATRIX_CONFIGS),$(TGT)/$(t)/$(c)/libqvr.a))
+MATRIX_HOST_IMAGES := $(foreach c,$(MATRIX_CONFIGS),$(TIMAGES_x86-64_$(c)))
+# The bare-metal images link the whole core for every configuration (catches a feature set that
+# does not link); the hosted cross targets build the library.
+MATRIX_FW_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(MATRIX_CONFIGS),$(TIMAGES_$(t)_$(c))))
+test-matrix: $(MATRIX_LIBS) $(MATRIX_HOST_IMAGES) $(MATRIX_FW_IMAGES)
+	@sh tests/targets/matrix.sh $(TGT) "$(MATRIX_CONFIGS)" "$(VOLSETS)" "$(PORT_TARGETS)"
+TEST_TARGETS += test-matrix
+
+# ---- make size ------------------------------------------------------------------------------
+SIZE_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(SIZE_CONFIGS),$(TIMAGES_$(t)_$(c))))
+SIZE_LIBS := $(foreach t,$(PORT_TARGETS),$(foreach c,$(SIZE_CONFIGS),$(TGT)/$(t)/$(c)/libqvr.a))
+size: $(SIZE_LIBS) $(SIZE_IMAGES) $(TIMAGES_cortex-m4f_default) $(TIMAGES_x86-64_default)
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/size.sh $(TGT) "$(PORT_TARGETS)" "$(SIZE_CONFIGS)" "$(VOLSETS)"
+
+# ---- make bench-targets ---------------------------------------------------------------------
+bench-targets: targets $(INSN_PLUGIN)
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/bench.sh $(TGT) $(INSN_PLUGIN) "$(PORT_TARGETS)" "$(VOLSETS)"

@@ -1,0 +1,258 @@
+/*
+ * qvr.h - public API of the qvr fixed-point direct volume rendering core.
+ *
+ * Freestanding C99: only <stdint.h>, <stddef.h>, <stdbool.h>. Integer arithmetic only, no
+ * allocation (the caller hands in working memory, sized by qvr_mem_required()), no I/O.
+ *
+ * Fixed-point notation (CMSIS style): Qm.n is a signed value with m integer bits (sign included)
+ * and n fraction bits; UQm.n is unsigned. A Q16.16 value x stands for x / 65536.
+ *
+ * Coordinate conventions (shared with the host program and the double-precision reference):
+ *  - World space: voxel (i,j,k) has its centre at ((i-(nx-1)/2)*sx, (j-(ny-1)/2)*sy,
+ *    (k-(nz-1)/2)*sz). The field is the trilinear interpolant of the voxel centres; the domain is
+ *    the box spanned by the voxel centres; outside it the volume is empty.
+ *  - R, the bounding-sphere radius, is 0.5*sqrt(sum(((n_a-1)*s_a)^2)); when that is 0 (a single
+ *    voxel) R = 0.5*max(s_a). Camera distances and view heights are given in multiples of R so that
+ *    any volume size fits the fixed-point camera formats.
+ *  - Orbit camera: target at the origin, up = +Z, eye = d*(cos e sin a, -cos e cos a, sin e).
+ *    forward = -eye/|eye|, right = normalize(forward x Z) (at e = +-90: (cos a, sin a, 0)),
+ *    up = right x forward. Pixel (px,py), (0,0) top-left: u = 2(px+0.5)/W - 1, v = 1 - 2(py+0.5)/H.
+ *    Orthographic: ray origin eye + u*(Hv*W/H)/2*right + v*(Hv/2)*up, direction forward.
+ *    Perspective: origin eye, direction forward + u*tan(fov/2)*(W/H)*right + v*tan(fov/2)*up.
+ *  - Emission-absorption: sigma(s) = -ln(1 - alpha_TF(f(s))) / unit_distance, emitted colour
+ *    c_TF * sigma (premultiplied); I = int c sigma exp(-int sigma) ds + bg * exp(-tau_total).
+ *    alpha_TF is clamped to at most 1 - 2^-16 (sigma <= 16 ln 2 per unit distance), in the core and
+ *    in the reference alike. Distances s are in unit distances (cfg.unit_distance times the
+ *    smallest spacing).
+ *  - Sabella: rho = f / f_max (f_max = 255 for u8, 65535 for u16), g = rho^gamma, extinction
+ *    sigma = min(tau*g, 16 ln 2) per unit distance (the same clamp as above), emission sigma/tau,
+ *    so B = int (sigma/tau) exp(-int sigma) ds = (1 - T)/tau, T = exp(-int sigma): Sabella's
+ *    B = int g exp(-tau int g) ds wherever tau*g <= 16 ln 2. Output: grey premultiplied colour
+ *    min(B, 1) in r, g and b, alpha = 1 - T; composited as min(1, grey + bg*T).
+ *  - MIP: m = max of f along the ray inside the domain; output colour c_TF(m)*a_TF(m), alpha
+ *    a_TF(m) (no length correction); rays that miss the domain give 0.
+ *  - Composited output x = C + bg*(1 - A) per channel; 8-bit output is round(255 x).
+ */
+#ifndef QVR_H
+#define QVR_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "qvr_config.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Q16.16 signed fixed point: value = raw / 65536. */
+typedef int32_t qvr_q16;
+#define QVR_Q16_ONE ((qvr_q16)65536)
+
+/** Status codes. Every public function returns one; QVR_OK is 0. */
+typedef enum {
+    QVR_OK = 0,
+    QVR_ERR_NULL,       /**< a required pointer argument is NULL */
+    QVR_ERR_DIMS,       /**< a volume dimension is 0 or above QVR_MAX_DIM */
+    QVR_ERR_SPACING,    /**< a voxel spacing is not in (0, QVR_MAX_SPACING] */
+    QVR_ERR_VOXEL_TYPE, /**< unknown voxel type */
+    QVR_ERR_IMAGE_SIZE, /**< image width or height is 0 or above QVR_MAX_IMAGE_DIM */
+    QVR_ERR_STRIP,      /**< strip height is 0 or taller than the image */
+    QVR_ERR_FORMAT,     /**< unknown pixel format */
+    QVR_ERR_CAMERA,     /**< degenerate camera: fov not in [1,170] degrees, view height <= 0 */
+    QVR_ERR_TF,         /**< transfer function: no points, values not ascending, channel > 1 */
+    QVR_ERR_PARAM,      /**< other parameter out of range (step, ert, gamma, tau, method...) */
+    QVR_ERR_MEM,        /**< working memory too small */
+    QVR_ERR_STATE,      /**< call order: render before init or before a transfer function */
+    QVR_ERR_SINK_ABORT  /**< the sink returned false; rendering stopped */
+} qvr_status;
+
+/** Voxel storage types. u16 voxels are in the target's native byte order. */
+typedef enum { QVR_VOXEL_U8 = 0, QVR_VOXEL_U16 = 1 } qvr_voxel_type;
+
+/**
+ * A volume in caller memory: voxel (i,j,k) is at index i + nx*(j + ny*k).
+ * spacing[]: world units per voxel step along x, y, z, Q16.16, in (0, QVR_MAX_SPACING], with
+ * largest / smallest <= QVR_MAX_ANISOTROPY.
+ */
+typedef struct {
+    const void *voxels;
+    qvr_voxel_type type;
+    uint32_t nx, ny, nz;   /**< 1..QVR_MAX_DIM each */
+    qvr_q16 spacing[3];
+} qvr_volume;
+
+/**
+ * One transfer-function control point. The TF is piecewise linear between points (ascending by
+ * value) and constant beyond the end points.
+ * value: voxel value as the core sees it, UQ24.8 (0..255 for u8, 0..65535 for u16, times 256).
+ * r, g, b, a: UQ16.16 in [0, 65536] (65536 = 1.0). a is opacity per unit distance.
+ */
+typedef struct {
+    uint32_t value;
+    uint32_t r, g, b, a;
+} qvr_tf_point;
+
+typedef enum { QVR_ORTHOGRAPHIC = 0, QVR_PERSPECTIVE = 1 } qvr_projection;
+
+/**
+ * Orbit camera, all Q16.16.
+ * azimuth_deg, elevation_deg: degrees, any value (reduced modulo 360).
+ * distance_r: eye distance from the target in multiples of R; 0 = default
+ *   (perspective: 1/sin(fov/2), so the bounding sphere just fits; orthographic: 2).
+ *   Must be in (0, 32767] otherwise (an eye exactly at the target is QVR_ERR_CAMERA).
+ * fov_deg: perspective vertical field of view in [1, 170]; 0 = default 30.
+ * view_height_r: orthographic view height in multiples of R, (0, 1024]; 0 = default 2 (the
+ *   sphere's diameter).
+ */
+typedef struct {
+    qvr_projection projection;
+    qvr_q16 azimuth_deg;
+    qvr_q16 elevation_deg;
+    qvr_q16 distance_r;
+    qvr_q16 fov_deg;
+    qvr_q16 view_height_r;
+} qvr_camera;
+
+typedef enum {
+    QVR_METHOD_EMISSION_ABSORPTION = 0, /**< Levoy classification + emission-absorption */
+    QVR_METHOD_SABELLA = 1,             /**< Sabella: B = int rho^g exp(-tau int rho^g) */
+    QVR_METHOD_MIP = 2                  /**< maximum intensity projection through the TF */
+} qvr_method;
+
+typedef enum {
+    QVR_INTEGRATE_UNIFORM = 0, /**< uniform steps, trilinear samples, midpoint rule */
+    QVR_INTEGRATE_CELL = 1     /**< per DDA cell segment, pre-integrated linear interpolant */
+} qvr_integration;
+
+typedef enum { QVR_ORDER_FRONT_TO_BACK = 0, QVR_ORDER_BACK_TO_FRONT = 1 } qvr_order;
+
+typedef enum {
+    QVR_PIXEL_GRAY8 = 0,  /**< 1 byte: round(255 * Y), Y = BT.601 luma of the composited colour */
+    QVR_PIXEL_RGB565 = 1, /**< uint16_t, native endian: R5 G6 B5, round(31r) round(63g) round(31b) */
+    QVR_PIXEL_RGB888 = 2, /**< 3 bytes R, G, B: round(255 x) */
+    QVR_PIXEL_RGBA16 = 3  /**< 4 x uint16_t native endian, premultiplied volume colour and alpha
+                               (no background), round(65535 x) */
+} qvr_pixel_format;
+
+/** Render configuration. Defaults: qvr_config_default(). */
+typedef struct {
+    uint32_t width, height;     /**< 1..QVR_MAX_IMAGE_DIM */
+    uint32_t strip_rows;        /**< rows per strip handed to the sink, 1..height */
+    qvr_pixel_format format;
+    bool dither;                /**< ordered 4x4 dithering, RGB565 only */
+    uint16_t background[3];     /**< background colour, UQ0.16 with 65535 = 1.0 */
+    qvr_method method;
+    qvr_integration integration;
+    qvr_order order;
+    qvr_q16 step;               /**< uniform sample spacing in units of the smallest voxel
+                                     spacing, [1/1024, 4] (raw [64, 262144]) */
+    qvr_q16 unit_distance;      /**< opacity unit distance in multiples of the smallest spacing,
+                                     [1/16, 1024]; 0 = default 1 */
+    uint32_t ert;               /**< early ray termination: stop once accumulated opacity >= ert,
+                                     UQ16.16 in (0, 65536]; 65536 = never stop early.
+                                     Default QVR_ERT_DEFAULT. Front-to-back only. */
+    bool leap;                  /**< leap whole transparent blocks (default true) */
+    qvr_q16 sabella_gamma;      /**< Sabella exponent gamma, [0.1, 8] */
+    qvr_q16 sabella_tau;        /**< Sabella extinction tau per unit distance, [1e-3, 1e3] */
+} qvr_render_config;
+
+/**
+ * Default early-termination threshold: 1 - 2^-9 (UQ16.16 65408). The light it neglects is
+ * below the remaining transmittance 2^-9 < 1/510, half an 8-bit LSB. VTK's 0.992 leaves up to
+ * 0.008 = 2 LSB.
+ */
+#define QVR_ERT_DEFAULT ((uint32_t)(65536 - 128))
+
+/** Render statistics, filled by qvr_render() (counts for the whole frame). */
+typedef struct {
+    uint32_t rays_cast;        /**< rays that entered the volume's box */
+    uint32_t pixels_skipped;   /**< pixels outside the projected bounding box: no ray cast */
+    uint64_t samples;          /**< uniform samples or cell segments integrated */
+    uint64_t cells_visited;    /**< DDA cells entered (including those of empty blocks walked) */
+    uint64_t blocks_leapt;     /**< transparent blocks crossed without visiting their cells */
+    uint32_t rays_terminated_early;
+} qvr_stats;
+
+/**
+ * The sink receives each finished strip: rows [y0, y0+rows) of the image, pixels in the
+ * configured format, stride_bytes between rows. Return false to abort the frame.
+ */
+typedef bool (*qvr_sink_fn)(void *user, uint32_t y0, uint32_t rows, const void *pixels,
+                            size_t stride_bytes);
+
+/**
+ * Rendering context. The caller owns its storage (a static or a stack variable); its fields are
+ * private to the core and are set by qvr_init() and qvr_set_tf(). The large data (min-max
+ * blocks, TF tables, strip buffer) live in the caller's working memory, not here.
+ */
+typedef struct qvr_context {
+    uint32_t magic;                /* QVR__MAGIC after a successful qvr_init */
+    bool tf_ready;
+    qvr_volume vol;
+    qvr_render_config cfg;
+    uint32_t nblk[3];              /* min-max blocks per axis */
+    uint16_t *block_minmax;        /* min, max voxel value per block (voxels of its cells) */
+    uint8_t *block_empty;          /* 1 bit per block: no opacity anywhere in the block */
+    uint32_t tf_log2;              /* log2 of the TF table's intervals: 8 (u8) or QVR_TF16_LOG2 */
+    uint32_t value_shift;          /* voxel value >> value_shift = table position */
+    uint32_t *tf_sigma;            /* extinction per unit distance, UQ4.28, N+1 entries */
+    uint16_t *tf_color;            /* r, g, b per entry, UQ1.15 */
+    uint16_t *tf_alpha;            /* TF opacity per entry, UQ0.16 (MIP output) */
+    uint32_t *tf_sigma_int;        /* integral of sigma over table positions (cell scheme) */
+    uint32_t *tf_color_int;        /* integral of c*sigma, 3 per entry (cell scheme) */
+    uint32_t int_frac_bits;        /* fraction bits of the two integrals: 28 - tf_log2 */
+    uint8_t *strip;                /* strip buffer: width * strip_rows pixels */
+    uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
+} qvr_context;
+
+/** A config with documented defaults for a width x height image. */
+qvr_render_config qvr_config_default(uint32_t width, uint32_t height);
+
+/** A camera with documented defaults (orthographic, azimuth 0, elevation 0). */
+qvr_camera qvr_camera_default(void);
+
+/** Checks a volume description: QVR_OK or the first problem found. */
+qvr_status qvr_volume_check(const qvr_volume *vol);
+
+/**
+ * Bytes of working memory qvr_init() needs for this volume and configuration (min-max blocks,
+ * transfer-function tables, strip buffer). Returns 0 if the arguments are invalid.
+ */
+size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg);
+
+/** Size of qvr_context, for callers that place it in raw memory. */
+size_t qvr_context_size(void);
+
+/**
+ * Prepares a context: checks the volume and configuration, lays out mem (which must stay valid
+ * and untouched while the context is used) and builds the min-max block structure.
+ */
+qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volume *vol,
+                    const qvr_render_config *cfg);
+
+/**
+ * Sets the transfer function: builds the lookup and pre-integration tables and the
+ * transparent-block flags. n points, 1..QVR_MAX_TF_POINTS, ascending values.
+ */
+qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *points, size_t n);
+
+/**
+ * Renders one frame with the camera; calls sink once per strip, top strip first.
+ * stats may be NULL.
+ */
+qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink, void *user,
+                      qvr_stats *stats);
+
+/** Bytes per pixel of a format (0 for an unknown one). */
+uint32_t qvr_pixel_bytes(qvr_pixel_format format);
+
+/** A short English name of a status, for messages. */
+const char *qvr_status_str(qvr_status s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QVR_H */

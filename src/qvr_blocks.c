@@ -1,0 +1,68 @@
+/*
+ * qvr_blocks.c - the min-max block structure and its transparent-block flags.
+ *
+ * Block (bx,by,bz) holds the cells [bx*B, bx*B+B) x ... (B = 2^QVR_BLOCK_LOG2), so it spans the
+ * voxels [bx*B, bx*B+B] on each axis (clipped to the volume): every trilinear sample taken inside
+ * one of its cells lies within [min, max] of those voxels. A block is transparent when the
+ * transfer function's extinction is zero over all of [min, max]; then no sample in it can add
+ * anything, and a ray leaps the whole block at once, with exactly the same result as walking it.
+ */
+#include "qvr_internal.h"
+
+static uint32_t qvr__voxel(const qvr_volume *v, size_t idx)
+{
+    if (v->type == QVR_VOXEL_U8) return ((const uint8_t *)v->voxels)[idx];
+    return ((const uint16_t *)v->voxels)[idx];
+}
+
+void qvr__blocks_build(qvr_context *ctx)
+{
+    const qvr_volume *v = &ctx->vol;
+    const uint32_t n[3] = {v->nx, v->ny, v->nz};
+    uint16_t *mm = ctx->block_minmax;
+    size_t b = 0;
+    for (uint32_t bz = 0; bz < ctx->nblk[2]; bz++)
+        for (uint32_t by = 0; by < ctx->nblk[1]; by++)
+            for (uint32_t bx = 0; bx < ctx->nblk[0]; bx++, b++) {
+                const uint32_t lo[3] = {bx << QVR_BLOCK_LOG2, by << QVR_BLOCK_LOG2,
+                                        bz << QVR_BLOCK_LOG2};
+                uint32_t hi[3];
+                for (int a = 0; a < 3; a++) {
+                    hi[a] = lo[a] + QVR__BLOCK;
+                    if (hi[a] > n[a] - 1) hi[a] = n[a] - 1;
+                }
+                uint32_t vmin = 0xFFFFu, vmax = 0;
+                for (uint32_t z = lo[2]; z <= hi[2]; z++)
+                    for (uint32_t y = lo[1]; y <= hi[1]; y++) {
+                        size_t row = ((size_t)z * n[1] + y) * n[0];
+                        for (uint32_t x = lo[0]; x <= hi[0]; x++) {
+                            uint32_t val = qvr__voxel(v, row + x);
+                            if (val < vmin) vmin = val;
+                            if (val > vmax) vmax = val;
+                        }
+                    }
+                mm[2 * b] = (uint16_t)vmin;
+                mm[2 * b + 1] = (uint16_t)vmax;
+            }
+}
+
+void qvr__blocks_classify(qvr_context *ctx)
+{
+    /* nonzero_prefix[i] = number of table entries j < i with sigma_j > 0. The TF is linear
+     * between entries, so sigma is zero over [min, max] iff the entries from floor(min) to
+     * ceil(max) (table positions) are all zero. */
+    const uint32_t entries = (1u << ctx->tf_log2) + 1u;
+    uint32_t *pre = ctx->nonzero_prefix;
+    pre[0] = 0;
+    for (uint32_t i = 0; i < entries; i++) pre[i + 1] = pre[i] + (ctx->tf_sigma[i] != 0);
+    size_t blocks = (size_t)ctx->nblk[0] * ctx->nblk[1] * ctx->nblk[2];
+    const uint32_t sh = ctx->value_shift;
+    for (size_t b = 0; b < blocks; b++) {
+        uint32_t lo = ctx->block_minmax[2 * b] >> sh;
+        uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
+        if (hi > entries - 1) hi = entries - 1;
+        bool empty = pre[hi + 1] == pre[lo];
+        if (empty) ctx->block_empty[b >> 3] |= (uint8_t)(1u << (b & 7));
+        else ctx->block_empty[b >> 3] &= (uint8_t)~(1u << (b & 7));
+    }
+}

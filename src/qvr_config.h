@@ -1,0 +1,84 @@
+/*
+ * qvr_config.h - compile-time configuration of the qvr core, with documented defaults.
+ * Override any of these with -D on the compiler command line (or a qvr_config_user.h included
+ * before this file by defining QVR_CONFIG_USER).
+ */
+#ifndef QVR_CONFIG_H
+#define QVR_CONFIG_H
+
+#ifdef QVR_CONFIG_USER
+#include "qvr_config_user.h"
+#endif
+
+/** Largest volume dimension per axis. Index-space positions are Q16.16, so at most 16384. */
+#ifndef QVR_MAX_DIM
+#define QVR_MAX_DIM 2048
+#endif
+
+/** Largest image width or height. */
+#ifndef QVR_MAX_IMAGE_DIM
+#define QVR_MAX_IMAGE_DIM 4096
+#endif
+
+/** Largest voxel spacing in world units (Q16.16 holds up to 32767). */
+#ifndef QVR_MAX_SPACING
+#define QVR_MAX_SPACING 10000
+#endif
+
+/** Largest ratio of the largest to the smallest voxel spacing (at most 4096). */
+#ifndef QVR_MAX_ANISOTROPY
+#define QVR_MAX_ANISOTROPY 4096
+#endif
+
+/** Most transfer-function control points accepted by qvr_set_tf(). */
+#ifndef QVR_MAX_TF_POINTS
+#define QVR_MAX_TF_POINTS 256
+#endif
+
+/** log2 of the edge of a min-max block in cells (3: blocks of 8^3 cells). 1..5. */
+#ifndef QVR_BLOCK_LOG2
+#define QVR_BLOCK_LOG2 3
+#endif
+
+/** log2 of the number of TF table intervals for u16 volumes (12: 4096 intervals of 16 values). */
+#ifndef QVR_TF16_LOG2
+#define QVR_TF16_LOG2 12
+#endif
+
+/* Optional features: 1 = built, 0 = left out (the matching call returns QVR_ERR_PARAM). */
+#ifndef QVR_ENABLE_U16
+#define QVR_ENABLE_U16 1          /**< u16 volumes */
+#endif
+#ifndef QVR_ENABLE_CELL
+#define QVR_ENABLE_CELL 1         /**< per-cell pre-integrated scheme */
+#endif
+#ifndef QVR_ENABLE_MIP
+#define QVR_ENABLE_MIP 1          /**< maximum intensity projection */
+#endif
+#ifndef QVR_ENABLE_SABELLA
+#define QVR_ENABLE_SABELLA 1      /**< Sabella's model */
+#endif
+#ifndef QVR_ENABLE_B2F
+#define QVR_ENABLE_B2F 1          /**< back-to-front compositing */
+#endif
+#ifndef QVR_ENABLE_PERSPECTIVE
+#define QVR_ENABLE_PERSPECTIVE 1  /**< perspective camera */
+#endif
+#ifndef QVR_ENABLE_DITHER
+#define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
+#endif
+
+/**
+ * 1 when the target multiplies 32x32->64 in one instruction (Cortex-M3/M4 UMULL, RISC-V MULHU,
+ * every 64-bit host). 0 (Cortex-M0) computes the same exact products from 16-bit halves, so no
+ * __aeabi_lmul call is made; results are bit-identical either way.
+ */
+#ifndef QVR_HAVE_MUL64
+#if defined(__ARM_ARCH_6M__) || (defined(__ARM_ARCH) && __ARM_ARCH < 7 && !defined(__aarch64__) && defined(__thumb__) && !defined(__thumb2__))
+#define QVR_HAVE_MUL64 0
+#else
+#define QVR_HAVE_MUL64 1
+#endif
+#endif
+
+#endif /* QVR_CONFIG_H */

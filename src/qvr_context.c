@@ -1,0 +1,210 @@
+/*
+ * qvr_context.c - configuration defaults, argument checks, working-memory layout, qvr_init.
+ */
+#include "qvr_internal.h"
+
+qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
+{
+    qvr_render_config c;
+    c.width = width;
+    c.height = height;
+    c.strip_rows = height < 16 ? (height ? height : 1) : 16;
+    c.format = QVR_PIXEL_RGB888;
+    c.dither = false;
+    c.background[0] = c.background[1] = c.background[2] = 0;
+    c.method = QVR_METHOD_EMISSION_ABSORPTION;
+    c.integration = QVR_INTEGRATE_UNIFORM;
+    c.order = QVR_ORDER_FRONT_TO_BACK;
+    c.step = QVR_Q16_ONE;
+    c.unit_distance = 0;
+    c.ert = QVR_ERT_DEFAULT;
+    c.leap = true;
+    c.sabella_gamma = QVR_Q16_ONE;
+    c.sabella_tau = QVR_Q16_ONE;
+    return c;
+}
+
+qvr_camera qvr_camera_default(void)
+{
+    qvr_camera c;
+    c.projection = QVR_ORTHOGRAPHIC;
+    c.azimuth_deg = 0;
+    c.elevation_deg = 0;
+    c.distance_r = 0;
+    c.fov_deg = 0;
+    c.view_height_r = 0;
+    return c;
+}
+
+uint32_t qvr_pixel_bytes(qvr_pixel_format f)
+{
+    switch (f) {
+    case QVR_PIXEL_GRAY8: return 1;
+    case QVR_PIXEL_RGB565: return 2;
+    case QVR_PIXEL_RGB888: return 3;
+    case QVR_PIXEL_RGBA16: return 8;
+    default: return 0;
+    }
+}
+
+const char *qvr_status_str(qvr_status s)
+{
+    switch (s) {
+    case QVR_OK: return "ok";
+    case QVR_ERR_NULL: return "a required pointer is NULL";
+    case QVR_ERR_DIMS: return "volume dimensions out of range";
+    case QVR_ERR_SPACING: return "voxel spacing out of range";
+    case QVR_ERR_VOXEL_TYPE: return "unknown voxel type";
+    case QVR_ERR_IMAGE_SIZE: return "image size out of range";
+    case QVR_ERR_STRIP: return "strip height out of range";
+    case QVR_ERR_FORMAT: return "unknown pixel format";
+    case QVR_ERR_CAMERA: return "degenerate camera";
+    case QVR_ERR_TF: return "invalid transfer function";
+    case QVR_ERR_PARAM: return "parameter out of range or feature not built";
+    case QVR_ERR_MEM: return "working memory too small";
+    case QVR_ERR_STATE: return "call order (init and transfer function first)";
+    case QVR_ERR_SINK_ABORT: return "the sink aborted the frame";
+    default: return "unknown status";
+    }
+}
+
+qvr_status qvr_volume_check(const qvr_volume *v)
+{
+    if (!v || !v->voxels) return QVR_ERR_NULL;
+    if (v->type != QVR_VOXEL_U8 && v->type != QVR_VOXEL_U16) return QVR_ERR_VOXEL_TYPE;
+#if !QVR_ENABLE_U16
+    if (v->type == QVR_VOXEL_U16) return QVR_ERR_VOXEL_TYPE;
+#endif
+    if (v->nx < 1 || v->ny < 1 || v->nz < 1 || v->nx > QVR_MAX_DIM || v->ny > QVR_MAX_DIM ||
+        v->nz > QVR_MAX_DIM)
+        return QVR_ERR_DIMS;
+    int32_t lo = INT32_MAX, hi = 0;
+    for (int a = 0; a < 3; a++) {
+        if (v->spacing[a] <= 0 || v->spacing[a] > (int32_t)QVR_MAX_SPACING * 65536 - 1)
+            return QVR_ERR_SPACING;
+        if (v->spacing[a] < lo) lo = v->spacing[a];
+        if (v->spacing[a] > hi) hi = v->spacing[a];
+    }
+    if ((int64_t)hi > (int64_t)lo * QVR_MAX_ANISOTROPY) return QVR_ERR_SPACING;
+    return QVR_OK;
+}
+
+static qvr_status qvr__config_check(const qvr_render_config *c)
+{
+    if (c->width < 1 || c->height < 1 || c->width > QVR_MAX_IMAGE_DIM ||
+        c->height > QVR_MAX_IMAGE_DIM)
+        return QVR_ERR_IMAGE_SIZE;
+    if (c->strip_rows < 1 || c->strip_rows > c->height) return QVR_ERR_STRIP;
+    if (qvr_pixel_bytes(c->format) == 0) return QVR_ERR_FORMAT;
+    if (c->method > QVR_METHOD_MIP || c->integration > QVR_INTEGRATE_CELL ||
+        c->order > QVR_ORDER_BACK_TO_FRONT)
+        return QVR_ERR_PARAM;
+#if !QVR_ENABLE_CELL
+    if (c->integration == QVR_INTEGRATE_CELL) return QVR_ERR_PARAM;
+#endif
+#if !QVR_ENABLE_MIP
+    if (c->method == QVR_METHOD_MIP) return QVR_ERR_PARAM;
+#endif
+#if !QVR_ENABLE_SABELLA
+    if (c->method == QVR_METHOD_SABELLA) return QVR_ERR_PARAM;
+#endif
+#if !QVR_ENABLE_B2F
+    if (c->order == QVR_ORDER_BACK_TO_FRONT) return QVR_ERR_PARAM;
+#endif
+#if !QVR_ENABLE_DITHER
+    if (c->dither) return QVR_ERR_PARAM;
+#endif
+    if (c->step < 64 || c->step > 4 * 65536) return QVR_ERR_PARAM;
+    if (c->unit_distance != 0 && (c->unit_distance < 4096 || c->unit_distance > 1024 * 65536))
+        return QVR_ERR_PARAM;
+    if (c->ert == 0 || c->ert > 65536) return QVR_ERR_PARAM;
+    if (c->method == QVR_METHOD_SABELLA &&
+        (c->sabella_gamma < 6554 || c->sabella_gamma > 8 * 65536 || c->sabella_tau < 66 ||
+         c->sabella_tau > 1000 * 65536))
+        return QVR_ERR_PARAM;
+    return QVR_OK;
+}
+
+/* Sub-buffer sizes, each rounded up to 8 bytes. */
+typedef struct {
+    size_t minmax, empty, sigma, color, alpha, sigma_int, color_int, prefix, strip, total;
+} qvr__layout;
+
+static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
+
+static void qvr__blocks_per_axis(const qvr_volume *v, uint32_t nb[3])
+{
+    uint32_t n[3] = {v->nx, v->ny, v->nz};
+    for (int a = 0; a < 3; a++) {
+        uint32_t cells = n[a] > 1 ? n[a] - 1 : 1;
+        nb[a] = (cells + QVR__BLOCK - 1) >> QVR_BLOCK_LOG2;
+    }
+}
+
+static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr__layout *l)
+{
+    uint32_t nb[3];
+    qvr__blocks_per_axis(v, nb);
+    size_t blocks = (size_t)nb[0] * nb[1] * nb[2];
+    size_t entries = (size_t)qvr__tf_entries(v) + 1;
+    bool cell = c->integration == QVR_INTEGRATE_CELL;
+    l->minmax = qvr__round8(blocks * 2 * sizeof(uint16_t));
+    l->empty = qvr__round8((blocks + 7) / 8);
+    l->sigma = qvr__round8(entries * sizeof(uint32_t));
+    l->color = qvr__round8(entries * 3 * sizeof(uint16_t));
+    l->alpha = qvr__round8(entries * sizeof(uint16_t));
+    l->sigma_int = cell ? qvr__round8(entries * sizeof(uint32_t)) : 0;
+    l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
+    l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
+    l->strip = qvr__round8((size_t)c->width * c->strip_rows * qvr_pixel_bytes(c->format));
+    l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->sigma_int +
+               l->color_int + l->prefix + l->strip + 8; /* + 8: alignment of mem itself */
+}
+
+size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
+{
+    if (!vol || !cfg || qvr_volume_check(vol) != QVR_OK || qvr__config_check(cfg) != QVR_OK)
+        return 0;
+    qvr__layout l;
+    qvr__layout_of(vol, cfg, &l);
+    return l.total;
+}
+
+size_t qvr_context_size(void) { return sizeof(qvr_context); }
+
+qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volume *vol,
+                    const qvr_render_config *cfg)
+{
+    if (!ctx || !mem || !vol || !cfg) return QVR_ERR_NULL;
+    ctx->magic = 0;
+    ctx->tf_ready = false;
+    qvr_status s = qvr_volume_check(vol);
+    if (s != QVR_OK) return s;
+    s = qvr__config_check(cfg);
+    if (s != QVR_OK) return s;
+    qvr__layout l;
+    qvr__layout_of(vol, cfg, &l);
+    uint8_t *p = (uint8_t *)mem;
+    size_t skip = (size_t)((8u - ((uintptr_t)p & 7u)) & 7u);
+    if (mem_size < l.total || mem_size - skip < l.total - 8) return QVR_ERR_MEM;
+    p += skip;
+    ctx->vol = *vol;
+    ctx->cfg = *cfg;
+    if (ctx->cfg.unit_distance == 0) ctx->cfg.unit_distance = QVR_Q16_ONE;
+    qvr__blocks_per_axis(vol, ctx->nblk);
+    ctx->block_minmax = (uint16_t *)(void *)p; p += l.minmax;
+    ctx->block_empty = p; p += l.empty;
+    ctx->tf_sigma = (uint32_t *)(void *)p; p += l.sigma;
+    ctx->tf_color = (uint16_t *)(void *)p; p += l.color;
+    ctx->tf_alpha = (uint16_t *)(void *)p; p += l.alpha;
+    ctx->tf_sigma_int = l.sigma_int ? (uint32_t *)(void *)p : NULL; p += l.sigma_int;
+    ctx->tf_color_int = l.color_int ? (uint32_t *)(void *)p : NULL; p += l.color_int;
+    ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;
+    ctx->strip = p;
+    ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;
+    ctx->value_shift = vol->type == QVR_VOXEL_U8 ? 0u : 16u - (uint32_t)QVR_TF16_LOG2;
+    ctx->int_frac_bits = 28u - ctx->tf_log2;
+    qvr__blocks_build(ctx);
+    ctx->magic = QVR__MAGIC;
+    return QVR_OK;
+}

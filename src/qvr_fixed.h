@@ -1,0 +1,161 @@
+/*
+ * qvr_fixed.h - fixed-point primitives of the core (internal, but tested directly).
+ *
+ * Formats used across the core:
+ *   Q16.16   int32   positions in index space, ray parameter t, step sizes, camera angles
+ *   Q2.30    int32   unit vectors (directions, camera basis), sin/cos
+ *   UQ1.31   uint32  transmittance T and opacities in the compositing loop (1.0 = 2^31)
+ *   UQ6.26   uint32  optical depth tau fed to the exponential (saturates at 64 - 2^-26)
+ *   UQ4.28   uint32  extinction sigma per unit distance (at most 16 ln 2 ~ 11.09)
+ *   UQ1.15   uint16  TF colour channels (1.0 = 32768)
+ *   UQ16.16  uint32  TF control-point channels (1.0 = 65536)
+ *
+ * Every function states its rounding and what it does at the edges of its range. The 64-bit
+ * products are exact 32x32->64 multiplies: one UMULL on Cortex-M3/M4 and 64-bit hosts; on
+ * Cortex-M0 (QVR_HAVE_MUL64 = 0) they are assembled from 16-bit halves, so no __aeabi_lmul is
+ * called, with bit-identical results.
+ */
+#ifndef QVR_FIXED_H
+#define QVR_FIXED_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "qvr_config.h"
+
+#define QVR_UQ31_ONE ((uint32_t)0x80000000u)
+
+/** Exact unsigned 32x32 -> 64 product. */
+static inline uint64_t qvr__umul64(uint32_t a, uint32_t b)
+{
+#if QVR_HAVE_MUL64
+    return (uint64_t)a * b;
+#else
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t mid = (ll >> 16) + (lh & 0xFFFFu) + (hl & 0xFFFFu);
+    uint32_t lo = (ll & 0xFFFFu) | (mid << 16);
+    uint32_t hi = hh + (lh >> 16) + (hl >> 16) + (mid >> 16);
+    return ((uint64_t)hi << 32) | lo;
+#endif
+}
+
+/** Exact signed 32x32 -> 64 product. */
+static inline int64_t qvr__smul64(int32_t a, int32_t b)
+{
+#if QVR_HAVE_MUL64
+    return (int64_t)a * b;
+#else
+    bool neg = (a < 0) != (b < 0);
+    uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
+    uint64_t p = qvr__umul64(ua, ub);
+    return neg ? (int64_t)(0u - p) : (int64_t)p;
+#endif
+}
+
+/** UQ1.31 x UQ1.31 -> UQ1.31, truncated (floor). Inputs <= 1.0 give a result <= min(a, b). */
+static inline uint32_t qvr__mul_uq31(uint32_t a, uint32_t b)
+{
+    return (uint32_t)(qvr__umul64(a, b) >> 31);
+}
+
+/** UQ1.31 x UQ1.15 -> UQ1.31, truncated. b <= 1.0 (32768) gives a result <= a. */
+static inline uint32_t qvr__mul_uq31_uq15(uint32_t a, uint32_t b)
+{
+    /* (a*b) >> 15 exactly from two 32-bit products: a = ah*2^16 + al. */
+    uint32_t ah = a >> 16, al = a & 0xFFFFu;
+    return (ah * b << 1) + ((al * b) >> 15);
+}
+
+/**
+ * Q16.16 x Q16.16 -> Q16.16 with rounding to nearest (ties away from zero), saturating to
+ * [INT32_MIN, INT32_MAX] on overflow.
+ */
+static inline int32_t qvr__mul_q16(int32_t a, int32_t b)
+{
+    int64_t p = qvr__smul64(a, b);
+    p = p >= 0 ? (p + 32768) >> 16 : -((-p + 32768) >> 16);
+    if (p > INT32_MAX) return INT32_MAX;
+    if (p < INT32_MIN) return INT32_MIN;
+    return (int32_t)p;
+}
+
+/** Q2.30 x Q2.30 -> Q2.30, rounded to nearest; no overflow for |a|, |b| <= 1.0. */
+static inline int32_t qvr__mul_q30(int32_t a, int32_t b)
+{
+    int64_t p = qvr__smul64(a, b);
+    return (int32_t)((p + ((int64_t)1 << 29)) >> 30);
+}
+
+/** Saturating signed 32-bit add. */
+static inline int32_t qvr__sat_add_i32(int32_t a, int32_t b)
+{
+    int64_t s = (int64_t)a + b;
+    if (s > INT32_MAX) return INT32_MAX;
+    if (s < INT32_MIN) return INT32_MIN;
+    return (int32_t)s;
+}
+
+/** Saturating unsigned 32-bit add. */
+static inline uint32_t qvr__sat_add_u32(uint32_t a, uint32_t b)
+{
+    uint32_t s = a + b;
+    return s < a ? UINT32_MAX : s;
+}
+
+/** Integer -> Q16.16, range-checked: false (and *out untouched) if |i| >= 32768. */
+static inline bool qvr__q16_from_int(int32_t i, int32_t *out)
+{
+    if (i >= 32768 || i <= -32768) return false;
+    *out = (int32_t)((uint32_t)i << 16);
+    return true;
+}
+
+/** Q16.16 -> nearest integer (ties away from zero). */
+static inline int32_t qvr__q16_round(int32_t x)
+{
+    return x >= 0 ? (int32_t)(((int64_t)x + 32768) >> 16) : -(int32_t)(((int64_t)-x + 32768) >> 16);
+}
+
+/**
+ * exp(-x) for x >= 0. x: UQ6.26 (x = raw / 2^26, so x < 64). Result: UQ1.31, in [0, 2^31],
+ * non-increasing in x, exactly 2^31 at x = 0, and 0 for x >= QVR_EXP_X_MAX (where exp(-x) is
+ * below 2^-34, an eighth of an output LSB). Error: see the table's header in qvr_tables.c
+ * (at most QVR_EXP_MAX_ERR_LSB LSB of 2^-31, checked by tests/test_fixed.c against double).
+ */
+uint32_t qvr_exp_neg_uq26(uint32_t x_uq26);
+
+/**
+ * -ln(x) for x in (0, 1], x: UQ16.16 (1..65536). Result: UQ6.26 (at most 16 ln 2 for
+ * x = 2^-16). Used at transfer-function set-up only. Error at most QVR_NEGLOG_MAX_ERR_LSB LSB.
+ */
+uint32_t qvr_neglog_uq16(uint32_t x_uq16);
+
+/**
+ * sin and cos of an angle in Q16.16 degrees (any value; reduced modulo 360 exactly).
+ * Results Q2.30. Error at most QVR_SIN_MAX_ERR_LSB LSB of 2^-30.
+ */
+void qvr_sincos_deg_q16(int32_t deg_q16, int32_t *sin_q30, int32_t *cos_q30);
+
+/** floor(sqrt(x)) for a 64-bit unsigned x (set-up only; bit-by-bit, no division). */
+uint32_t qvr_isqrt64(uint64_t x);
+
+/** Unsigned 64 / 32 -> 64 division by shift and subtract (set-up only; no libgcc call). */
+uint64_t qvr_udiv64_32(uint64_t n, uint32_t d);
+
+/** Unsigned 64 / 64 -> 64 division by shift and subtract (set-up only; no libgcc call). */
+uint64_t qvr_udiv64(uint64_t n, uint64_t d);
+
+#endif /* QVR_FIXED_H */
+
+/* ---- wide set-up arithmetic (per frame and per ray, never per sample) ---- */
+
+/** floor(a * b / c) for unsigned 64-bit a, b, c (c > 0), exact through a 128-bit
+ *  intermediate; saturates at UINT64_MAX. c = 0 gives UINT64_MAX. */
+uint64_t qvr_muldiv_u64(uint64_t a, uint64_t b, uint64_t c);
+
+/** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
+ *  rounded toward zero (symmetric, so mirrored scenes stay mirrored); saturates at the int64
+ *  range. */
+int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);

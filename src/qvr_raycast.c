@@ -1,0 +1,433 @@
+/*
+ * qvr_raycast.c - one ray through the volume: DDA cell walk with block leaping, and the two
+ * integration schemes (uniform trilinear samples; per-cell pre-integrated segments), the three
+ * models (emission-absorption, Sabella, MIP) and both compositing orders.
+ *
+ * Formats: positions Q16.32 (samples) or Q16.16 (cell ends), trilinear fractions UQ0.11,
+ * interpolated values Q.11 (value * 2048), table positions Q.11, extinction UQ4.28, segment
+ * lengths in unit distances UQ16.16, optical depth UQ6.26, transmittance / opacity / colour
+ * UQ1.31. Compositing front to back: w = T*alpha (floor), T -= w, C += w*c, so T never rises,
+ * sum(w) = 1 - T exactly and C <= 1 - T.
+ */
+#include "qvr_internal.h"
+
+typedef struct {
+    const qvr_context *ctx;
+    const qvr_ray *ray;
+    qvr_stats *st;
+    size_t sy, sz;             /* voxel strides */
+    uint32_t n[3];
+    uint32_t ds_q16;           /* uniform: unit distances per full sample, UQ16.16 */
+    bool f2b;
+    uint32_t t_stop;           /* F2B: stop once T <= t_stop (UQ1.31) */
+    /* accumulation */
+    uint32_t T, A;             /* F2B uses T, B2F uses A = opacity */
+    uint32_t c[3];
+    int32_t mip;               /* MIP: largest value so far, Q.11; -1 = none */
+    bool stopped;
+} qvr__acc;
+
+/* Trilinear value at fractions (UQ0.11, 0..2048) inside a cell, Q.11. */
+static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], int32_t fx,
+                                     int32_t fy, int32_t fz)
+{
+    const qvr_volume *v = &s->ctx->vol;
+    size_t i = (size_t)cell[0] + s->sy * (size_t)cell[1] + s->sz * (size_t)cell[2];
+    const size_t dy = s->sy, dz = s->sz;
+    if (v->type == QVR_VOXEL_U8) {
+        const uint8_t *p = (const uint8_t *)v->voxels + i;
+        int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
+        int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
+        int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
+        int32_t a11 = ((int32_t)p[dz + dy] << 11) + ((int32_t)p[dz + dy + 1] - p[dz + dy]) * fx;
+        int32_t b0 = a00 + (((a10 - a00) * fy) >> 11);
+        int32_t b1 = a01 + (((a11 - a01) * fy) >> 11);
+        return b0 + (((b1 - b0) * fz) >> 11);
+    }
+#if QVR_ENABLE_U16
+    const uint16_t *p = (const uint16_t *)v->voxels + i;
+    int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
+    int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
+    int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
+    int32_t a11 = ((int32_t)p[dz + dy] << 11) + ((int32_t)p[dz + dy + 1] - p[dz + dy]) * fx;
+    int32_t b0 = a00 + (int32_t)(qvr__smul64(a10 - a00, fy) >> 11);
+    int32_t b1 = a01 + (int32_t)(qvr__smul64(a11 - a01, fy) >> 11);
+    return b0 + (int32_t)(qvr__smul64(b1 - b0, fz) >> 11);
+#else
+    return 0;
+#endif
+}
+
+static inline int32_t qvr__frac11(int64_t pos_q32, int32_t cell)
+{
+    int64_t f = (pos_q32 - ((int64_t)cell << 32)) >> 21;
+    return f < 0 ? 0 : f > 2048 ? 2048 : (int32_t)f;
+}
+
+static inline int32_t qvr__frac11_q16(int32_t pos_q16, int32_t cell)
+{
+    int32_t f = (pos_q16 - (cell << 16)) >> 5;
+    return f < 0 ? 0 : f > 2048 ? 2048 : f;
+}
+
+/* Extinction (UQ4.28) at table position u (Q.11), linear between entries. */
+static inline uint32_t qvr__sigma_at(const qvr_context *ctx, uint32_t u)
+{
+    uint32_t i = u >> 11, r = u & 2047u;
+    const uint32_t *t = ctx->tf_sigma + i;
+    return (uint32_t)((int64_t)t[0] + (qvr__smul64((int32_t)(t[1] - t[0]), (int32_t)r) >> 11));
+}
+
+static inline uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
+{
+    uint32_t i = u >> 11, r = u & 2047u;
+    const uint16_t *t = ctx->tf_color + 3 * i + ch;
+    return (uint32_t)((int32_t)t[0] + ((((int32_t)t[3] - (int32_t)t[0]) * (int32_t)r) >> 11));
+}
+
+/* Composites one segment of optical depth tau (UQ6.26) and colour c (UQ1.15 each). */
+static inline void qvr__composite(qvr__acc *s, uint32_t tau, const uint32_t c[3])
+{
+    uint32_t alpha = QVR_UQ31_ONE - qvr_exp_neg_uq26(tau);
+    if (s->f2b) {
+        uint32_t w = qvr__mul_uq31(s->T, alpha);
+        s->T -= w;
+        s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
+        s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
+        s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
+        if (s->T <= s->t_stop) s->stopped = true;
+    } else {
+        uint32_t keep = QVR_UQ31_ONE - alpha;
+        s->A = qvr__mul_uq31(s->A, keep) + alpha;
+        for (int ch = 0; ch < 3; ch++)
+            s->c[ch] = qvr__mul_uq31(s->c[ch], keep) + qvr__mul_uq31_uq15(alpha, c[ch]);
+    }
+}
+
+/* tau = sigma (UQ4.28) * ds (UQ16.16), UQ6.26, saturating. */
+static inline uint32_t qvr__tau(uint32_t sigma, uint32_t ds_q16)
+{
+    uint64_t t = qvr__umul64(sigma, ds_q16) >> 18;
+    return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
+}
+
+/* ---- uniform scheme: one trilinear sample ---- */
+static inline void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], const int64_t pos[3],
+                                       uint32_t ds_q16)
+{
+    int32_t f = qvr__trilinear(s, cell, qvr__frac11(pos[0], cell[0]), qvr__frac11(pos[1], cell[1]),
+                               qvr__frac11(pos[2], cell[2]));
+    s->st->samples++;
+    if (s->ctx->cfg.method == QVR_METHOD_MIP) {
+        if (f > s->mip) s->mip = f;
+        return;
+    }
+    uint32_t u = (uint32_t)f >> s->ctx->value_shift;
+    uint32_t sigma = qvr__sigma_at(s->ctx, u);
+    if (sigma == 0) return;
+    uint32_t c[3] = {qvr__color_at(s->ctx, u, 0), qvr__color_at(s->ctx, u, 1),
+                     qvr__color_at(s->ctx, u, 2)};
+    qvr__composite(s, qvr__tau(sigma, ds_q16), c);
+}
+
+/* ---- cell scheme: pre-integrated segment with a linear interpolant ---- */
+#if QVR_ENABLE_CELL
+/* Integral of sigma (or c*sigma) from 0 to table position u (Q.11), in the integral format. */
+static inline uint32_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int ch)
+{
+    uint32_t i = u >> 11;
+    int32_t r = (int32_t)(u & 2047u);
+    uint32_t s0, s1, base;
+    if (ch < 0) {
+        s0 = ctx->tf_sigma[i];
+        s1 = ctx->tf_sigma[i + 1];
+        base = ctx->tf_sigma_int[i];
+    } else {
+        s0 = (uint32_t)(qvr__umul64(ctx->tf_sigma[i], ctx->tf_color[3 * i + ch]) >> 15);
+        s1 = (uint32_t)(qvr__umul64(ctx->tf_sigma[i + 1], ctx->tf_color[3 * (i + 1) + ch]) >> 15);
+        base = ctx->tf_color_int[3 * i + ch];
+    }
+    /* int_0^r (s0 + (s1-s0) x) dx = r s0 + r^2/2 (s1 - s0), r = raw/2048, in UQ4.28 */
+    int64_t part = (int64_t)(qvr__umul64(s0, (uint32_t)r) >> 11) +
+                   (qvr__smul64((int32_t)(s1 - s0) >> 1, r * r) >> 22);
+    if (part < 0) part = 0;
+    return base + (uint32_t)((uint64_t)part >> ctx->tf_log2);
+}
+
+static inline int qvr__bitlen32(uint32_t x)
+{
+    int b = 0;
+    while (x) { b++; x >>= 1; }
+    return b;
+}
+
+/* num / den in UQ1.15 for num <= den (clamped), from a 32-bit division of 16-bit operands. */
+static inline uint32_t qvr__ratio_uq15(uint32_t num, uint32_t den)
+{
+    int sh = qvr__bitlen32(den) - 16;
+    if (sh > 0) { num >>= sh; den >>= sh; }
+    if (den == 0) return 0;
+    uint32_t q = (num << 15) / den;
+    return q > 32768u ? 32768u : q;
+}
+
+/* Mean extinction dS / du in UQ4.28: dS in the integral format, du in Q.11 table units
+ * (du >= 256). One 32-bit division with a 16-bit divisor: relative error below 2^-15. */
+static inline uint32_t qvr__mean_sigma(const qvr_context *ctx, uint32_t ds, uint32_t du)
+{
+    if (ds == 0) return 0;
+    int lz = 32 - qvr__bitlen32(ds);
+    uint32_t num = ds << lz;
+    int sd = qvr__bitlen32(du) - 16;
+    if (sd > 0) du = (du + (1u << (sd - 1))) >> sd; else sd = 0;
+    uint32_t q = num / du;
+    /* ds_real = num 2^-lz 2^-(28-L), du_real = du' 2^sd 2^-11, so
+     * mean_q28 = (num / du') 2^(L + 11 - lz - sd). */
+    int e = (int)ctx->tf_log2 + 11 - lz - sd;
+    uint64_t m = e >= 0 ? (uint64_t)q << e : (uint64_t)q >> -e;
+    return m > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)m;
+}
+
+static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q16)
+{
+    s->st->samples++;
+    if (s->ctx->cfg.method == QVR_METHOD_MIP) {
+        if (f0 > s->mip) s->mip = f0;
+        if (f1 > s->mip) s->mip = f1;
+        return;
+    }
+    const qvr_context *ctx = s->ctx;
+    uint32_t u0 = (uint32_t)f0 >> ctx->value_shift, u1 = (uint32_t)f1 >> ctx->value_shift;
+    if (u0 > u1) { uint32_t t = u0; u0 = u1; u1 = t; }
+    uint32_t du = u1 - u0, sigma, c[3];
+    if (du < 256) {
+        uint32_t um = u0 + (du >> 1);
+        sigma = qvr__sigma_at(ctx, um);
+        if (sigma == 0) return;
+        for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, um, ch);
+    } else {
+        uint32_t dS = qvr__integral_at(ctx, u1, -1) - qvr__integral_at(ctx, u0, -1);
+        if (dS == 0) return;
+        sigma = qvr__mean_sigma(ctx, dS, du);
+        for (int ch = 0; ch < 3; ch++) {
+            uint32_t dK = qvr__integral_at(ctx, u1, ch) - qvr__integral_at(ctx, u0, ch);
+            c[ch] = qvr__ratio_uq15(dK, dS);
+        }
+    }
+    qvr__composite(s, qvr__tau(sigma, ds_q16), c);
+}
+#endif
+
+/* ---- the walk ---- */
+
+static bool qvr__block_skippable(const qvr__acc *s, const int32_t cell[3])
+{
+    const qvr_context *ctx = s->ctx;
+    size_t b = (size_t)(cell[0] >> QVR_BLOCK_LOG2) +
+               ctx->nblk[0] * ((size_t)(cell[1] >> QVR_BLOCK_LOG2) +
+                               ctx->nblk[1] * (size_t)(cell[2] >> QVR_BLOCK_LOG2));
+    if (ctx->cfg.method == QVR_METHOD_MIP)
+        return s->mip >= 0 && ((int32_t)ctx->block_minmax[2 * b + 1] << 11) <= s->mip;
+    return (ctx->block_empty[b >> 3] >> (b & 7)) & 1u;
+}
+
+/* Leaps the DDA over the rest of the current block: the same plane crossings, in the same
+ * exact arithmetic, as walking it cell by cell. */
+static void qvr__leap(qvr_dda *d)
+{
+    int64_t t_exit = QVR_DDA_T_NEVER;
+    for (int a = 0; a < 3; a++) {
+        if (!d->step[a]) continue;
+        int32_t in = d->cell[a] & (int32_t)(QVR__BLOCK - 1);
+        int32_t more = d->step[a] > 0 ? (int32_t)QVR__BLOCK - 1 - in : in;
+        int64_t t = d->t_next[a];
+        for (int32_t m = 0; m < more && t < QVR_DDA_T_NEVER; m++) t += d->t_delta[a];
+        if (t < t_exit) t_exit = t;
+    }
+    if (t_exit >= d->t_end) { d->done = true; return; }
+    for (int a = 0; a < 3; a++) {
+        while (d->step[a] && d->t_next[a] <= t_exit) {
+            d->cell[a] += d->step[a];
+            d->t_next[a] += d->t_delta[a];
+        }
+        if (d->cell[a] < 0 || d->cell[a] > d->last[a]) d->done = true;
+    }
+    d->t_cur = t_exit;
+}
+
+/* Uniform samples: t_k = (k + 1/2) h, pos_k = p_in + t_k dir, both as base + k * increment so
+ * that a leap's re-synchronisation lands on exactly the values stepping would have reached. */
+typedef struct {
+    int64_t h, t_first, t;     /* Q16.32 */
+    int64_t inc[3], base[3], pos[3];
+    int64_t k;
+} qvr__samples;
+
+static void __attribute__((noinline)) qvr__samples_resync(qvr__samples *sm, int64_t t_from)
+{
+    /* first k with t_first + k h >= t_from */
+    int64_t k = t_from <= sm->t_first ? 0 : (t_from - sm->t_first + sm->h - 1) / sm->h;
+    if (k <= sm->k) return;
+    sm->k = k;
+    sm->t = sm->t_first + qvr_mul_shr_i64(k, sm->h, 0);
+    for (int a = 0; a < 3; a++) sm->pos[a] = sm->base[a] + qvr_mul_shr_i64(k, sm->inc[a], 0);
+}
+
+static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    const qvr_ray *ray = s->ray;
+    const bool leap = s->ctx->cfg.leap;
+    qvr_dda d;
+    qvr_dda_init(&d, p_in, dir, ray->t_len, s->n);
+    int32_t blk[3] = {-1, -1, -1};
+    const bool uniform = s->ctx->cfg.integration == QVR_INTEGRATE_UNIFORM;
+    qvr__samples sm;
+    sm.h = ray->h_q32;
+    sm.t_first = sm.h / 2;
+    sm.t = sm.t_first;
+    sm.k = 0;
+    for (int a = 0; a < 3; a++) {
+        sm.inc[a] = qvr_mul_shr_i64(sm.h, dir[a], 30);
+        sm.base[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(sm.t_first, dir[a], 30);
+        sm.pos[a] = sm.base[a];
+    }
+    int32_t f_prev = 0;
+    bool have_prev = false;
+
+    while (!d.done && !s->stopped) {
+        if (leap && ((d.cell[0] >> QVR_BLOCK_LOG2) != blk[0] || (d.cell[1] >> QVR_BLOCK_LOG2) != blk[1] ||
+                     (d.cell[2] >> QVR_BLOCK_LOG2) != blk[2])) {
+            blk[0] = d.cell[0] >> QVR_BLOCK_LOG2;
+            blk[1] = d.cell[1] >> QVR_BLOCK_LOG2;
+            blk[2] = d.cell[2] >> QVR_BLOCK_LOG2;
+            if (qvr__block_skippable(s, d.cell)) {
+                qvr__leap(&d);
+                s->st->blocks_leapt++;
+                have_prev = false;
+                if (uniform && !d.done) qvr__samples_resync(&sm, d.t_cur);
+                continue;
+            }
+        }
+        int a = 0;
+        if (d.t_next[1] < d.t_next[a]) a = 1;
+        if (d.t_next[2] < d.t_next[a]) a = 2;
+        int64_t t_exit = d.t_next[a];
+        /* The cell where the ray leaves the grid is the last one and ends exactly at t_len,
+         * even when rounding put the plane crossing a hair before it. */
+        int32_t next_cell = d.cell[a] + d.step[a];
+        bool last = t_exit >= d.t_end || next_cell < 0 || next_cell > d.last[a];
+        if (last) t_exit = d.t_end;
+        s->st->cells_visited++;
+        if (uniform) {
+            /* full samples whose interval [t - h/2, t + h/2] ends inside the ray */
+            while (sm.t < t_exit && sm.t + sm.t_first <= d.t_end && !s->stopped) {
+                qvr__uniform_sample(s, d.cell, sm.pos, s->ds_q16);
+                sm.k++;
+                sm.t += sm.h;
+                sm.pos[0] += sm.inc[0];
+                sm.pos[1] += sm.inc[1];
+                sm.pos[2] += sm.inc[2];
+            }
+            if (last && !s->stopped) {
+                /* the final, shorter interval [t - h/2, t_end]: sampled at its midpoint */
+                int64_t start = sm.t - sm.t_first;
+                if (start < d.t_end) {
+                    int64_t len = d.t_end - start, mid = start + len / 2;
+                    uint32_t ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)sm.h);
+                    int64_t pos[3];
+                    int32_t cell[3];
+                    for (int b = 0; b < 3; b++) {
+                        pos[b] = ((int64_t)p_in[b] << 16) + qvr_mul_shr_i64(mid, dir[b], 30);
+                        int32_t c = (int32_t)(pos[b] >> 32);
+                        cell[b] = c < 0 ? 0 : c > d.last[b] ? d.last[b] : c;
+                    }
+                    if (ds) qvr__uniform_sample(s, cell, pos, ds);
+                }
+            }
+        }
+#if QVR_ENABLE_CELL
+        else {
+            int32_t t0 = (int32_t)(d.t_cur >> 16), t1 = (int32_t)(t_exit >> 16);
+            if (t1 > t0) {
+                int32_t f0, f1, pos[3];
+                if (have_prev) {
+                    f0 = f_prev;
+                } else {
+                    for (int b = 0; b < 3; b++)
+                        pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
+                    f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
+                                        qvr__frac11_q16(pos[1], d.cell[1]),
+                                        qvr__frac11_q16(pos[2], d.cell[2]));
+                }
+                for (int b = 0; b < 3; b++)
+                    pos[b] = p_in[b] + (int32_t)(qvr__smul64(t1, dir[b]) >> 30);
+                f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
+                                    qvr__frac11_q16(pos[1], d.cell[1]),
+                                    qvr__frac11_q16(pos[2], d.cell[2]));
+                uint64_t ds = qvr__umul64((uint32_t)(t1 - t0), ray->k_q16) >> 16;
+                qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds);
+                f_prev = f1;
+                have_prev = true;
+            }
+        }
+#endif
+        if (last) break;
+        d.t_cur = t_exit;
+        d.cell[a] = next_cell;
+        d.t_next[a] += d.t_delta[a];
+    }
+    if (s->stopped && s->f2b) s->st->rays_terminated_early++;
+}
+
+void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
+{
+    qvr__acc s;
+    s.ctx = ctx;
+    s.ray = ray;
+    s.st = st;
+    s.n[0] = ctx->vol.nx;
+    s.n[1] = ctx->vol.ny;
+    s.n[2] = ctx->vol.nz;
+    s.sy = ctx->vol.nx;
+    s.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
+    uint64_t ds = ((uint64_t)(uint32_t)ctx->cfg.step << 16) / (uint32_t)ctx->cfg.unit_distance;
+    s.ds_q16 = ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds;
+    s.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
+    s.t_stop = ctx->cfg.ert >= 65536u ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15);
+    s.T = QVR_UQ31_ONE;
+    s.A = 0;
+    s.c[0] = s.c[1] = s.c[2] = 0;
+    s.mip = -1;
+    s.stopped = false;
+    st->rays_cast++;
+    if (s.f2b) {
+        qvr__walk(&s, ray->p_in, ray->dir);
+    } else {
+        int32_t p_out[3], back[3];
+        for (int a = 0; a < 3; a++) {
+            int64_t p = (int64_t)ray->p_in[a] + (qvr__smul64(ray->t_len, ray->dir[a]) >> 30);
+            int64_t hi = ((int64_t)s.n[a] - 1) << 16;
+            p_out[a] = (int32_t)(p < 0 ? 0 : p > hi ? hi : p);
+            back[a] = -ray->dir[a];
+        }
+        qvr__walk(&s, p_out, back);
+        s.T = QVR_UQ31_ONE - s.A;
+    }
+    if (ctx->cfg.method == QVR_METHOD_MIP) {
+        out->T = QVR_UQ31_ONE;
+        out->c[0] = out->c[1] = out->c[2] = 0;
+        if (s.mip >= 0) {
+            uint32_t u = (uint32_t)s.mip >> ctx->value_shift, i = u >> 11, r = u & 2047u;
+            const uint16_t *at = ctx->tf_alpha + i;
+            uint32_t a16 = (uint32_t)((int32_t)at[0] + ((((int32_t)at[1] - at[0]) * (int32_t)r) >> 11));
+            uint32_t a31 = a16 << 15;                                  /* UQ0.16 -> UQ1.31 */
+            out->T = QVR_UQ31_ONE - a31;
+            for (int ch = 0; ch < 3; ch++) out->c[ch] = qvr__mul_uq31_uq15(a31, qvr__color_at(ctx, u, ch));
+        }
+        return;
+    }
+    out->T = s.T;
+    out->c[0] = s.c[0];
+    out->c[1] = s.c[1];
+    out->c[2] = s.c[2];
+}

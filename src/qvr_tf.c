@@ -1,0 +1,116 @@
+/*
+ * qvr_tf.c - transfer-function tables.
+ *
+ * The TF is sampled at N+1 table positions (N = 256 for u8: one per value; N = 2^QVR_TF16_LOG2
+ * for u16: position i is value i * 2^(16 - QVR_TF16_LOG2)), and is linear between positions.
+ * For u8 data whose control points sit on integer values this is the TF exactly; for u16 data
+ * features narrower than one table interval (16 values by default) are smoothed out.
+ *
+ * Per entry: extinction sigma = -ln(1 - alpha) per unit distance (UQ4.28, alpha clamped to
+ * 1 - 2^-16), colour (UQ1.15), alpha (UQ0.16, for MIP). For the cell scheme also the integrals
+ * S(i) = int_0^i sigma and K_c(i) = int_0^i c*sigma over table positions (trapezoids of the
+ * linear pieces), in UQ(4+log2 N).(28-log2 N): a segment's mean extinction and colour are
+ * differences of them.
+ */
+#include "qvr_internal.h"
+
+uint32_t qvr__tf_entries(const qvr_volume *vol)
+{
+    return vol->type == QVR_VOXEL_U8 ? 256u : (1u << QVR_TF16_LOG2);
+}
+
+/* Linear interpolation of one channel between control points a and b at value v (UQ24.8). */
+static uint32_t qvr__lerp_channel(uint32_t va, uint32_t ca, uint32_t vb, uint32_t cb, uint32_t v)
+{
+    if (vb == va) return cb;
+    int64_t num = (int64_t)((int64_t)cb - (int64_t)ca) * (int64_t)(v - va);
+    int64_t den = (int64_t)(vb - va);
+    int64_t q = num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den);
+    return (uint32_t)((int64_t)ca + q);
+}
+
+static void qvr__tf_eval(const qvr_tf_point *p, size_t n, uint32_t v, uint32_t out[4])
+{
+    if (v <= p[0].value) { out[0] = p[0].r; out[1] = p[0].g; out[2] = p[0].b; out[3] = p[0].a; return; }
+    if (v >= p[n - 1].value) {
+        out[0] = p[n - 1].r; out[1] = p[n - 1].g; out[2] = p[n - 1].b; out[3] = p[n - 1].a;
+        return;
+    }
+    size_t i = 0;
+    while (i + 1 < n && p[i + 1].value <= v) i++;
+    const qvr_tf_point *a = &p[i], *b = &p[i + 1];
+    out[0] = qvr__lerp_channel(a->value, a->r, b->value, b->r, v);
+    out[1] = qvr__lerp_channel(a->value, a->g, b->value, b->g, v);
+    out[2] = qvr__lerp_channel(a->value, a->b, b->value, b->b, v);
+    out[3] = qvr__lerp_channel(a->value, a->a, b->value, b->a, v);
+}
+
+static void qvr__build_integrals(qvr_context *ctx, uint32_t entries)
+{
+    if (!ctx->tf_sigma_int) return;
+    const uint32_t sh = ctx->tf_log2 + 1u; /* trapezoid /2 and the change of format */
+    uint64_t s = 0, k[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < entries; i++) {
+        ctx->tf_sigma_int[i] = (uint32_t)((s + (1u << (sh - 1))) >> sh);
+        for (int c = 0; c < 3; c++)
+            ctx->tf_color_int[3 * i + c] = (uint32_t)((k[c] + (1u << (sh - 1))) >> sh);
+        if (i + 1 < entries) {
+            s += (uint64_t)ctx->tf_sigma[i] + ctx->tf_sigma[i + 1];
+            for (int c = 0; c < 3; c++)
+                k[c] += ((qvr__umul64(ctx->tf_sigma[i], ctx->tf_color[3 * i + c]) +
+                          qvr__umul64(ctx->tf_sigma[i + 1], ctx->tf_color[3 * (i + 1) + c])) >> 15);
+        }
+    }
+}
+
+/* Sabella's extinction table: sigma_i = min(tau * (i/N)^gamma, 16 ln 2), UQ4.28. */
+static void qvr__build_sabella(qvr_context *ctx, uint32_t entries)
+{
+    const uint32_t sigma_max = 0xB17217F8u; /* 16 ln 2 in UQ4.28 (11.09) */
+    const uint32_t n = entries - 1;
+    for (uint32_t i = 0; i < entries; i++) {
+        uint32_t sigma = 0;
+        if (i > 0) {
+            uint32_t rho_q16 = (uint32_t)(((uint64_t)i << 16) / n); /* (0, 1] */
+            uint32_t lnr = qvr_neglog_uq16(rho_q16);                 /* -ln rho, UQ6.26 */
+            uint64_t x = qvr__umul64(lnr, (uint32_t)ctx->cfg.sabella_gamma) >> 16;
+            uint32_t g = qvr_exp_neg_uq26(x > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)x); /* UQ1.31 */
+            /* tau (Q16.16) * g (UQ1.31) -> UQ4.28: >> 19 */
+            uint64_t s = qvr__umul64((uint32_t)ctx->cfg.sabella_tau, g) >> 19;
+            sigma = s > sigma_max ? sigma_max : (uint32_t)s;
+        }
+        ctx->tf_sigma[i] = sigma;
+        ctx->tf_color[3 * i] = ctx->tf_color[3 * i + 1] = ctx->tf_color[3 * i + 2] = 0;
+        ctx->tf_alpha[i] = 0;
+    }
+}
+
+qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
+{
+    if (!ctx || !p) return QVR_ERR_NULL;
+    if (ctx->magic != QVR__MAGIC) return QVR_ERR_STATE;
+    if (n < 1 || n > QVR_MAX_TF_POINTS) return QVR_ERR_TF;
+    for (size_t i = 0; i < n; i++) {
+        if (p[i].r > 65536 || p[i].g > 65536 || p[i].b > 65536 || p[i].a > 65536) return QVR_ERR_TF;
+        if (i && p[i].value < p[i - 1].value) return QVR_ERR_TF;
+        if (p[i].value > (65536u << 8)) return QVR_ERR_TF;
+    }
+    const uint32_t entries = qvr__tf_entries(&ctx->vol) + 1u;
+    const uint32_t value_step = ctx->vol.type == QVR_VOXEL_U8 ? 256u : (256u << ctx->value_shift);
+    if (ctx->cfg.method == QVR_METHOD_SABELLA) {
+        qvr__build_sabella(ctx, entries);
+    } else {
+        for (uint32_t i = 0; i < entries; i++) {
+            uint32_t ch[4];
+            qvr__tf_eval(p, n, i * value_step, ch);
+            uint32_t a = ch[3] > 65535u ? 65535u : ch[3];     /* alpha <= 1 - 2^-16 */
+            ctx->tf_sigma[i] = qvr_neglog_uq16(65536u - a) << 2; /* UQ6.26 -> UQ4.28 */
+            for (int c = 0; c < 3; c++) ctx->tf_color[3 * i + c] = (uint16_t)((ch[c] + 1u) >> 1);
+            ctx->tf_alpha[i] = (uint16_t)a;
+        }
+    }
+    qvr__build_integrals(ctx, entries);
+    qvr__blocks_classify(ctx);
+    ctx->tf_ready = true;
+    return QVR_OK;
+}

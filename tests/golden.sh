@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Golden images: a small scene set rendered by the host program, byte-compared with the
+# committed files in tests/golden/ (PNG and, for exactness, the --raw16 premultiplied RGBA).
+#   tests/golden.sh check  QVR OUTDIR   render into OUTDIR, compare with tests/golden/
+#   tests/golden.sh update QVR OUTDIR   render and copy the results into tests/golden/
+# A difference means the core's output changed: if that is intended (a better rounding, a new
+# table), run `make update-golden`, look at the images, and commit them with the change.
+# The scenes use only built-in demo volumes (no downloaded data) and are small (<= 48x48).
+set -euo pipefail
+mode=${1:?usage: golden.sh check|update QVR OUTDIR}
+qvr=${2:?}
+out=${3:?}
+golden_dir=tests/golden
+mkdir -p "$out"
+
+# name | options (each scene exercises a different path of the core)
+scenes=(
+  "ml41-ramp-uniform-f2b|--demo ml41 --tf vtk-ramp --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
+  "ml41-ramp-cell-b2f-persp|--demo ml41 --tf vtk-ramp --integrate cell --order b2f --perspective --fov 40 --azimuth -65 --elevation 10 --size 48x40 --format rgb888"
+  "blobs-tent-gray8-bg|--demo blobs --tf vtk-tent --azimuth 120 --elevation -25 --size 40x40 --format gray8 --background 0.2,0.3,0.4"
+  "blobs-mip-rgb565|--demo blobs --method mip --tf gray-ramp --azimuth 10 --elevation 80 --size 40x32 --format rgb565"
+  "ml41-sabella-step05|--demo ml41 --method sabella --tf gray-ramp --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
+  "blobs16-ramp-noleap-ert1|--demo blobs16 --tf vtk-ramp --no-leap --ert 1 --azimuth 45 --elevation 45 --size 32x32 --format rgb888"
+)
+
+fail=0
+n=0
+for entry in "${scenes[@]}"; do
+    name=${entry%%|*}
+    opts=${entry#*|}
+    n=$((n + 1))
+    # shellcheck disable=SC2086 # the options are meant to be split into words
+    if ! "$qvr" render $opts -o "$out/$name.png" --raw16 "$out/$name.rgba" >"$out/$name.log" 2>&1; then
+        echo "golden: $name: qvr render failed:"; cat "$out/$name.log"; fail=1; continue
+    fi
+    if [ "$mode" = update ]; then
+        cp "$out/$name.png" "$out/$name.rgba" "$golden_dir/"
+        echo "golden: updated $golden_dir/$name.{png,rgba}"
+        continue
+    fi
+    for ext in rgba png; do
+        if [ ! -f "$golden_dir/$name.$ext" ]; then
+            echo "golden: FAIL $name.$ext: no committed golden file (run make update-golden)"; fail=1
+        elif ! cmp -s "$out/$name.$ext" "$golden_dir/$name.$ext"; then
+            echo "golden: FAIL $name.$ext differs from $golden_dir/$name.$ext"
+            if [ "$ext" = rgba ]; then
+                size=$(echo "$opts" | sed -n 's/.*--size \([0-9]*x[0-9]*\).*/\1/p')
+                "$qvr" compare "$out/$name.rgba" "$golden_dir/$name.rgba" --size "$size" || true
+            fi
+            fail=1
+        fi
+    done
+done
+if [ "$mode" = check ]; then
+    if [ $fail -ne 0 ]; then echo "golden: FAIL (outputs in $out)"; exit 1; fi
+    echo "golden: $n scenes byte-identical to $golden_dir/ (PNG and raw16)"
+fi
+exit $fail

@@ -1,0 +1,365 @@
+/*
+ * checks.c - the invariants asserted on every scene of the campaign (README.md lists them with
+ * their tolerances and why).
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "reference.h"
+#include "stress.h"
+
+enum {
+    INV_STATUS = 0, INV_PROTOCOL, INV_RANGE_PREMUL, INV_ZERO_TF, INV_MISS_EMPTY, INV_SABELLA_GREY,
+    INV_CLOSED_FORM, INV_REFERENCE, INV_STRIPS, INV_ORDER, INV_LEAP, INV_ERT, INV_ERT_MONOTONE,
+    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_COUNT
+};
+
+static const char *const inv_names[INV_COUNT] = {
+    "status", "strip-protocol", "premultiplied<=alpha", "zero-tf-black", "miss-is-empty",
+    "sabella-grey=alpha/tau", "closed-form", "reference", "strip-height", "f2b=b2f", "leap=noleap",
+    "ert-residual", "ert-monotone(transmittance never rises)", "8bit-formats", "stats",
+    "reference-status", "reference-closed-form"};
+
+const char *stress_invariant_name(int id) { return id >= 0 && id < INV_COUNT ? inv_names[id] : "?"; }
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+typedef struct {
+    const stress_scene *s;
+    const stress_options *o;
+    stress_totals *t;
+    int reported;
+    bool printed_scene;
+    int violations;
+} ctx_t;
+
+static void violation(ctx_t *c, int inv, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void violation(ctx_t *c, int inv, const char *fmt, ...)
+{
+    c->violations++;
+    c->t->by_invariant[inv]++;
+    if (c->reported >= c->o->max_reports) return;
+    c->reported++;
+    if (!c->printed_scene) {
+        printf("VIOLATION in scene seed=%llu (replay: make stress SEED=%llu)\n",
+               (unsigned long long)c->s->seed, (unsigned long long)c->s->seed);
+        stress_scene_print(c->s, stdout);
+        c->printed_scene = true;
+    }
+    printf("  [%s] ", inv_names[inv]);
+    va_list ap;
+    va_start(ap, fmt);
+    vprintf(fmt, ap);
+    va_end(ap);
+    printf("\n");
+}
+
+static uint16_t *render(ctx_t *c, const qvr_render_config *cfg, const char *what, qvr_stats *st,
+                        uint64_t *hash)
+{
+    size_t bytes = (size_t)cfg->width * cfg->height * qvr_pixel_bytes(cfg->format);
+    uint16_t *img = malloc(bytes ? bytes : 1);
+    memset(img, 0xA5, bytes);   /* a pixel the core never writes shows as garbage */
+    double t0 = now_s();
+    stress_core_result r = stress_render_core(&c->s->vol, c->s->tf, c->s->tf_n, &c->s->cam, cfg, img);
+    c->t->core_seconds += now_s() - t0;
+    if (r.status != QVR_OK) {
+        violation(c, INV_STATUS, "%s: qvr returned %d (%s) for a valid scene", what, (int)r.status,
+                  qvr_status_str(r.status));
+        free(img);
+        return NULL;
+    }
+    if (r.protocol_errors)
+        violation(c, INV_PROTOCOL, "%s: %d sink protocol errors, first: %s", what, r.protocol_errors,
+                  r.protocol_msg);
+    if (st) *st = r.stats;
+    if (hash) *hash = stress_fnv(*hash, img, bytes);
+    return img;
+}
+
+/* largest |a - b| over the four channels of one pixel, in 16-bit LSB */
+static int pixel_diff(const uint16_t *a, const uint16_t *b)
+{
+    int m = 0;
+    for (int ch = 0; ch < 4; ch++) {
+        int d = abs((int)a[ch] - (int)b[ch]);
+        if (d > m) m = d;
+    }
+    return m;
+}
+
+static double lsb16(double x) { return x * 65535.0; }
+
+/* 8-bit outputs against the composited RGBA16 (qvr.h: x = C + bg (1 - A), min 1 for Sabella;
+ * 8-bit = round(255 x)). The RGBA16 values are themselves rounded (+-0.5/65535 each), so a
+ * value within 1/65535 of a rounding boundary can go either way: +-1 is allowed. */
+static void check_formats(ctx_t *c, const uint16_t *rgba, uint64_t *hash)
+{
+    const qvr_render_config *base = &c->s->cfg;
+    uint32_t W = base->width, H = base->height;
+    static const qvr_pixel_format fmts[3] = {QVR_PIXEL_RGB888, QVR_PIXEL_GRAY8, QVR_PIXEL_RGB565};
+    for (int f = 0; f < 3; f++) {
+        qvr_render_config cfg = *base;
+        cfg.format = fmts[f];
+        cfg.dither = false;
+        uint16_t *img = render(c, &cfg, f == 0 ? "rgb888" : f == 1 ? "gray8" : "rgb565", NULL, hash);
+        if (!img) continue;
+        const uint8_t *b8 = (const uint8_t *)img;
+        for (uint32_t p = 0; p < W * H; p++) {
+            const uint16_t *q = rgba + 4 * p;
+            double A = q[3] / 65535.0, x[3];
+            for (int ch = 0; ch < 3; ch++) {
+                x[ch] = q[ch] / 65535.0 + base->background[ch] / 65535.0 * (1 - A);
+                if (x[ch] > 1) x[ch] = 1;
+            }
+            int want[3], got[3], nch = 3, scale[3] = {255, 255, 255};
+            if (f == 0) for (int ch = 0; ch < 3; ch++) got[ch] = b8[3 * p + ch];
+            else if (f == 1) {
+                nch = 1;
+                x[0] = 0.299 * x[0] + 0.587 * x[1] + 0.114 * x[2];
+                got[0] = b8[p];
+            } else {
+                uint16_t v = img[p];
+                got[0] = v >> 11; got[1] = (v >> 5) & 63; got[2] = v & 31;
+                scale[0] = 31; scale[1] = 63; scale[2] = 31;
+            }
+            for (int ch = 0; ch < nch; ch++) {
+                want[ch] = (int)floor(x[ch] * scale[ch] + 0.5);
+                if (abs(want[ch] - got[ch]) > 1) {
+                    violation(c, INV_FORMAT8, "%s pixel (%u,%u) ch %d: got %d, composited RGBA16 gives %d "
+                              "(x=%.6f)", f == 0 ? "rgb888" : f == 1 ? "gray8" : "rgb565", p % W, p / W,
+                              ch, got[ch], want[ch], x[ch]);
+                    break;
+                }
+            }
+        }
+        free(img);
+    }
+}
+
+int stress_check_scene(const stress_scene *s, const stress_options *o, stress_totals *t)
+{
+    ctx_t c = {s, o, t, 0, false, 0};
+    const qvr_render_config *cfg = &s->cfg;
+    uint32_t W = cfg->width, H = cfg->height, np = W * H;
+    uint64_t hash = stress_fnv(STRESS_FNV_INIT, &s->seed, sizeof s->seed);
+    t->scenes++;
+    t->pixels += np;
+    if (o->verbose) stress_scene_print(s, stdout);
+
+    qvr_stats st_main;
+    uint16_t *img = render(&c, cfg, "main", &st_main, &hash);
+    if (!img) { t->violations += c.violations; return c.violations; }
+
+    /* variants: strip height, ert off (f2b), b2f, leap toggled */
+    qvr_render_config v_strip = *cfg;
+    v_strip.strip_rows = cfg->strip_rows == H ? (H > 1 ? 1 : H) : H;
+    qvr_render_config v_f2b = *cfg;
+    v_f2b.order = QVR_ORDER_FRONT_TO_BACK;
+    v_f2b.ert = 65536;
+    qvr_render_config v_b2f = v_f2b;
+    v_b2f.order = QVR_ORDER_BACK_TO_FRONT;
+    qvr_render_config v_leap = v_f2b;
+    v_leap.leap = !cfg->leap;
+    qvr_stats st_f2b, st_b2f, st_leap;
+    uint16_t *i_strip = render(&c, &v_strip, "strip-variant", NULL, &hash);
+    uint16_t *i_f2b = render(&c, &v_f2b, "f2b-no-ert", &st_f2b, &hash);
+    uint16_t *i_b2f = render(&c, &v_b2f, "b2f", &st_b2f, &hash);
+    uint16_t *i_leap = render(&c, &v_leap, "leap-toggled", &st_leap, &hash);
+    bool do_formats = (s->seed % 4) == 0;
+    if (do_formats) check_formats(&c, img, &hash);
+    t->image_hash += hash;   /* order-independent over scenes (workers split them) */
+
+    if (o->hash_only) goto done;
+
+    /* stats */
+    if (st_main.rays_cast > np || (uint64_t)st_main.rays_cast + st_main.pixels_skipped > np)
+        violation(&c, INV_STATS, "rays_cast %u + pixels_skipped %u > %u pixels", st_main.rays_cast,
+                  st_main.pixels_skipped, np);
+    if (!cfg->leap && st_main.blocks_leapt)
+        violation(&c, INV_STATS, "leap off but blocks_leapt = %llu", (unsigned long long)st_main.blocks_leapt);
+    if (st_f2b.rays_terminated_early || st_b2f.rays_terminated_early)
+        violation(&c, INV_STATS, "ert = 1 or b2f but rays_terminated_early = %u / %u",
+                  st_f2b.rays_terminated_early, st_b2f.rays_terminated_early);
+
+    stress_bounds b;
+    bool need_bounds = true;
+    if (need_bounds) stress_bounds_init(&b, s);
+    double *ref = NULL;
+    if (o->with_reference) {
+        ref = malloc(sizeof(double) * 4 * np);
+        qvr_ref_options ro = {o->ref_tolerance, 0};
+        double t0 = now_s();
+        qvr_status rs = qvr_ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, ref, &ro);
+        t->ref_seconds += now_s() - t0;
+        if (rs != QVR_OK) {
+            violation(&c, INV_REF_STATUS, "reference returned %d (%s)", (int)rs, qvr_status_str(rs));
+            free(ref);
+            ref = NULL;
+        }
+    }
+    double tau_sab = cfg->sabella_tau / 65536.0;
+    double sigma_const = 0, col_const[3] = {0, 0, 0}, alpha_const = 0;
+    if (s->constant_box) {
+        double f0 = stress_voxel(&s->vol, 0, 0, 0);
+        sigma_const = stress_sigma_at(s, f0);
+        alpha_const = stress_tf_channel(s, f0, 3);
+        for (int ch = 0; ch < 3; ch++) col_const[ch] = stress_tf_channel(s, f0, ch);
+    }
+
+    for (uint32_t p = 0; p < np; p++) {
+        uint32_t px = p % W, py = p / W;
+        const uint16_t *q = img + 4 * p;
+        stress_ray ray;
+        stress_pixel_ray(&s->vol, &s->cam, cfg, px, py, &ray);
+        stress_tol tol = stress_pixel_tolerance(s, &b, &ray);
+        double ar16 = lsb16(tol.arith);
+        double steps_lsb = ar16 + 1;   /* +1: the final round(65535 x) of each image */
+
+        /* range: premultiplied colour <= alpha (EA, MIP); Sabella grey = min(1, alpha/tau) */
+        if (cfg->method != QVR_METHOD_SABELLA) {
+            for (int ch = 0; ch < 3; ch++)
+                if (q[ch] > q[3] + steps_lsb) {
+                    violation(&c, INV_RANGE_PREMUL, "pixel (%u,%u) ch %d = %u > alpha %u (+%.1f LSB16)",
+                              px, py, ch, q[ch], q[3], steps_lsb);
+                    break;
+                }
+            if (s->tf_kind == TF_ZERO && (q[0] | q[1] | q[2] | q[3]))
+                violation(&c, INV_ZERO_TF, "pixel (%u,%u) = %u %u %u %u with an all-zero opacity TF",
+                          px, py, q[0], q[1], q[2], q[3]);
+        } else {
+            if (q[0] != q[1] || q[1] != q[2])
+                violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) not grey: %u %u %u", px, py, q[0], q[1], q[2]);
+            double want = fmin(1.0, q[3] / 65535.0 / tau_sab);
+            /* the alpha's own error (arith) is divided by tau too */
+            double tl = (steps_lsb * fmax(1.0, 1.0 / tau_sab) + steps_lsb) / 65535.0;
+            if (fabs(q[0] / 65535.0 - want) > tl)
+                violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) grey %u, min(1, alpha/tau) = %.1f (tol %.1f LSB16)",
+                          px, py, q[0], want * 65535, tl * 65535);
+        }
+        /* a ray that misses the domain (with margin) gives exactly nothing */
+        if (ray.len_ud == 0 && ray.dlen_ud == 0 && (q[0] | q[1] | q[2] | q[3]))
+            violation(&c, INV_MISS_EMPTY, "pixel (%u,%u) misses the domain but = %u %u %u %u", px, py,
+                      q[0], q[1], q[2], q[3]);
+
+        /* closed form: constant extinction along the chord */
+        if (s->constant_box) {
+            double want[4];
+            double L = ray.len_ud;
+            if (cfg->method == QVR_METHOD_MIP) {
+                double a = L > 0 ? alpha_const : 0;
+                for (int ch = 0; ch < 3; ch++) want[ch] = col_const[ch] * a;
+                want[3] = a;
+            } else {
+                double A = -expm1(-sigma_const * L);
+                want[3] = A;
+                for (int ch = 0; ch < 3; ch++)
+                    want[ch] = cfg->method == QVR_METHOD_SABELLA ? fmin(1.0, A / tau_sab) : col_const[ch] * A;
+            }
+            /* tolerance: arithmetic + the table's resampling at this one value + geometry */
+            double kk = cfg->method == QVR_METHOD_SABELLA ? fmax(1.0, 4.0 / tau_sab) : 4.0;
+            double tl = tol.arith + 1.0 / 65535 +
+                        fmin(1.0, kk * (L * b.table_sigma_err + b.sigma_max * ray.dlen_ud) +
+                                      (cfg->method == QVR_METHOD_MIP ? (ray.dlen_ud >= 0.5 * L && ray.dlen_ud > 0 ? 1 : 0) : 0) +
+                                      b.table_col_err);
+            for (int ch = 0; ch < 4; ch++) {
+                double e = fabs(q[ch] / 65535.0 - want[ch]);
+                if (e > tl) {
+                    violation(&c, INV_CLOSED_FORM, "pixel (%u,%u) ch %d: got %u, closed form %.2f, |err| %.2f > tol %.2f LSB16 "
+                              "(chord %.6g ud, dchord %.3g, sigma %.6g)", px, py, ch, q[ch], want[ch] * 65535,
+                              e * 65535, tl * 65535, L, ray.dlen_ud, sigma_const);
+                    break;
+                }
+                if (ref && fabs(ref[4 * p + ch] - want[ch]) > 4 * o->ref_tolerance + 1e-9 + (ray.dlen_ud > 0 ? 1 : 0)) {
+                    violation(&c, INV_REF_CLOSED_FORM, "pixel (%u,%u) ch %d: reference %.6f, closed form %.6f",
+                              px, py, ch, ref[4 * p + ch], want[ch]);
+                    break;
+                }
+            }
+        }
+
+        if (ref) {
+            /* + the reference's own stated accuracy (its tolerance, twice for safety) */
+            double tl = tol.total + 1.0 / 65535 + 2 * o->ref_tolerance;
+            if (tl < 1) {
+                t->ref_checked_pixels++;
+                for (int ch = 0; ch < 4; ch++) {
+                    double e = fabs(q[ch] / 65535.0 - ref[4 * p + ch]);
+                    if (e / tl > t->max_err_over_tol) t->max_err_over_tol = e / tl;
+                    if (e > tl) {
+                        violation(&c, INV_REFERENCE, "pixel (%u,%u) ch %d: core %u, reference %.2f, |err| %.2f > tol %.2f LSB16 "
+                                  "(arith %.2f disc %.2f table %.2f geom %.2f; chord %.4g ud, %.4g cells)",
+                                  px, py, ch, q[ch], ref[4 * p + ch] * 65535, e * 65535, tl * 65535,
+                                  tol.arith * 65535, tol.disc * 65535, tol.table * 65535, tol.geom * 65535,
+                                  ray.len_ud, ray.cells);
+                        break;
+                    }
+                }
+            } else {
+                t->ref_vacuous_pixels++;
+            }
+            if (o->verbose)
+                printf("  px(%2u,%2u) core %5u %5u %5u %5u  ref %8.1f %8.1f %8.1f %8.1f  tol %.1f (a %.1f d %.1f t %.1f g %.1f) chord %.4g\n",
+                       px, py, q[0], q[1], q[2], q[3], ref[4 * p] * 65535, ref[4 * p + 1] * 65535,
+                       ref[4 * p + 2] * 65535, ref[4 * p + 3] * 65535, tl * 65535, tol.arith * 65535,
+                       tol.disc * 65535, tol.table * 65535, tol.geom * 65535, ray.len_ud);
+        }
+
+        /* strip height: byte-identical */
+        if (i_strip && memcmp(i_strip + 4 * p, q, 8) != 0)
+            violation(&c, INV_STRIPS, "pixel (%u,%u) differs with strip_rows %u vs %u: %u %u %u %u vs %u %u %u %u",
+                      px, py, v_strip.strip_rows, cfg->strip_rows, i_strip[4 * p], i_strip[4 * p + 1],
+                      i_strip[4 * p + 2], i_strip[4 * p + 3], q[0], q[1], q[2], q[3]);
+        /* f2b vs b2f: both are the same sum evaluated in the two orders, each within arith of
+         * the exact-arithmetic sum, so within 2 arith + 1 (output rounding) of each other */
+        if (i_f2b && i_b2f) {
+            int d = pixel_diff(i_f2b + 4 * p, i_b2f + 4 * p);
+            if (d > 2 * ar16 + 1)
+                violation(&c, INV_ORDER, "pixel (%u,%u): f2b %u %u %u %u vs b2f %u %u %u %u (%d > %.1f LSB16)",
+                          px, py, i_f2b[4 * p], i_f2b[4 * p + 1], i_f2b[4 * p + 2], i_f2b[4 * p + 3],
+                          i_b2f[4 * p], i_b2f[4 * p + 1], i_b2f[4 * p + 2], i_b2f[4 * p + 3], d, 2 * ar16 + 1);
+        }
+        /* leaping skips only blocks whose opacity is 0 everywhere: identical samples elsewhere */
+        if (i_f2b && i_leap) {
+            int d = pixel_diff(i_f2b + 4 * p, i_leap + 4 * p);
+            if (d > 2 * ar16 + 1)
+                violation(&c, INV_LEAP, "pixel (%u,%u): leap=%d %u %u %u %u vs leap=%d %u %u %u %u (%d > %.1f LSB16)",
+                          px, py, (int)cfg->leap, i_f2b[4 * p], i_f2b[4 * p + 1], i_f2b[4 * p + 2],
+                          i_f2b[4 * p + 3], (int)!cfg->leap, i_leap[4 * p], i_leap[4 * p + 1],
+                          i_leap[4 * p + 2], i_leap[4 * p + 3], d, 2 * ar16 + 1);
+        }
+        /* early termination at threshold E neglects at most the remaining transmittance 1 - E of
+         * light, in alpha and in colour; and stopping early can only lower alpha (transmittance
+         * never rises along the ray) */
+        if (i_f2b && cfg->order == QVR_ORDER_FRONT_TO_BACK && cfg->ert < 65536) {
+            const uint16_t *f = i_f2b + 4 * p;
+            double resid = (65536 - cfg->ert) / 65536.0 * 65535.0;
+            int d = pixel_diff(f, q);
+            if (d > resid + 2 * ar16 + 1)
+                violation(&c, INV_ERT, "pixel (%u,%u): ert %u gives %u %u %u %u, no ert %u %u %u %u (%d > %.1f LSB16)",
+                          px, py, cfg->ert, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3], d,
+                          resid + 2 * ar16 + 1);
+            if (q[3] > f[3] + 2 * ar16 + 1)
+                violation(&c, INV_ERT_MONOTONE, "pixel (%u,%u): alpha with ert %u = %u > alpha without %u",
+                          px, py, cfg->ert, q[3], f[3]);
+            double thr = cfg->ert / 65536.0 * 65535.0;
+            if (f[3] >= thr + 2 * ar16 + 1 && q[3] + 2 * ar16 + 1 < thr)
+                violation(&c, INV_ERT_MONOTONE, "pixel (%u,%u): full alpha %u >= threshold %.0f but the ert ray stopped at %u",
+                          px, py, f[3], thr, q[3]);
+        }
+    }
+    free(ref);
+    if (need_bounds) stress_bounds_free(&b);
+done:
+    free(img); free(i_strip); free(i_f2b); free(i_b2f); free(i_leap);
+    t->violations += c.violations;
+    return c.violations;
+}

@@ -1,0 +1,113 @@
+#!/bin/sh
+# bench.sh TGT PLUGIN "TARGETS" "VOLSETS" - instructions per frame and per ray sample on every
+# emulated target, counted by the TCG plugin tests/targets/insn_count.c (x86-64 runs under
+# qemu-x86_64 for this). One frame costs count(bench S 2) - count(bench S 1): start-up, qvr_init
+# and qvr_set_tf cancel out, what remains is one qvr_render call (ray setup, sampling, compositing,
+# output conversion; the benchmark sink drops the strips). Per sample = per frame / samples, so it
+# includes the per-ray and per-pixel overheads. On the bare-metal targets the plugin also counts
+# calls of the libgcc helpers for 64-bit multiplication and division, the M0's costly ones.
+# Estimated frames per second assume one instruction per cycle at the clock stated below (an
+# optimistic bound: a Cortex-M0 load takes 2 cycles, a taken branch 3).
+# Results: stdout and TGT/bench-targets.md.
+set -u
+TGT=$1 PLUGIN=$2 TARGETS=$3 VOLSETS=$4
+: "${PORT_TIMEOUT:=60}"
+: "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip}"
+ROOT=$(pwd)
+OUT=$TGT/bench
+rm -rf "$OUT"
+mkdir -p "$OUT"
+PLUGIN=$ROOT/$PLUGIN
+
+clock_mhz() { # the usual clock of a board with that core (the assumption of the fps column)
+    case $1 in
+    cortex-m4f) echo 168 ;; # STM32F407
+    cortex-m3) echo 72 ;;   # STM32F103
+    cortex-m0) echo 16 ;;   # nRF51822 (micro:bit)
+    rv32imc) echo 108 ;;    # GD32VF103
+    *) echo - ;;
+    esac
+}
+helpers_of() { # the helper symbols to count on a target
+    case $1 in
+    cortex-*) echo "__aeabi_lmul __aeabi_uldivmod __aeabi_ldivmod __aeabi_uidiv __aeabi_idiv __aeabi_uidivmod __aeabi_idivmod" ;;
+    rv32imc) echo "__muldi3 __udivdi3 __divdi3 __umoddi3 __moddi3" ;;
+    *) echo "" ;;
+    esac
+}
+
+# count T V S R -> writes $OUT/T-S-R.{log,cnt}
+count() {
+    t=$1 v=$2 s=$3 r=$4
+    elf=$ROOT/$TGT/$t/default/qvr_test_$v.elf
+    cnt=$OUT/$t-$s-$r.cnt
+    popt="$PLUGIN,out=$ROOT/$cnt"
+    for h in $(helpers_of "$t"); do
+        a=$(nm "$elf" 2>/dev/null | awk -v h="$h" '$3 == h { print $1 }')
+        [ -n "$a" ] && popt="$popt,addr=0x$a"
+    done
+    var=TRUN_$(echo "$t" | tr - _)
+    eval "cmd=\${$var}"
+    case $t in
+    x86-64) timeout "$PORT_TIMEOUT" qemu-x86_64 -plugin "$popt" "$elf" bench "$s" "$r" >"$OUT/$t-$s-$r.log" 2>&1 ;;
+    aarch64 | armhf | s390x | powerpc)
+        set -- $cmd
+        q=$1
+        shift
+        timeout "$PORT_TIMEOUT" "$q" -plugin "$popt" "$@" "$elf" bench "$s" "$r" >"$OUT/$t-$s-$r.log" 2>&1 ;;
+    *)
+        cmd=$(echo "$cmd" | sed "s/target=native/target=native,arg=bench,arg=$s,arg=$r/")
+        set -- $cmd
+        q=$1
+        shift
+        timeout "$PORT_TIMEOUT" "$q" -plugin "$popt" "$@" "$elf" >"$OUT/$t-$s-$r.log" 2>&1 ;;
+    esac
+}
+
+md=$TGT/bench-targets.md
+{
+    echo "| target | scene | instructions/frame | samples/frame | instructions/sample | __aeabi_lmul / 64-bit mul calls per frame | 64-bit div calls per frame | other helper calls per frame | est. fps (clock, 1 insn/cycle) |"
+    echo "|---|---|---:|---:|---:|---:|---:|---|---:|"
+} >"$md"
+status=0
+for t in $TARGETS; do
+    for v in $VOLSETS; do
+        for k in $BENCH_KINDS; do
+            s=$v-$k
+            count "$t" "$v" "$s" 1
+            count "$t" "$v" "$s" 2
+            c1=$OUT/$t-$s-1.cnt c2=$OUT/$t-$s-2.cnt
+            line=$(grep '^bench ' "$OUT/$t-$s-2.log")
+            if [ ! -s "$c1" ] || [ ! -s "$c2" ] || [ -z "$line" ]; then
+                echo "bench-targets: $t $s: no count ($(tail -n 1 "$OUT/$t-$s-2.log"))"
+                status=1
+                continue
+            fi
+            samples=$(echo "$line" | sed 's/.*samples=\([0-9]*\).*/\1/')
+            mhz=$(clock_mhz "$t")
+            per=$(awk 'FNR == 1 { f++ } $1 == "insns" { ins[f] = $2 } END { print ins[2] - ins[1] }' "$c1" "$c2")
+            # Helper calls per frame, by name (the plugin reports addresses with bit 0 cleared).
+            mul=0 div=0 other=
+            elf=$ROOT/$TGT/$t/default/qvr_test_$v.elf
+            for h in $(helpers_of "$t"); do
+                a=$(nm "$elf" 2>/dev/null | awk -v h="$h" '$3 == h { print $1 }')
+                [ -z "$a" ] && continue
+                ae=$(printf '0x%x' $((0x$a & ~1)))
+                d=$(awk -v a="$ae" 'FNR == 1 { f++ } $1 == "addr" && $2 == a { n[f] = $3 } END { print n[2] - n[1] }' "$c1" "$c2")
+                case $h in
+                __aeabi_lmul | __muldi3) mul=$((mul + d)) ;;
+                __aeabi_uldivmod | __aeabi_ldivmod | __udivdi3 | __divdi3 | __umoddi3 | __moddi3) div=$((div + d)) ;;
+                *) [ "$d" != 0 ] && other="$other $h=$d" ;;
+                esac
+            done
+            [ -z "$(helpers_of "$t")" ] && mul=- div=- other=" -"
+            ips=$(awk -v p="$per" -v n="$samples" 'BEGIN { if (n > 0) printf "%.1f", p / n; else print "-" }')
+            fps=$(awk -v p="$per" -v m="$mhz" 'BEGIN { if (m == "-" || p <= 0) print "-"; else printf "%.1f (%d MHz)", m * 1e6 / p, m }')
+            printf '%-10s %-20s %10s insns/frame %7s samples %7s insns/sample  mul64 %s div64 %s fps %s other:%s\n' \
+                "$t" "$s" "$per" "$samples" "$ips" "$mul" "$div" "$fps" "${other:- none}"
+            echo "| $t | $s | $per | $samples | $ips | $mul | $div |${other:- none} | $fps |" >>"$md"
+        done
+    done
+done
+echo "bench-targets: table written to $md"
+exit $status

@@ -1,0 +1,92 @@
+#!/bin/sh
+# run.sh TGT CONFIG FRAMECMP "TARGETS" "VOLSETS" - the nine-target bit-exactness test.
+# Runs the firmware test image of every volume on every target (hosted ones directly or through
+# qemu-user, bare-metal ones in qemu-system), then compares every frame with the x86-64 host's
+# (the native build of the same image). Prints one line per target and scene and a closing
+# "N passed, N failed"; exit status 1 if anything failed. Run commands come from mk/ports.mk in
+# TRUN_<target> (dashes as underscores); every run is wrapped in timeout $PORT_TIMEOUT.
+set -u
+TGT=$1 CFG=$2 FRAMECMP=$3 TARGETS=$4 VOLSETS=$5
+: "${PORT_TIMEOUT:=60}"
+ROOT=$(pwd)
+OUT=$TGT/run-$CFG
+rm -rf "$OUT"
+mkdir -p "$OUT"
+REF=x86-64
+
+# run_image TARGET VOLSET: runs it in $OUT/TARGET/VOLSET; console text in console.log, rc in rc.
+run_image() {
+    t=$1 v=$2
+    d=$OUT/$t/$v
+    mkdir -p "$d"
+    elf=$ROOT/$TGT/$t/$CFG/qvr_test_$v.elf
+    var=TRUN_$(echo "$t" | tr - _)
+    eval "cmd=\${$var}"
+    # Semihosting console text arrives on QEMU's stderr, the RISC-V UART on stdout: merge both.
+    (cd "$d" && timeout "$PORT_TIMEOUT" $cmd "$elf" >console.log 2>&1)
+    echo $? >"$d/rc"
+}
+
+for t in $TARGETS; do
+    for v in $VOLSETS; do
+        run_image "$t" "$v"
+    done
+done
+
+pass=0 fail=0
+report() { # STATUS TARGET SCENE TEXT
+    printf '%-4s %-10s %-22s %s\n' "$1" "$2" "$3" "$4"
+    if [ "$1" = PASS ]; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
+}
+
+for v in $VOLSETS; do
+    reflog=$OUT/$REF/$v/console.log
+    scenes=$(awk '$1 == "scene" { print $2 }' "$reflog")
+    if [ -z "$scenes" ]; then
+        report FAIL "$REF" "$v" "host image printed no scenes (rc $(cat "$OUT/$REF/$v/rc")): $(tail -n 1 "$reflog")"
+        continue
+    fi
+    for t in $TARGETS; do
+        d=$OUT/$t/$v
+        log=$d/console.log
+        rc=$(cat "$d/rc")
+        endian=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^endian=/) { sub(/endian=/, "", $i); print $i } }' "$log")
+        for s in $scenes; do
+            refline=$(awk -v s="$s" '$1 == "scene" && $2 == s' "$reflog")
+            line=$(awk -v s="$s" '$1 == "scene" && $2 == s' "$log")
+            set -- $refline
+            w=$3 h=$4 bpp=$5 refstatus=$6
+            if [ "$refstatus" != ok ]; then
+                report FAIL "$t" "$s" "no host frame: host says: ${refline#scene }"
+                continue
+            fi
+            if [ -z "$line" ]; then
+                why="no result line (image exit status $rc"
+                [ "$rc" = 124 ] && why="$why: timed out after ${PORT_TIMEOUT}s"
+                why="$why); last console line: $(tail -n 1 "$log" | tr -d '\r')"
+                report FAIL "$t" "$s" "$why"
+                continue
+            fi
+            set -- $line
+            if [ "$6" != ok ]; then
+                shift 5
+                report FAIL "$t" "$s" "$*"
+                continue
+            fi
+            hash=${7#hash=}
+            swap=
+            [ "$endian" = big ] && swap=--swap16
+            res=$("$FRAMECMP" --ref "$OUT/$REF/$v/$s.raw" --got "$d/$s.raw" --width "$w" --height "$h" --bpp "$bpp" $swap --hash "$hash")
+            if [ $? -eq 0 ]; then
+                report PASS "$t" "$s" "${w}x${h}x${bpp} identical to x86-64, hash $hash"
+            else
+                report FAIL "$t" "$s" "$res"
+            fi
+        done
+        if [ "$rc" != 0 ] && ! grep -q '^done .* errors=0' "$log"; then
+            report FAIL "$t" "$v-image" "image exit status $rc; last console line: $(tail -n 1 "$log" | tr -d '\r')"
+        fi
+    done
+done
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,76 @@
+/* scenes.c - the golden scene set (see scenes.h). Add a method's scenes here when it lands. */
+#include "scenes.h"
+
+#define Q16(x) ((qvr_q16)((x) * 65536))
+#define EA QVR_METHOD_EMISSION_ABSORPTION
+#define SAB QVR_METHOD_SABELLA
+#define MIP QVR_METHOD_MIP
+#define UNI QVR_INTEGRATE_UNIFORM
+#define CELL QVR_INTEGRATE_CELL
+#define F2B QVR_ORDER_FRONT_TO_BACK
+#define B2F QVR_ORDER_BACK_TO_FRONT
+#define ORTHO QVR_ORTHOGRAPHIC
+#define PERSP QVR_PERSPECTIVE
+#define GRAY8 QVR_PIXEL_GRAY8
+#define RGB565 QVR_PIXEL_RGB565
+#define RGB888 QVR_PIXEL_RGB888
+#define RGBA16 QVR_PIXEL_RGBA16
+
+/* The set for one volume: 64x64 GRAY8 and 160x120 RGB565, both integration schemes and MIP, plus
+ * the other options once each (perspective, back to front, dithering, RGB888, RGBA16, Sabella). */
+#define SCENES_FOR(vol, tfam, az, el)                                                            \
+    {vol "-g64-uni", vol, 64, 64, GRAY8, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0},         \
+    {vol "-g64-cell", vol, 64, 64, GRAY8, EA, CELL, F2B, ORTHO, false, tfam, az, el, 0, 0},       \
+    {vol "-g64-mip", vol, 64, 64, GRAY8, MIP, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0},        \
+    {vol "-c160-uni", vol, 160, 120, RGB565, EA, UNI, F2B, PERSP, false, tfam, az, el, 0, 0},     \
+    {vol "-c160-cell", vol, 160, 120, RGB565, EA, CELL, F2B, PERSP, false, tfam, az, el, 0, 0},   \
+    {vol "-c160-mip", vol, 160, 120, RGB565, MIP, UNI, F2B, PERSP, false, tfam, az, el, 0, 0},    \
+    {vol "-c160-b2f", vol, 160, 120, RGB565, EA, UNI, B2F, ORTHO, false, tfam, az + 60, el, 0, 4}, \
+    {vol "-c160-dither", vol, 160, 120, RGB565, EA, CELL, F2B, ORTHO, true, tfam, az, el + 25, 0, 1}, \
+    {vol "-rgb888-half", vol, 48, 40, RGB888, EA, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, Q16(0.5), 3}, \
+    {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 40},       \
+    {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0}
+
+const target_scene target_scenes[] = {
+    SCENES_FOR("ml41", TF_RAMP, 30, 20),
+    SCENES_FOR("ml41u16", TF_TENT, 210, -15),
+    SCENES_FOR("brain64", TF_GRAY, 90, 10),
+};
+const size_t target_scene_count = sizeof target_scenes / sizeof target_scenes[0];
+
+size_t target_scene_tf(target_tf tf, qvr_voxel_type type, qvr_tf_point *p)
+{
+    /* Control points for u8 values; u16 volumes (u8 * 257) get the values times 257. */
+    static const qvr_tf_point ramp[] = {
+        /* vtk-ramp: blue at 0, green at 128, red at 255; alpha 0 up to 80, 0.3 at 160, 0.8 at 255 */
+        {0, 0, 0, 65536, 0},
+        {80, 0, 40960, 24576, 0},
+        {128, 0, 65536, 0, 9830},
+        {160, 16384, 49152, 0, 19661},
+        {255, 65536, 0, 0, 52429},
+    };
+    static const qvr_tf_point tent[] = {
+        /* vtk-tent: alpha 0 at 100, 0.5 at 128, 0 at 156, colours as above */
+        {0, 0, 0, 65536, 0},
+        {100, 0, 51200, 14336, 0},
+        {128, 0, 65536, 0, 32768},
+        {156, 14336, 51200, 0, 0},
+        {255, 65536, 0, 0, 0},
+    };
+    static const qvr_tf_point gray[] = {
+        /* an MRI-like grey ramp: air transparent, tissue faint, bright structures denser */
+        {0, 0, 0, 0, 0},
+        {40, 13107, 13107, 13107, 0},
+        {90, 39322, 36045, 32768, 3277},
+        {200, 65536, 62259, 58982, 26214},
+        {255, 65536, 65536, 65536, 39322},
+    };
+    const qvr_tf_point *src = tf == TF_RAMP ? ramp : tf == TF_TENT ? tent : gray;
+    size_t n = 5;
+    for (size_t i = 0; i < n; i++) {
+        p[i] = src[i];
+        uint32_t v = src[i].value * (type == QVR_VOXEL_U16 ? 257u : 1u);
+        p[i].value = v << 8; /* UQ24.8 */
+    }
+    return n;
+}

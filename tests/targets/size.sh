@@ -1,0 +1,146 @@
+#!/bin/sh
+# size.sh TGT "TARGETS" "SIZE_CONFIGS" "VOLSETS" - footprint of the core per target and feature set.
+#  Flash = .text + .rodata, RAM = .data + .bss of the core (src/ objects only; the test image's
+#  port, volume and frame code are not counted). Bare-metal targets: measured in the linked
+#  firmware image (the link map after --gc-sections, i.e. what a program rendering with the core
+#  really carries), plus the libgcc helpers the core pulls in, listed separately. Hosted targets:
+#  the sum over libqvr.a's members (no link-time garbage collection; shown for comparison).
+#  Then qvr_mem_required() for every golden scene configuration (32-bit: Cortex-M4F; 64-bit:
+#  x86-64), and the context size: the caller's RAM on top of the static RAM above.
+# Output: stdout and TGT/size.md.
+set -u
+TGT=$1 TARGETS=$2 CONFIGS=$3 VOLSETS=$4
+: "${PORT_TIMEOUT:=60}"
+ROOT=$(pwd)
+md=$TGT/size.md
+tmp=$TGT/size-run
+rm -rf "$tmp"
+mkdir -p "$tmp"
+
+sizetool() {
+    case $1 in
+    x86-64) echo size ;;
+    aarch64) echo aarch64-linux-gnu-size ;;
+    armhf) echo arm-linux-gnueabihf-size ;;
+    s390x) echo s390x-linux-gnu-size ;;
+    powerpc) echo powerpc-linux-gnu-size ;;
+    rv32imc) echo riscv64-unknown-elf-size ;;
+    *) echo arm-none-eabi-size ;;
+    esac
+}
+feature_name() {
+    case $1 in
+    os-full) echo "all features" ;;
+    os-raycast) echo "ray caster alone (uniform EA, f2b, ortho, u8)" ;;
+    *) echo "$1" ;;
+    esac
+}
+
+# map_sizes MAP: "text rodata data bss helpers_flash" of the core's and libgcc's input sections.
+map_sizes() {
+    awk '
+        function hex(h,   i, c, v) { # mawk has no strtonum
+            v = 0; h = tolower(h); sub(/^0x/, "", h)
+            for (i = 1; i <= length(h); i++) { c = index("0123456789abcdef", substr(h, i, 1)) - 1; v = v * 16 + c }
+            return v
+        }
+        /^Linker script and memory map/ { on = 1; next }
+        !on { next }
+        NF == 1 && $1 ~ /^\./ { pending = $1; next }
+        {
+            sec = ""; addr = ""; sz = ""; file = ""
+            if (NF >= 4 && $1 ~ /^\./ && $2 ~ /^0x/ && $3 ~ /^0x/) { sec = $1; addr = $2; sz = $3; file = $4 }
+            else if (NF >= 3 && pending != "" && $1 ~ /^0x/ && $2 ~ /^0x/) { sec = pending; addr = $1; sz = $2; file = $3 }
+            pending = ""
+            if (sec == "" || file == "") next
+            n = hex(sz)
+            if (file ~ /libqvr\.a\(/) {
+                if (sec ~ /^\.text/) text += n
+                else if (sec ~ /^\.(s?rodata)/) ro += n
+                else if (sec ~ /^\.(s?data)/) data += n
+                else if (sec ~ /^\.(s?bss)/ || sec ~ /^COMMON/) bss += n
+            } else if (file ~ /libgcc\.a\(/ && sec ~ /^\.(text|rodata)/) helpers += n
+        }
+        END { printf "%d %d %d %d %d\n", text, ro, data, bss, helpers }' "$1"
+}
+# archive_sizes TOOL LIB: "text rodata data bss" summed over the members.
+archive_sizes() {
+    "$1" -A "$2" | awk '
+        $1 ~ /^\.text/ { text += $2 } $1 ~ /^\.s?rodata/ { ro += $2 }
+        $1 ~ /^\.s?data/ || $1 ~ /^\.data\.rel/ { data += $2 } $1 ~ /^\.s?bss/ { bss += $2 }
+        END { printf "%d %d %d %d\n", text, ro, data, bss }'
+}
+
+{
+    echo "| target | features (-Os) | core .text | core .rodata | core flash | core .data+.bss | libgcc helpers (flash) | measured in |"
+    echo "|---|---|---:|---:|---:|---:|---:|---|"
+} >"$md"
+printf '%-10s %-46s %8s %8s %8s %8s %8s  %s\n' target features .text .rodata flash RAM libgcc "measured in"
+verdict=
+for t in $TARGETS; do
+    for c in $CONFIGS; do
+        map=$TGT/$t/$c/qvr_test_ml41.elf.map
+        if [ -f "$map" ] && grep -q 'libqvr\.a(' "$map"; then
+            set -- $(map_sizes "$map")
+            where="linked image (gc-sections)"
+            helpers=$5
+        else
+            set -- $(archive_sizes "$(sizetool "$t")" "$TGT/$t/$c/libqvr.a")
+            where="libqvr.a members"
+            helpers=-
+        fi
+        text=$1 ro=$2 ram=$(($3 + $4))
+        flash=$((text + ro))
+        printf '%-10s %-46s %8d %8d %8d %8d %8s  %s\n' "$t" "$(feature_name "$c")" "$text" "$ro" "$flash" "$ram" "$helpers" "$where"
+        echo "| $t | $(feature_name "$c") | $text | $ro | $flash | $ram | $helpers | $where |" >>"$md"
+        if [ "$t" = cortex-m4f ] && [ "$c" = os-raycast ]; then
+            verdict="$flash $ram"
+        fi
+    done
+done
+
+# qvr_mem_required per scene configuration, from the default images on a 32- and a 64-bit target.
+for t in cortex-m4f x86-64; do
+    for v in $VOLSETS; do
+        mkdir -p "$tmp/$t/$v"
+        var=TRUN_$(echo "$t" | tr - _)
+        eval "cmd=\${$var}"
+        (cd "$tmp/$t/$v" && timeout "$PORT_TIMEOUT" $cmd "$ROOT/$TGT/$t/default/qvr_test_$v.elf" >console.log 2>&1)
+    done
+done
+ctx32=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/ctx=/, "", $i); print $i; exit } }' "$tmp"/cortex-m4f/*/console.log)
+ctx64=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/ctx=/, "", $i); print $i; exit } }' "$tmp"/x86-64/*/console.log)
+{
+    echo
+    echo "qvr_mem_required() per golden scene (bytes; the strip buffer is width x bytes per pixel x strip rows of it), and qvr_context_size(): ${ctx32:-?} bytes on 32-bit targets, ${ctx64:-?} on 64-bit."
+    echo
+    echo "| scene | image | strip buffer | qvr_mem_required, 32-bit | qvr_mem_required, 64-bit |"
+    echo "|---|---|---:|---:|---:|"
+} >>"$md"
+echo
+echo "qvr_context_size(): ${ctx32:-?} bytes (32-bit), ${ctx64:-?} bytes (64-bit)"
+printf '%-22s %-12s %8s %10s %10s\n' scene image strip "mem 32-bit" "mem 64-bit"
+cat "$tmp"/cortex-m4f/*/console.log | awk '$1 == "scene" && $6 == "ok" { print $2 }' | while read -r s; do
+    l32=$(cat "$tmp"/cortex-m4f/*/console.log | awk -v s="$s" '$1 == "scene" && $2 == s')
+    l64=$(cat "$tmp"/x86-64/*/console.log | awk -v s="$s" '$1 == "scene" && $2 == s')
+    m32=$(echo "$l32" | sed -n 's/.* mem=\([0-9]*\).*/\1/p')
+    m64=$(echo "$l64" | sed -n 's/.* mem=\([0-9]*\).*/\1/p')
+    set -- $l32
+    rows=$(awk -v s="$s" '
+        /SCENES_FOR\(vol/ { in_macro = 1 }
+        in_macro && index($0, "\"-" substr(s, index(s, "-") + 1) "\"") { n = split($0, f, ","); r = f[n - 1]; gsub(/[^0-9]/, "", r); print r; exit }' tests/targets/scenes.c)
+    [ -z "$rows" ] || [ "$rows" = 0 ] && rows=8
+    [ "$rows" -gt "$4" ] && rows=$4
+    strip=$(($3 * $5 * rows))
+    printf '%-22s %-12s %8d %10s %10s\n' "$s" "${3}x${4}x$5" "$strip" "${m32:-?}" "${m64:-?}"
+    echo "| $s | ${3}x${4}, $5 B/px | $strip | ${m32:-?} | ${m64:-?} |" >>"$md"
+done
+
+if [ -n "$verdict" ]; then
+    set -- $verdict
+    echo
+    msg="Cortex-M4F ray caster alone at -Os: $1 bytes flash (aim: at most 16384), $2 bytes static RAM + ${ctx32:-?} bytes context (aim: at most 4096 beyond the volume, the TF tables and one strip buffer)"
+    echo "$msg"
+    printf '\n%s\n' "$msg" >>"$md"
+fi
+echo "size: table written to $md"

@@ -1,0 +1,164 @@
+#!/bin/sh
+# run-test.sh BUILDDIR PERIOD WRITER... - the end-to-end V4L2 loopback test (make test-v4l2).
+#
+#  1. builds the guest (build-guest.sh: Debian kernel, v4l2loopback, initramfs) in BUILDDIR/guest;
+#  2. writes, on the host and without any device, the frames of one animation period in every
+#     format: `WRITER --dump-dir DIR --pix FMT --size WxH --frames PERIOD`;
+#  3. boots the guest (run-guest.sh), which runs guest-main.sh: for exclusive_caps=1 and 0 and each
+#     format, `WRITER --device /dev/video0 ...` streams while ffmpeg (-f v4l2), GStreamer
+#     (v4l2src) and v4l2-ctl (--stream-mmap) each capture NREAD frames; plus the error paths;
+#  4. checks, on the host, every captured frame byte for byte against the host's frames
+#     (check-frames) and every status line against its expectation.
+# WRITER is the writer command without device options, e.g. "build/qvr stream --demo ml41
+# --animate orbit --period 24" (its frame k must be its dumped frame k mod PERIOD).
+#
+# Exit 0: passed. 1: failed. 77: cannot run here (the reason is printed); when CI=true a
+# "cannot run" is a failure (exit 1), since CI must run this test.
+set -u
+[ $# -ge 3 ] || { echo "usage: run-test.sh BUILDDIR PERIOD WRITER..." >&2; exit 2; }
+HERE=$(cd "$(dirname "$0")" && pwd)
+mkdir -p "$1"
+BUILD=$(cd "$1" && pwd)
+PERIOD=$2
+shift 2
+WRITER="$*"
+FORMATS=${V4L2_FORMATS:-"yuyv rgb24 grey rgb565"}
+MODES=${V4L2_MODES:-"1 0"}
+SIZE=${V4L2_SIZE:-64x48}
+FPS=${V4L2_FPS:-15}
+NREAD=${V4L2_NREAD:-8}
+ERRFMT=${V4L2_ERRFMT:-yuyv}
+GUEST_TIMEOUT=${V4L2_GUEST_TIMEOUT:-600}
+T0=$(date +%s)
+
+cannot_run() {
+    if [ "${CI:-}" = "true" ]; then
+        echo "test-v4l2: FAIL: the test cannot run in CI: $*" >&2
+        exit 1
+    fi
+    echo "test-v4l2: SKIPPED: cannot run here: $*" >&2
+    exit 77
+}
+
+for tool in qemu-system-x86_64 ffmpeg gst-launch-1.0 gst-inspect-1.0 v4l2-ctl timeout md5sum; do
+    command -v "$tool" >/dev/null 2>&1 || cannot_run "'$tool' not found (run .ci/install-v4l2.sh)"
+done
+gst-inspect-1.0 v4l2src >/dev/null 2>&1 || cannot_run "GStreamer has no v4l2src (gstreamer1.0-plugins-good)"
+
+"$HERE/build-guest.sh" "$BUILD/guest"
+rc=$?
+[ $rc -eq 77 ] && cannot_run "the guest could not be built (reason above)"
+[ $rc -eq 0 ] || { echo "test-v4l2: FAIL: building the guest failed" >&2; exit 1; }
+
+# GStreamer's plugin registry, built once on the host; the guest reads it (the shared root is read
+# only and a rescan of all plugins at each start costs seconds under TCG).
+GST_REGISTRY="$BUILD/gst-registry.bin"
+GST_REGISTRY="$GST_REGISTRY" gst-inspect-1.0 v4l2src >/dev/null 2>&1
+
+W=${SIZE%x*}
+H=${SIZE#*x}
+bpp() { case $1 in yuyv) echo 2;; rgb24) echo 3;; grey) echo 1;; rgb565) echo 2;; esac; }
+
+echo "test-v4l2: host frames: $WRITER --dump-dir ... --size $SIZE --frames $PERIOD"
+REF="$BUILD/ref"
+rm -rf "$REF"
+for fmt in $FORMATS; do
+    mkdir -p "$REF/$fmt"
+    $WRITER --dump-dir "$REF/$fmt" --pix "$fmt" --size "$SIZE" --frames "$PERIOD" || {
+        echo "test-v4l2: FAIL: the writer could not dump the host frames for $fmt" >&2; exit 1; }
+done
+
+RES="$BUILD/run"
+rm -rf "$RES"
+mkdir -p "$RES"
+# Absolute path for the writer's program, so it resolves inside the chroot.
+set -- $WRITER
+prog=$1
+shift
+case $prog in /*) ;; *) prog=$(cd "$(dirname "$prog")" && pwd)/$(basename "$prog");; esac
+cat >"$RES/guest.conf" <<EOF
+RES='$RES'
+WRITER='$prog $*'
+FORMATS='$FORMATS'
+MODES='$MODES'
+SIZE='$SIZE'
+FPS='$FPS'
+NREAD='$NREAD'
+ERRFMT='$ERRFMT'
+GST_REGISTRY='$GST_REGISTRY'
+FORCE_RMMOD='${V4L2_FORCE_RMMOD-1}'
+EOF
+echo "test-v4l2: booting the guest (TCG; formats: $FORMATS; exclusive_caps: $MODES; $NREAD frames per reader)"
+TB=$(date +%s)
+"$HERE/run-guest.sh" "$BUILD/guest" "$RES" "$HERE/guest-main.sh" "$GUEST_TIMEOUT" >"$RES/console.txt" 2>&1
+grc=$?
+TG=$(( $(date +%s) - TB ))
+grep -e '^guest' "$RES/console.txt" | sed 's/^/  /'
+[ $grc -eq 77 ] && cannot_run "$(tail -n 1 "$RES/console.txt")"
+if [ $grc -ne 0 ]; then
+    echo "test-v4l2: FAIL: the guest run failed (status $grc); console: $RES/console.log" >&2
+    tail -n 30 "$RES/console.txt" >&2
+    exit 1
+fi
+
+fails=0
+checked=0
+frames=0
+fail() { echo "test-v4l2: FAIL: $*"; fails=$((fails + 1)); }
+# expect NAME RC: the status line NAME must exist and have exit status RC ("nz" = non-zero).
+expect() {
+    line=$(grep -e "^$1 " "$RES/status" | head -n 1)
+    [ -n "$line" ] || { fail "$1: not run (no status line)"; return; }
+    got=$(echo "$line" | cut -d' ' -f2)
+    if [ "$2" = nz ]; then
+        [ "$got" != 0 ] || fail "$1: succeeded but must fail"
+    else
+        [ "$got" = "$2" ] || fail "$1: exit status $got, expected $2 (see $RES/log)"
+    fi
+}
+
+for mode in $MODES; do
+    expect "modprobe-exclusive_caps=$mode" 0
+    for fmt in $FORMATS; do
+        tag=$mode-$fmt
+        fb=$(( W * $(bpp $fmt) * H ))
+        expect "format-$tag" 0
+        for reader in ffmpeg gst v4l2ctl; do
+            expect "read-$tag-$reader" 0
+            out=$("$BUILD/check-frames" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-$reader.raw")
+            echo "  $out"
+            case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
+        done
+        expect "writer-$tag" 0
+        if [ "$fmt" = "$ERRFMT" ]; then
+            expect "busy-second-writer-$mode" nz
+            echo "  busy device (exclusive_caps=$mode), second writer said: $(head -n 1 "$RES/log/busy-$mode.log")"
+            expect "rmmod-while-streaming-$mode" nz
+            expect "writer-alive-after-rmmod-$mode" 0
+            expect "read-$tag-after-rmmod-v4l2ctl" 0
+            out=$("$BUILD/check-frames" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-after-rmmod-v4l2ctl.raw")
+            echo "  after a refused rmmod: $out"
+            case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
+        fi
+    done
+    expect "rmmod-idle-exclusive_caps=$mode" 0
+done
+if [ -n "${V4L2_FORCE_RMMOD-1}" ]; then
+    expect "rmmod-force" 0
+    line=$(grep -e '^writer-after-force-rmmod ' "$RES/status" | tail -n 1)
+    case $line in
+        "writer-after-force-rmmod 0"|"writer-after-force-rmmod still-running"|"")
+            fail "writer after rmmod -f: '$line' (it must stop with a non-zero status)";;
+    esac
+    echo "  device removed mid-stream (rmmod -f), the writer said: $(tail -n 2 "$RES/log/writer-force-rmmod.log" | tr '\n' ' ')"
+fi
+
+T=$(( $(date +%s) - T0 ))
+if [ $fails -ne 0 ]; then
+    echo "test-v4l2: FAIL: $fails problem(s); logs in $RES"
+    exit 1
+fi
+echo "test-v4l2: PASS: $checked captures ($frames frames) byte-identical to the host's frames;" \
+     "formats: $FORMATS; exclusive_caps: $MODES; readers: ffmpeg, GStreamer v4l2src, v4l2-ctl;" \
+     "guest ${TG} s, total ${T} s"
+exit 0

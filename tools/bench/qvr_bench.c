@@ -1,0 +1,534 @@
+/*
+ * qvr_bench.c - the bench's qvr side: build/bench/qvr-bench (links the core and the host's
+ * scene, TF, demo-volume and reference code). Driven by tools/bench/run_bench.sh.
+ *
+ *   qvr-bench prep DIR
+ *       Writes the demo volumes (ml41, ml128, blobs; host-sim/demo_volumes.c) as DIR/NAME.raw with
+ *       DIR/NAME.scene, and the TF presets as DIR/tf/PRESET.tf (exact decimal of the quantised
+ *       points), so that VTK and VolPack read the very voxels and TF that qvr renders.
+ *   qvr-bench ref SCENE VIEW [--method raycast|mip] -o REF.f32
+ *       The double-precision reference image (qvr_ref_render).
+ *   qvr-bench run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv
+ *                 [--stats STATS.csv] [--settings LIST] [--save-dir DIR]
+ *       For each setting (default: the full list below): qvr_init + qvr_set_tf once (reported
+ *       as prep_ms in the stats file), one warm-up frame, N timed frames (qvr_render with a sink
+ *       that copies the strips into an RGBA16 image), median; error against REF; one CSV row
+ *       scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db per setting.
+ *   qvr-bench score --ref REF.f32 --img IMG.f32 --size WxH [--shift DX,DY]
+ *       Prints "max_lsb=... rmse=... psnr_db=..." (a peer's image against the reference;
+ *       --shift first moves the image by whole pixels, for the alignment test's control).
+ * VIEW is --size WxH [--azimuth A] [--elevation E] [--view-height-r H] (orthographic; view
+ * height in multiples of the bounding radius R, default 2 = qvr's default).
+ *
+ * Settings are "method/scheme/step/ert/leap", e.g. "raycast/uniform/0.5/0.998/1"; ert 1 means
+ * no early termination. Errors use bench_compare(): all four premultiplied RGBA channels, in
+ * 8-bit LSB (x 255), against the reference (no background).
+ */
+#include "bench_common.h"
+#include "demo_volumes.h"
+#include "qvr.h"
+#include "reference.h"
+#include "scene.h"
+#include "tf.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char *const default_settings[] = {
+    "raycast/uniform/0.25/0.998/1", "raycast/uniform/0.5/0.998/1", "raycast/uniform/1/0.998/1",
+    "raycast/uniform/2/0.998/1",    "raycast/uniform/1/1/1",       "raycast/uniform/1/0.998/0",
+    "raycast/cell/1/0.998/1",       "raycast/cell/1/1/1",          "raycast/cell/1/0.998/0",
+};
+
+static int usage(const char *msg)
+{
+    fprintf(stderr, "qvr-bench: %s\n", msg);
+    fprintf(stderr, "usage: qvr-bench prep DIR | ref SCENE VIEW [--method raycast|mip] -o REF.f32 |\n"
+                    "       run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv [--stats F] [--settings A,B] |\n"
+                    "       score --ref REF.f32 --img IMG.f32 --size WxH [--shift DX,DY]\n"
+                    "VIEW: --size WxH [--azimuth A] [--elevation E] [--view-height-r H]\n");
+    return 2;
+}
+
+/* ---- prep ---------------------------------------------------------------------------------- */
+
+static int write_text_atomic(const char *path, const char *text)
+{
+    char tmp[1200];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    if (!f || fputs(text, f) < 0 || fclose(f) != 0 || rename(tmp, path) != 0) {
+        fprintf(stderr, "qvr-bench: cannot write %s: %s\n", path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+static int write_tf_file(const char *path, const qvr_tf_point *p, size_t n, const char *what)
+{
+    char buf[32768];
+    size_t len = (size_t)snprintf(buf, sizeof buf, "# %s (qvr's quantised points: value UQ24.8, r g b a UQ16.16)\n", what);
+    for (size_t i = 0; i < n && len < sizeof buf - 128; i++)
+        len += (size_t)snprintf(buf + len, sizeof buf - len, "%.8f %.10f %.10f %.10f %.10f\n", p[i].value / 256.0,
+                                p[i].r / 65536.0, p[i].g / 65536.0, p[i].b / 65536.0, p[i].a / 65536.0);
+    return write_text_atomic(path, buf);
+}
+
+static int cmd_prep(const char *dir)
+{
+    char path[2300], tfdir[1100], text[2048], err[256];
+    snprintf(tfdir, sizeof tfdir, "%s/tf", dir);
+    mkdir(dir, 0777);
+    mkdir(tfdir, 0777);
+    const char *presets[] = {"vtk-ramp", "vtk-tent", "gray-ramp", "ct-bone", "ct-skin", "mri"};
+    for (size_t i = 0; i < sizeof presets / sizeof *presets; i++) {
+        qvr_tf_point pts[QVR_MAX_TF_POINTS];
+        size_t n = 0;
+        if (tf_preset(presets[i], QVR_VOXEL_U8, pts, &n) != 0) {
+            fprintf(stderr, "qvr-bench: the host has no TF preset %s\n", presets[i]);
+            return 1;
+        }
+        snprintf(path, sizeof path, "%s/%s.tf", tfdir, presets[i]);
+        if (write_tf_file(path, pts, n, presets[i]) != 0)
+            return 1;
+    }
+    const char *demos[] = {"ml41", "ml128", "blobs"};
+    for (size_t i = 0; i < sizeof demos / sizeof *demos; i++) {
+        vio_volume v;
+        memset(&v, 0, sizeof v);
+        if (demo_make(demos[i], &v, err, sizeof err) != 0) {
+            fprintf(stderr, "qvr-bench: %s\n", err);
+            return 1;
+        }
+        if (v.type != QVR_VOXEL_U8) {
+            fprintf(stderr, "qvr-bench: demo %s is not u8\n", demos[i]);
+            vio_free(&v);
+            return 1;
+        }
+        size_t nbytes = (size_t)v.dims[0] * v.dims[1] * v.dims[2];
+        snprintf(path, sizeof path, "%s/%s.raw", dir, demos[i]);
+        char tmp[2400];
+        snprintf(tmp, sizeof tmp, "%s.tmp", path);
+        FILE *f = fopen(tmp, "wb");
+        if (!f || fwrite(v.voxels, 1, nbytes, f) != nbytes || fclose(f) != 0 || rename(tmp, path) != 0) {
+            fprintf(stderr, "qvr-bench: cannot write %s\n", path);
+            vio_free(&v);
+            return 1;
+        }
+        snprintf(text, sizeof text, "raw %s.raw\ndims %u %u %u\nspacing %.9g %.9g %.9g\ntf tf/vtk-ramp.tf\n", demos[i],
+                 v.dims[0], v.dims[1], v.dims[2], v.spacing[0], v.spacing[1], v.spacing[2]);
+        snprintf(path, sizeof path, "%s/%s.scene", dir, demos[i]);
+        vio_free(&v);
+        if (write_text_atomic(path, text) != 0)
+            return 1;
+    }
+    return 0;
+}
+
+/* ---- scenes ---------------------------------------------------------------------------------- */
+
+typedef struct {
+    unsigned w, h;
+    double azimuth, elevation, view_height_r;
+} view_opts;
+
+/* Parses a VIEW option at argv[*i]; 1 if consumed, 0 if not a view option, -1 on a bad value. */
+static int parse_view(view_opts *v, int argc, char **argv, int *i)
+{
+    const char *a = argv[*i];
+    if (strcmp(a, "--size") && strcmp(a, "--azimuth") && strcmp(a, "--elevation") && strcmp(a, "--view-height-r"))
+        return 0;
+    if (*i + 1 >= argc)
+        return -1;
+    const char *val = argv[++*i];
+    char *end = NULL;
+    if (!strcmp(a, "--size")) {
+        if (sscanf(val, "%ux%u", &v->w, &v->h) != 2 || v->w < 1 || v->h < 1 || v->w > 4096 || v->h > 4096)
+            return -1;
+        return 1;
+    }
+    double x = strtod(val, &end);
+    if (!end || *end || !isfinite(x))
+        return -1;
+    if (!strcmp(a, "--azimuth"))
+        v->azimuth = x;
+    else if (!strcmp(a, "--elevation"))
+        v->elevation = x;
+    else if (x < 0)
+        return -1;
+    else
+        v->view_height_r = x;
+    return 1;
+}
+
+/* The integer scene the core and the reference render: the bench scene file's voxels, qvr's own
+ * TF-file parser (so the quantisation is the CLI's), an orthographic orbit camera. */
+static int load_scene(const char *path, const view_opts *vo, qvr_scene *s)
+{
+    memset(s, 0, sizeof *s);
+    bench_scene bs;
+    if (bench_scene_read(path, &bs) != 0)
+        return -1;
+    s->voxel_storage = bench_scene_voxels(&bs);
+    if (!s->voxel_storage)
+        return -1;
+    s->vol.voxels = s->voxel_storage;
+    s->vol.type = QVR_VOXEL_U8;
+    s->vol.nx = bs.dims[0], s->vol.ny = bs.dims[1], s->vol.nz = bs.dims[2];
+    char err[256];
+    for (int a = 0; a < 3; a++)
+        if (scene_to_q16(bs.spacing[a], &s->vol.spacing[a]) != 0) {
+            fprintf(stderr, "qvr-bench: %s: spacing out of range\n", path);
+            return -1;
+        }
+    if (tf_parse_file(bs.tf_path, QVR_VOXEL_U8, s->tf, &s->tf_n, err, sizeof err) != 0) {
+        fprintf(stderr, "qvr-bench: %s\n", err);
+        return -1;
+    }
+    s->cam = qvr_camera_default();
+    s->cam.projection = QVR_ORTHOGRAPHIC;
+    if (scene_to_q16(vo->azimuth, &s->cam.azimuth_deg) || scene_to_q16(vo->elevation, &s->cam.elevation_deg) ||
+        scene_to_q16(vo->view_height_r, &s->cam.view_height_r)) {
+        fprintf(stderr, "qvr-bench: camera angle or view height out of range\n");
+        return -1;
+    }
+    s->cfg = qvr_config_default(vo->w, vo->h);
+    s->cfg.format = QVR_PIXEL_RGBA16;
+    const char *slash = strrchr(path, '/');
+    snprintf(s->name, sizeof s->name, "%s", slash ? slash + 1 : path);
+    return 0;
+}
+
+/* ---- ref --------------------------------------------------------------------------------------- */
+
+static int cmd_ref(const char *scene_path, const view_opts *vo, const char *method, const char *out)
+{
+    qvr_scene s;
+    if (load_scene(scene_path, vo, &s) != 0) {
+        scene_free(&s);
+        return 2;
+    }
+    s.cfg.method = !strcmp(method, "mip") ? QVR_METHOD_MIP : QVR_METHOD_EMISSION_ABSORPTION;
+    size_t n = (size_t)vo->w * vo->h;
+    double *rgba = malloc(n * 4 * sizeof *rgba);
+    float *img = malloc(n * 4 * sizeof *img);
+    int rc = 1;
+    if (rgba && img) {
+        qvr_ref_options opts = {0};
+        opts.tolerance = 1e-5;
+        double t0 = bench_now();
+        qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &opts);
+        if (st != QVR_OK) {
+            fprintf(stderr, "qvr-bench: reference: %s\n", qvr_status_str(st));
+        } else {
+            for (size_t i = 0; i < 4 * n; i++)
+                img[i] = (float)rgba[i];
+            rc = bench_image_write(out, img, vo->w, vo->h) == 0 ? 0 : 1;
+            fprintf(stderr, "qvr-bench: reference %s %ux%u: %.1f s, %llu field evaluations\n", s.name, vo->w, vo->h,
+                    bench_now() - t0, opts.evaluations);
+        }
+    }
+    free(rgba);
+    free(img);
+    scene_free(&s);
+    return rc;
+}
+
+/* ---- run --------------------------------------------------------------------------------------- */
+
+typedef struct {
+    qvr_method method;
+    qvr_integration scheme;
+    double step, ert;
+    int leap;
+    char renderer[48], tag[64];
+} setting;
+
+static int parse_setting(const char *text, setting *st)
+{
+    char m[16], sc[16];
+    double step, ert;
+    int leap;
+    char extra;
+    if (sscanf(text, "%15[a-z]/%15[a-z]/%lf/%lf/%d%c", m, sc, &step, &ert, &leap, &extra) != 5)
+        return -1;
+    if (!strcmp(m, "raycast"))
+        st->method = QVR_METHOD_EMISSION_ABSORPTION;
+    else if (!strcmp(m, "mip"))
+        st->method = QVR_METHOD_MIP;
+    else
+        return -1;
+    if (!strcmp(sc, "uniform"))
+        st->scheme = QVR_INTEGRATE_UNIFORM;
+    else if (!strcmp(sc, "cell"))
+        st->scheme = QVR_INTEGRATE_CELL;
+    else
+        return -1;
+    if (!(step >= 1.0 / 1024 && step <= 4) || !(ert > 0 && ert <= 1) || (leap != 0 && leap != 1))
+        return -1;
+    st->step = step, st->ert = ert, st->leap = leap;
+    snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
+    if (st->scheme == QVR_INTEGRATE_UNIFORM)
+        snprintf(st->tag, sizeof st->tag, "step=%g;ert=%g;leap=%d", step, ert, leap);
+    else
+        snprintf(st->tag, sizeof st->tag, "ert=%g;leap=%d", ert, leap);
+    return 0;
+}
+
+typedef struct {
+    uint16_t *img;
+    size_t row_bytes;
+    uint32_t height;
+} sink_state;
+
+static bool copy_rows(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride)
+{
+    sink_state *ss = user;
+    if (y0 > ss->height || rows > ss->height - y0 || stride < ss->row_bytes)
+        return false;
+    for (uint32_t r = 0; r < rows; r++)
+        memcpy((uint8_t *)ss->img + (size_t)(y0 + r) * ss->row_bytes, (const uint8_t *)pixels + (size_t)r * stride,
+               ss->row_bytes);
+    return true;
+}
+
+static int run_setting(const qvr_scene *base, const setting *st, int reps, const float *ref, const char *name,
+                       FILE *csv, FILE *stats, const char *save_dir)
+{
+    qvr_scene s = *base; /* shares the voxels; only cfg changes */
+    s.cfg.method = st->method;
+    s.cfg.integration = st->scheme;
+    if (scene_to_q16(st->step, &s.cfg.step) != 0)
+        return -1;
+    s.cfg.ert = st->ert >= 1 ? 65536u : (uint32_t)floor(st->ert * 65536.0 + 0.5);
+    s.cfg.leap = st->leap != 0;
+    const unsigned w = s.cfg.width, h = s.cfg.height;
+    size_t mem_size = qvr_mem_required(&s.vol, &s.cfg);
+    qvr_context *ctx = malloc(qvr_context_size());
+    void *mem = malloc(mem_size ? mem_size : 1);
+    uint16_t *img = malloc((size_t)w * h * 4 * sizeof *img);
+    float *f = malloc((size_t)w * h * 4 * sizeof *f);
+    double *times = malloc((size_t)BENCH_MAX_REPS * sizeof *times);
+    int rc = -1;
+    if (!mem_size || !ctx || !mem || !img || !f || !times) {
+        fprintf(stderr, "qvr-bench: %s %s: cannot size or allocate working memory\n", name, st->tag);
+        goto done;
+    }
+    double t0 = bench_now();
+    qvr_status q = qvr_init(ctx, mem, mem_size, &s.vol, &s.cfg);
+    if (q == QVR_OK)
+        q = qvr_set_tf(ctx, s.tf, s.tf_n);
+    double prep_ms = (bench_now() - t0) * 1e3;
+    sink_state ss = {img, (size_t)w * 8, h};
+    qvr_stats qs;
+    memset(&qs, 0, sizeof qs);
+    int done = 0;
+    double spent = 0;
+    for (int r = -1; q == QVR_OK && r < BENCH_MAX_REPS && (r < reps || spent < BENCH_MIN_SECONDS); r++) {
+        double t1 = bench_now(); /* r = -1: the warm-up frame */
+        q = qvr_render(ctx, &s.cam, copy_rows, &ss, &qs);
+        double dt = bench_now() - t1;
+        if (r >= 0)
+            times[done++] = dt * 1e3, spent += dt;
+    }
+    if (q != QVR_OK) {
+        fprintf(stderr, "qvr-bench: %s %s %s: %s\n", name, st->renderer, st->tag, qvr_status_str(q));
+        goto done;
+    }
+    for (size_t i = 0; i < (size_t)w * h * 4; i++)
+        f[i] = (float)(img[i] / 65535.0);
+    double med = bench_median(times, (size_t)done);
+    if (ref) {
+        bench_error e = bench_compare(f, ref, (size_t)w * h);
+        fprintf(csv, "%s,%u,%u,%s,%s,%.4f,%.3f,%.4f,%.2f\n", name, w, h, st->renderer, st->tag, med, e.max_lsb, e.rmse,
+                e.psnr_db);
+    } else {
+        fprintf(csv, "%s,%u,%u,%s,%s,%.4f,,,\n", name, w, h, st->renderer, st->tag, med);
+    }
+    if (stats)
+        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u\n", name, w, h, st->renderer, st->tag, prep_ms,
+                qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples, (unsigned long long)qs.cells_visited,
+                (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early);
+    if (save_dir) {
+        char path[1200], tag[64];
+        snprintf(tag, sizeof tag, "%s", st->tag);
+        for (char *c = tag; *c; c++)
+            if (*c == ';' || *c == '=')
+                *c = '_';
+        snprintf(path, sizeof path, "%s/%s-%ux%u-%s-%s.f32", save_dir, name, w, h, st->renderer, tag);
+        if (bench_image_write(path, f, w, h) != 0)
+            goto done;
+    }
+    rc = 0;
+done:
+    free(times);
+    free(f);
+    free(img);
+    free(mem);
+    free(ctx);
+    return rc;
+}
+
+static int cmd_run(const char *scene_path, const view_opts *vo, const char *name, const char *ref_path, int reps,
+                   const char *csv_path, const char *stats_path, const char *settings, const char *save_dir)
+{
+    setting list[64];
+    size_t n = 0;
+    if (settings) {
+        char buf[4096];
+        snprintf(buf, sizeof buf, "%s", settings);
+        for (char *tok = strtok(buf, ","); tok && n < 64; tok = strtok(NULL, ","))
+            if (parse_setting(tok, &list[n++]) != 0) {
+                fprintf(stderr, "qvr-bench: bad setting %s (method/scheme/step/ert/leap)\n", tok);
+                return 2;
+            }
+    } else {
+        for (size_t i = 0; i < sizeof default_settings / sizeof *default_settings; i++)
+            parse_setting(default_settings[i], &list[n++]);
+    }
+    qvr_scene s;
+    if (load_scene(scene_path, vo, &s) != 0) {
+        scene_free(&s);
+        return 2;
+    }
+    float *ref = NULL;
+    if (strcmp(ref_path, "none") && !(ref = bench_image_read(ref_path, vo->w, vo->h))) {
+        scene_free(&s);
+        return 2;
+    }
+    FILE *csv = fopen(csv_path, "a");
+    FILE *stats = stats_path ? fopen(stats_path, "a") : NULL;
+    int rc = 0;
+    if (!csv || (stats_path && !stats)) {
+        fprintf(stderr, "qvr-bench: cannot append to %s\n", !csv ? csv_path : stats_path);
+        rc = 1;
+    }
+    for (size_t i = 0; i < n && rc == 0; i++)
+        if (run_setting(&s, &list[i], reps, ref, name, csv, stats, save_dir) != 0)
+            rc = 1;
+    if (csv && fclose(csv) != 0)
+        rc = 1;
+    if (stats && fclose(stats) != 0)
+        rc = 1;
+    free(ref);
+    scene_free(&s);
+    return rc;
+}
+
+/* ---- score ------------------------------------------------------------------------------------- */
+
+/* shift_x, shift_y: the image is moved by this many pixels (zero fill) before the comparison:
+ * the negative control of the peer-alignment test (a one-pixel camera error must be caught). */
+static int cmd_score(const char *ref_path, const char *img_path, unsigned w, unsigned h, int shift_x, int shift_y)
+{
+    float *a = bench_image_read(ref_path, w, h);
+    float *b = a ? bench_image_read(img_path, w, h) : NULL;
+    if (!a || !b) {
+        free(a);
+        return 2;
+    }
+    if (shift_x || shift_y) {
+        float *moved = calloc((size_t)w * h * 4, sizeof *moved);
+        if (!moved) {
+            free(a);
+            free(b);
+            return 1;
+        }
+        for (long y = 0; y < (long)h; y++)
+            for (long x = 0; x < (long)w; x++) {
+                long sx = x - shift_x, sy = y - shift_y;
+                if (sx >= 0 && sy >= 0 && sx < (long)w && sy < (long)h)
+                    memcpy(moved + 4 * ((size_t)y * w + (size_t)x), b + 4 * ((size_t)sy * w + (size_t)sx),
+                           4 * sizeof *moved);
+            }
+        free(b);
+        b = moved;
+    }
+    bench_error e = bench_compare(b, a, (size_t)w * h);
+    printf("max_lsb=%.3f rmse=%.4f psnr_db=%.2f\n", e.max_lsb, e.rmse, e.psnr_db);
+    free(a);
+    free(b);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2)
+        return usage("needs a command");
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "prep"))
+        return argc == 3 ? (cmd_prep(argv[2]) ? 1 : 0) : usage("prep needs DIR");
+    view_opts vo = {0};
+    const char *scene = NULL, *out = NULL, *name = NULL, *ref = NULL, *csv = NULL, *stats = NULL, *settings = NULL,
+               *img = NULL, *method = "raycast", *save_dir = NULL, *shift = NULL;
+    int reps = 5;
+    for (int i = 2; i < argc; i++) {
+        int v = parse_view(&vo, argc, argv, &i);
+        if (v < 0)
+            return usage("bad --size, --azimuth, --elevation or --view-height-r");
+        if (v)
+            continue;
+        const char *a = argv[i];
+        if (a[0] != '-') {
+            scene = a;
+            continue;
+        }
+        if (i + 1 >= argc)
+            return usage("option needs a value");
+        const char *val = argv[++i];
+        if (!strcmp(a, "-o"))
+            out = val;
+        else if (!strcmp(a, "--name"))
+            name = val;
+        else if (!strcmp(a, "--ref"))
+            ref = val;
+        else if (!strcmp(a, "--csv"))
+            csv = val;
+        else if (!strcmp(a, "--stats"))
+            stats = val;
+        else if (!strcmp(a, "--settings"))
+            settings = val;
+        else if (!strcmp(a, "--img"))
+            img = val;
+        else if (!strcmp(a, "--shift"))
+            shift = val;
+        else if (!strcmp(a, "--save-dir"))
+            save_dir = val;
+        else if (!strcmp(a, "--method")) {
+            method = val;
+            if (strcmp(method, "raycast") && strcmp(method, "mip"))
+                return usage("--method must be raycast or mip");
+        } else if (!strcmp(a, "--reps")) {
+            reps = atoi(val);
+            if (reps < 1 || reps > BENCH_MAX_REPS)
+                return usage("--reps must be 1..1000");
+        } else
+            return usage("unknown option");
+    }
+    if (!strcmp(cmd, "score")) {
+        if (!ref || !img || !vo.w)
+            return usage("score needs --ref, --img and --size");
+        int dx = 0, dy = 0;
+        if (shift && sscanf(shift, "%d,%d", &dx, &dy) != 2)
+            return usage("--shift must be DX,DY");
+        return cmd_score(ref, img, vo.w, vo.h, dx, dy);
+    }
+    if (!scene || !vo.w)
+        return usage("needs a scene file and --size");
+    if (!strcmp(cmd, "ref")) {
+        if (!out)
+            return usage("ref needs -o");
+        return cmd_ref(scene, &vo, method, out);
+    }
+    if (!strcmp(cmd, "run")) {
+        if (!name || !ref || !csv)
+            return usage("run needs --name, --ref and --csv");
+        return cmd_run(scene, &vo, name, ref, reps, csv, stats, settings, save_dir);
+    }
+    return usage("unknown command");
+}

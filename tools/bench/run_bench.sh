@@ -1,0 +1,241 @@
+#!/usr/bin/env bash
+# run_bench.sh MODE BUILD - the bench (owner: bench). Called by `make bench` (MODE full) and
+# `make bench-smoke` (MODE smoke); BUILD is the build directory (build, or build-san).
+#
+# full:  every scene (ml41 ml128 blobs brainsmall cthead ch2bet) at 64x64, 160x120 and 256x256,
+#        orthographic orbit camera azimuth 30, elevation 20, default view height (the bounding
+#        sphere's diameter); qvr at every setting of qvr-bench's list, VTK's fixed-point ray
+#        caster at sample distances 0.5, 1, 2 voxels, VolPack at four settings; the scaling runs;
+#        then build/bench/results.csv, scaling.csv, stats.csv, prep.csv, the plots and the README
+#        table (tools/bench/report.py).
+# smoke: ml41 and blobs at 64x64, one timed frame each, no timing assertions; the peer-alignment
+#        test (each peer's blobs image against the qvr reference, with a one-pixel-shift control);
+#        writes into BUILD/bench-smoke/ so it never overwrites a full run.
+# A missing peer (no VTK, no Xvfb, no VolPack) is reported and skipped, not an error.
+set -euo pipefail
+MODE=${1:?usage: run_bench.sh full|smoke BUILD}
+BUILD=${2:-build}
+HERE=$(cd "$(dirname "$0")" && pwd)
+TOOLS=$BUILD/bench
+QB=$TOOLS/qvr-bench
+VP=$TOOLS/volpack-bench
+VC=$TOOLS/volconv
+if [ "$MODE" = smoke ]; then OUT=$BUILD/bench-smoke; else OUT=$BUILD/bench; fi
+VOL=$OUT/vol REF=$OUT/ref IMG=$OUT/img
+mkdir -p "$VOL" "$REF" "$IMG"
+AZ=30 EL=20
+log() { printf 'bench: %s\n' "$*" >&2; }
+
+# ---- peers available? -------------------------------------------------------------------------
+HAVE_VTK=0 HAVE_VOLPACK=0
+if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import vtkmodules.vtkRenderingVolume' 2>/dev/null &&
+   command -v xvfb-run >/dev/null; then HAVE_VTK=1; else log "VTK peer missing (python3-vtk9 or xvfb): skipped"; fi
+if [ -x "$VP" ]; then HAVE_VOLPACK=1; else log "VolPack peer missing (libvolpack1-dev): skipped"; fi
+
+# ---- volumes ------------------------------------------------------------------------------------
+"$QB" prep "$VOL"
+scene_file() { # name raw dims spacing tf
+    printf 'raw %s\ndims %s\nspacing %s\ntf tf/%s.tf\n' "$2" "$3" "$4" "$5" > "$VOL/$1.scene.tmp"
+    mv "$VOL/$1.scene.tmp" "$VOL/$1.scene"
+}
+find_data() { # package path-inside-package: prints the file, from the installed package or build/
+    local f
+    for f in "/$2" "$BUILD/deb/$1/$2" "build/deb/$1/$2"; do
+        [ -f "$f" ] && { echo "$f"; return 0; }
+    done
+    # Not installed: fetch the package without installing it (never committed).
+    if command -v apt-get >/dev/null && mkdir -p "$BUILD/deb/$1" &&
+       (cd "$BUILD/deb" && apt-get download "$1" >/dev/null 2>&1) &&
+       dpkg-deb -x "$BUILD"/deb/"$1"_*.deb "$BUILD/deb/$1"; then
+        f="$BUILD/deb/$1/$2"; [ -f "$f" ] && { echo "$f"; return 0; }
+    fi
+    return 1
+}
+SCENES="ml41 blobs"
+if [ "$MODE" = full ]; then
+    SCENES="ml41 ml128 blobs"
+    if den=$(find_data libvolpack1-dev usr/share/doc/libvolpack1-dev/examples/brainsmall.den); then
+        [ -f "$VOL/brainsmall.raw" ] || "$VC" den "$den" "$VOL/brainsmall.raw"
+        scene_file brainsmall brainsmall.raw "128 128 84" "1 1 1" mri
+        SCENES="$SCENES brainsmall"
+    else log "brainsmall.den not found (libvolpack1-dev): scene skipped"; fi
+    if inv=$(find_data invesalius-examples usr/share/doc/invesalius-examples/examples/Cranium.inv3); then
+        if [ ! -f "$VOL/cthead.raw" ]; then
+            tmp=$(mktemp -d)
+            # A gzipped tar: main.plist (shape 108,256,256 int16, spacing 0.957,0.957,1.5) and
+            # the headerless matrix.dat, x fastest; window -1000..2000 HU onto u8.
+            tar -xzf "$inv" -C "$tmp" --wildcards '*/matrix.dat'
+            "$VC" i16 "$tmp"/*/matrix.dat 256 256 108 -1000 2000 "$VOL/cthead.raw"
+            rm -rf "$tmp"
+        fi
+        scene_file cthead cthead.raw "256 256 108" "0.9570312 0.9570312 1.5" ct-skin
+        SCENES="$SCENES cthead"
+    else log "Cranium.inv3 not found (invesalius-examples): scene skipped"; fi
+    if nii=$(find_data mricron-data usr/share/mricron/templates/ch2bet.nii.gz); then
+        [ -f "$VOL/ch2bet.raw" ] && [ -f "$VOL/ch2bet.hdr" ] || "$VC" nifti "$nii" "$VOL/ch2bet.raw" > "$VOL/ch2bet.hdr"
+        scene_file ch2bet ch2bet.raw "$(awk '/^dims/{print $2, $3, $4}' "$VOL/ch2bet.hdr")" \
+            "$(awk '/^spacing/{print $2, $3, $4}' "$VOL/ch2bet.hdr")" mri
+        SCENES="$SCENES ch2bet"
+    else log "ch2bet.nii.gz not found (mricron-data): scene skipped"; fi
+fi
+
+if [ "$MODE" = smoke ]; then SIZES="64x64"; REPS=1; else SIZES="64x64 160x120 256x256"; REPS=5; fi
+CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part
+echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
+echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early" > "$STATS"
+echo "scene,renderer,setting,what,ms" > "$PREP"
+
+# ---- references (cached: they only depend on the scene, the view and qvr-bench) ----------------
+ref_of() { echo "$REF/$1-$2.f32"; }
+for s in $SCENES; do
+    for z in $SIZES; do
+        r=$(ref_of "$s" "$z")
+        if [ ! -f "$r" ] || [ "$r" -ot "$QB" ] || [ "$r" -ot "$VOL/$s.raw" ]; then
+            "$QB" ref "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL -o "$r"
+        fi
+    done
+done
+
+# ---- qvr -----------------------------------------------------------------------------------------
+SETTINGS=""
+[ "$MODE" = smoke ] && SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1"
+for s in $SCENES; do
+    for z in $SIZES; do
+        log "qvr $s $z"
+        "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
+            --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" $SETTINGS
+    done
+done
+
+# ---- VolPack --------------------------------------------------------------------------------------
+# Settings: exact (max ray opacity 1, every voxel kept), VolPack's suggested early termination
+# (0.95), that plus its suggested minimum voxel opacity (0.05), and the unclassified volume with a
+# min-max octree (per-frame classification). ert = VP_MAX_RAY_OPACITY, minop = VP_MIN_VOXEL_OPACITY.
+VP_SETTINGS="classified:1:0 classified:0.95:0 classified:0.95:0.05 octree:1:0"
+[ "$MODE" = smoke ] && VP_SETTINGS="classified:1:0"
+if [ $HAVE_VOLPACK = 1 ]; then
+    for s in $SCENES; do
+        for z in $SIZES; do
+            for st in $VP_SETTINGS; do
+                IFS=: read -r mode ert minop <<< "$st"
+                tag="mode=$mode;ert=$ert;minop=$minop"
+                img="$IMG/$s-$z-volpack-$mode-$ert-$minop.f32"
+                line=$("$VP" "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --reps $REPS \
+                    --mode "$mode" --max-ray-opacity "$ert" --min-voxel-opacity "$minop" -o "$img")
+                t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$line")
+                p=$(sed -n 's/.*prep_ms=\([0-9.]*\).*/\1/p' <<< "$line")
+                e=$("$QB" score --ref "$(ref_of "$s" "$z")" --img "$img" --size "$z")
+                read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
+                echo "$s,${z%x*},${z#*x},volpack,$tag,$t,$ml,$rm,$ps" >> "$CSV"
+                [ "$mode" = classified ] && what=classify || what=octree
+                echo "$s,volpack,$tag,$what,$p" >> "$PREP"
+            done
+        done
+    done
+fi
+
+# ---- VTK --------------------------------------------------------------------------------------------
+VTK_STEPS="0.5 1 2"
+[ "$MODE" = smoke ] && VTK_STEPS="1"
+if [ $HAVE_VTK = 1 ]; then
+    jobs=$OUT/vtk-jobs.txt; : > "$jobs"
+    for s in $SCENES; do
+        for z in $SIZES; do
+            for step in $VTK_STEPS; do
+                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-$step.f32 $s:$z:$step" >> "$jobs"
+            done
+        done
+    done
+    log "VTK ($(wc -l < "$jobs") jobs)"
+    timeout 1200 xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" "$jobs" > "$OUT/vtk-out.txt"
+    while read -r tag first med; do
+        IFS=: read -r s z step <<< "$tag"
+        t=${med#time_ms_median=}; f=${first#first_ms=}
+        e=$("$QB" score --ref "$(ref_of "$s" "$z")" --img "$IMG/$s-$z-vtk-$step.f32" --size "$z")
+        read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
+        echo "$s,${z%x*},${z#*x},vtk-fp,step=$step,$t,$ml,$rm,$ps" >> "$CSV"
+        [ "$f" != "-1.000" ] && echo "$s,vtk-fp,step=$step,first-render,$f" >> "$PREP"
+    done < "$OUT/vtk-out.txt"
+fi
+
+# ---- peer alignment (smoke): a camera or TF mismatch must not pass unnoticed ----------------------
+if [ "$MODE" = smoke ]; then
+    # blobs is smooth and its content stays off the volume's boundary, so a peer that renders the
+    # same scene is close to the reference: measured RMSE 0.18 LSB (VTK) and 0.96 LSB (VolPack,
+    # pre-classified shear-warp with an 8-bit image); a one-pixel camera offset raises it to
+    # >= 5.9 LSB for both. The bound, 2.5 LSB, sits between the two, and the control (the peer's
+    # own image moved by one pixel) must fail it, or the test would not be able to see a mismatch.
+    BOUND=2.5
+    r=$(ref_of blobs 64x64)
+    check() { # peer image
+        local rm rm_shift
+        rm=$("$QB" score --ref "$r" --img "$2" --size 64x64 | sed 's/.*rmse=\([0-9.]*\).*/\1/')
+        rm_shift=$("$QB" score --ref "$r" --img "$2" --size 64x64 --shift 1,0 | sed 's/.*rmse=\([0-9.]*\).*/\1/')
+        log "alignment $1: rmse $rm LSB (bound $BOUND), shifted by one pixel: $rm_shift LSB"
+        awk -v a="$rm" -v b="$rm_shift" -v t=$BOUND 'BEGIN { exit !(a < t && b > t) }' ||
+            { log "FAIL: $1's image does not match the qvr reference of the same scene"; exit 1; }
+    }
+    [ $HAVE_VOLPACK = 1 ] && check volpack "$IMG/blobs-64x64-volpack-classified-1-0.f32"
+    [ $HAVE_VTK = 1 ] && check vtk-fp "$IMG/blobs-64x64-vtk-1.f32"
+fi
+
+# ---- scaling runs (full) ---------------------------------------------------------------------------
+if [ "$MODE" = full ]; then
+    SC=$OUT/scaling.csv.part
+    echo "kind,volume,width,height,renderer,setting,time_ms_median" > "$SC"
+    add_qvr() { # kind volume size scene view-height-r settings
+        local tmp=$OUT/scaling-qvr.tmp; : > "$tmp"
+        "$QB" run "$4" --size "$3" --azimuth $AZ --elevation $EL --view-height-r "$5" --name "$2" --ref none \
+            --reps $REPS --csv "$tmp" --settings "$6"
+        awk -F, -v k="$1" '{ print k "," $1 "," $2 "," $3 "," $4 "," $5 "," $6 }' "$tmp" >> "$SC"; rm -f "$tmp"
+    }
+    add_vp() { # kind volume size scene view-height-r
+        [ $HAVE_VOLPACK = 1 ] || return 0
+        local line t
+        line=$("$VP" "$4" --size "$3" --azimuth $AZ --elevation $EL --view-height-r "$5" --reps $REPS)
+        t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$line")
+        echo "$1,$2,${3%x*},${3#*x},volpack,mode=classified;ert=1;minop=0,$t" >> "$SC"
+    }
+    QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1"
+    vjobs=$OUT/vtk-scaling-jobs.txt; : > "$vjobs"
+    # Time against image size: ml128, square images 64..512.
+    for z in 64x64 128x128 256x256 512x512; do
+        add_qvr image ml128 $z "$VOL/ml128.scene" 0 "$QS"
+        add_vp image ml128 $z "$VOL/ml128.scene" 0
+        echo "$VOL/ml128.scene ${z%x*} ${z#*x} $AZ $EL 0 1 $REPS $IMG/scale-image-$z.f32 image:ml128:$z" >> "$vjobs"
+    done
+    # Time against volume size at fixed visible content: a 64^3 Marschner-Lobb block in the
+    # centre of an empty N^3 volume, the camera framing the block (view height 1.2 x its
+    # diagonal), 256x256: what is visible stays the same, only the empty space grows.
+    for n in 64 128 256 512; do
+        v=$VOL/embed$n.raw
+        [ -f "$v" ] || "$VC" embed $n 64 "$v"
+        scene_file embed$n embed$n.raw "$n $n $n" "1 1 1" vtk-ramp
+        vh=$(awk -v n=$n 'BEGIN { printf "%.6f", 1.2 * 63 * sqrt(3) / (0.5 * sqrt(3) * (n - 1)) }')
+        add_qvr volume embed$n 256x256 "$VOL/embed$n.scene" "$vh" "$QS"
+        add_vp volume embed$n 256x256 "$VOL/embed$n.scene" "$vh"
+        echo "$VOL/embed$n.scene 256 256 $AZ $EL $vh 1 $REPS $IMG/scale-volume-$n.f32 volume:embed$n:256x256" >> "$vjobs"
+    done
+    if [ $HAVE_VTK = 1 ]; then
+        log "VTK scaling ($(wc -l < "$vjobs") jobs)"
+        timeout 1200 xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" "$vjobs" > "$OUT/vtk-scaling-out.txt"
+        while read -r tag first med; do
+            IFS=: read -r k v z <<< "$tag"
+            echo "$k,$v,${z%x*},${z#*x},vtk-fp,step=1,${med#time_ms_median=}" >> "$SC"
+        done < "$OUT/vtk-scaling-out.txt"
+    fi
+    mv "$SC" "$OUT/scaling.csv"
+    rm -f "$VOL"/embed*.raw # up to 128 MB each; regenerated in seconds
+fi
+
+mv "$CSV" "$OUT/results.csv"
+mv "$STATS" "$OUT/stats.csv"
+mv "$PREP" "$OUT/prep.csv"
+log "wrote $OUT/results.csv ($(($(wc -l < "$OUT/results.csv") - 1)) rows)"
+if [ "$MODE" = full ]; then
+    if [ -x /usr/bin/python3 ]; then
+        /usr/bin/python3 "$HERE/report.py" "$OUT" README.md
+    else
+        log "no /usr/bin/python3: plots and README table not made"
+    fi
+fi
