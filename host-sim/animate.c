@@ -51,6 +51,13 @@ static int64_t floor_div(int64_t a, int64_t b)
     return (a % b != 0 && a < 0) ? q - 1 : q;
 }
 
+/* ca + (cb - ca) * num / den rounded half up (0 <= num <= den, den > 0): stays in [ca, cb]. */
+static uint32_t lerp_channel(uint32_t ca, uint32_t cb, int64_t num, int64_t den)
+{
+    int64_t d = (int64_t)cb - ca;
+    return (uint32_t)(ca + floor_div(2 * d * num + den, 2 * den));
+}
+
 /* The TF (UQ24.8 values, UQ16.16 channels) at value x, UQ24.8, as a point at x. */
 static qvr_tf_point tf_at(const qvr_tf_point *tf, size_t n, int64_t x)
 {
@@ -65,13 +72,11 @@ static qvr_tf_point tf_at(const qvr_tf_point *tf, size_t n, int64_t x)
             i++;
         /* tf[i].value < x <= tf[i+1].value, so the segment has positive length. */
         const qvr_tf_point *a = &tf[i], *b = &tf[i + 1];
-        int64_t num = x - a->value, den = (int64_t)b->value - a->value;
-        const uint32_t *ca = &a->r, *cb = &b->r;
-        uint32_t *cp = &p.r;
-        for (int c = 0; c < 4; c++) { /* r, g, b, a are consecutive uint32_t */
-            int64_t d = (int64_t)cb[c] - ca[c];
-            cp[c] = (uint32_t)(ca[c] + floor_div(2 * d * num + den, 2 * den)); /* round half up */
-        }
+        const int64_t num = x - a->value, den = (int64_t)b->value - a->value;
+        p.r = lerp_channel(a->r, b->r, num, den);
+        p.g = lerp_channel(a->g, b->g, num, den);
+        p.b = lerp_channel(a->b, b->b, num, den);
+        p.a = lerp_channel(a->a, b->a, num, den);
     }
     p.value = (uint32_t)(x < 0 ? 0 : x);
     return p;

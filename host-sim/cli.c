@@ -29,8 +29,9 @@ const char cli_usage_options[] =
     "  default window being the data's min..max. Mapping floor((v-LO)*M/(HI-LO) + 0.5) clamped\n"
     "  to 0..M (round half up). A constant volume maps to 0. NaN or infinite voxels are an error.\n"
     "Transfer function:\n"
-    "  --tf FILE|PRESET       preset (default vtk-ramp): " TF_PRESET_NAMES ";\n"
-    "                         presets are defined on 0..255 and scaled by 257 for u16 volumes.\n"
+    "  --tf FILE|PRESET       a preset (default vtk-ramp) or a TF file. Presets:\n"
+    "                         " TF_PRESET_NAMES ";\n"
+    "                         defined on 0..255, values scaled by 257 for u16 volumes\n"
     "                         FILE: lines `value r g b alpha`, # comments; value as the core\n"
     "                         sees the voxel (0..255 u8, 0..65535 u16, after --window)\n"
     "Rendering:\n"
@@ -61,6 +62,7 @@ const char cli_usage_options[] =
     "  --raw16 OUT.rgba       premultiplied RGBA (no background), 16-bit little-endian per\n"
     "                         channel, rows top-down\n"
     "  --stats | --stats-json render statistics as `name value` lines, or one JSON object\n"
+    "                         (qvr reference: its field evaluations)\n"
     "  --tolerance E          qvr reference only: target absolute error per channel (default 1e-5)\n";
 
 static void set_err(char *err, size_t errlen, const char *fmt, ...)
@@ -231,7 +233,10 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
     else if (!strcmp(name, "--stats-json")) o->stats_json = true;
     else if (!strcmp(name, "--dither")) o->dither = true;
     else if (!strcmp(name, "--volume")) o->volume_path = val;
-    else if (!strcmp(name, "--demo")) o->demo_name = val;
+    else if (!strcmp(name, "--demo")) {
+        o->demo_name = val;
+        o->have_demo = true;
+    }
     else if (!strcmp(name, "--dims")) {
         if (parse_dims(val, o->raw.dims) != 0)
             BAD("--dims %s: expected three non-negative integers X,Y,Z", val);
@@ -345,6 +350,8 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
 
 int cli_check(const qvr_cli *o, char *err, size_t errlen)
 {
+    if (o->volume_path && o->have_demo)
+        BAD("give either --volume or --demo, not both");
     if (o->have_fov && o->projection != QVR_PERSPECTIVE)
         BAD("--fov applies to --perspective only");
     if (o->have_view_height && o->projection == QVR_PERSPECTIVE)
@@ -364,19 +371,14 @@ int cli_check(const qvr_cli *o, char *err, size_t errlen)
 
 int cli_parse(qvr_cli *o, int argc, char **argv, int first, char *err, size_t errlen)
 {
-    bool saw_volume = false, saw_demo = false;
     for (int i = first; i < argc;) {
         const char *arg = argv[i];
-        saw_volume |= strncmp(arg, "--volume", 8) == 0;
-        saw_demo |= strncmp(arg, "--demo", 6) == 0;
         int r = cli_parse_option(o, argc, argv, &i, err, errlen);
         if (r < 0)
             return -1;
         if (r == 0)
             BAD("unknown option %s (see qvr help)", arg);
     }
-    if (saw_volume && saw_demo)
-        BAD("give either --volume or --demo, not both");
     return cli_check(o, err, errlen);
 }
 

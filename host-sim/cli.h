@@ -22,6 +22,7 @@ typedef struct {
     /* volume */
     const char *volume_path;      /* NULL: a demo */
     const char *demo_name;        /* default "ml41" */
+    bool have_demo;               /* --demo given (an error with --volume) */
     bool have_dims, have_type, have_offset, have_spacing;
     vio_raw_params raw;           /* --dims, --type (default u8), --offset (default 0) */
     double spacing[3];

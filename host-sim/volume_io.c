@@ -306,6 +306,30 @@ int vio_load_nrrd(const char *path, const vio_window *w, vio_volume *out, char *
         return -1;
     }
     int rc = -1;
+    /* Header first (Teem's skipData), so that oversized or inconsistent dims are reported
+     * before Teem tries to allocate the data. */
+    NrrdIoState *nio = nrrdIoStateNew();
+    if (!nio) {
+        set_err(err, errlen, "%s: out of memory", path);
+        goto done;
+    }
+    nio->skipData = AIR_TRUE;
+    int hdr_rc = nrrdLoad(nin, path, nio);
+    nrrdIoStateNix(nio);
+    if (hdr_rc != 0) {
+        teem_error(path, err, errlen);
+        goto done;
+    }
+    if (nin->dim >= 1 && nin->dim <= 3 && nin->type > nrrdTypeUnknown && nin->type < nrrdTypeLast &&
+        nin->type != nrrdTypeBlock) {
+        uint64_t hd[3] = {1, 1, 1};
+        size_t hn;
+        for (unsigned a = 0; a < nin->dim; a++)
+            hd[a] = nin->axis[a].size;
+        if (check_dims(path, hd, nrrdTypeSize[nin->type], &hn, err, errlen) != 0)
+            goto done;
+    }
+    nrrdEmpty(nin);
     if (nrrdLoad(nin, path, NULL) != 0) {
         teem_error(path, err, errlen);
         goto done;

@@ -11,3 +11,11 @@ $(CORE_LIB): $(CORE_OBJS)
 
 $(BUILD)/core:
 	mkdir -p $@
+
+# The table generator and the committed tables (tests/test_fixed.c checks they agree).
+$(BUILD)/gen_tables: tools/gen_tables.c | $(BUILD)/core
+	$(CC) -O2 -Wall -o $@ $< -lm
+
+.PHONY: tables
+tables: $(BUILD)/gen_tables
+	$(BUILD)/gen_tables > src/qvr_tables.c.tmp && mv src/qvr_tables.c.tmp src/qvr_tables.c

@@ -97,6 +97,8 @@ CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
 ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS)
 TOPT_DEFAULT := -O2
+# Target builds are quiet (there are hundreds of them); V=1 shows the commands.
+PORT_Q := $(if $(filter 1,$(V)),,@)
 
 # The core's sources; until the lead's src/*.c exist, a placeholder lets the plumbing be tested.
 PORT_CORE_SRCS := $(if $(shell grep -l '^qvr_status qvr_render' $(CORE_SRCS) /dev/null),$(CORE_SRCS),$(wildcard tests/targets/placeholder_core.c))
@@ -150,26 +152,26 @@ TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS)
 # The core: freestanding C99, exactly as the host's mk/core.mk builds it (plus the target's flags).
 $(TGT)/$(1)/$(2)/obj/src/%.o: src/%.c $$(wildcard src/*.h)
 	@mkdir -p $$(@D)
-	$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
+	$(PORT_Q)$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
 $(TGT)/$(1)/$(2)/obj/tests/targets/placeholder_core.o: tests/targets/placeholder_core.c src/qvr.h
 	@mkdir -p $$(@D)
-	$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
+	$(PORT_Q)$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
 # Port, test image and volumes.
 $(TGT)/$(1)/$(2)/obj/%.o: %.c $(PORT_APP_HDRS)
 	@mkdir -p $$(@D)
-	$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) $(TFREE_$(TKIND_$(1))) -DQVR_TARGET_NAME='"$(1)"' -Isrc -Iport -Iport/common -Itests/targets -c $$< -o $$@
+	$(PORT_Q)$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) $(TFREE_$(TKIND_$(1))) -DQVR_TARGET_NAME='"$(1)"' -Isrc -Iport -Iport/common -Itests/targets -c $$< -o $$@
 $(TGT)/$(1)/$(2)/obj/%.o: %.S
 	@mkdir -p $$(@D)
-	$(TCC_$(1)) $(TARCH_$(1)) -c $$< -o $$@
+	$(PORT_Q)$(TCC_$(1)) $(TARCH_$(1)) -c $$< -o $$@
 $(TGT)/$(1)/$(2)/obj/vol/%.o: $(TGT_VOL)/%.c src/qvr.h
 	@mkdir -p $$(@D)
-	$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(TFREE_$(TKIND_$(1))) -Isrc -c $$< -o $$@
+	$(PORT_Q)$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(TFREE_$(TKIND_$(1))) -Isrc -c $$< -o $$@
 
 $(TGT)/$(1)/$(2)/libqvr.a: $$(TCORE_OBJS_$(1)_$(2))
-	rm -f $$@ && $(patsubst %gcc,%ar,$(TCC_$(1))) rcs $$@ $$^
+	$(PORT_Q)rm -f $$@ && $(patsubst %gcc,%ar,$(TCC_$(1))) rcs $$@ $$^
 
 $(TGT)/$(1)/$(2)/qvr_test_%.elf: $$(TAPP_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/%.o $(TGT)/$(1)/$(2)/libqvr.a $(TLDDEPS_$(TKIND_$(1)))
-	$(TCC_$(1)) $(TARCH_$(1)) -g -o $$@ $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/$$*.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/libqvr.a $(call TLD_$(TKIND_$(1)),$(1)) -Wl,-Map=$$@.map
+	$(PORT_Q)$(TCC_$(1)) $(TARCH_$(1)) -g -o $$@ $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/$$*.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/libqvr.a $(call TLD_$(TKIND_$(1)),$(1)) -Wl,-Map=$$@.map
 
 TIMAGES_$(1)_$(2) := $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/qvr_test_$(v).elf)
 .SECONDARY: $$(TCORE_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $$(TAPP_OBJS_$(1)_$(2)) $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/obj/vol/$(v).o)

@@ -203,6 +203,8 @@ typedef struct qvr_context {
     uint32_t *tf_sigma_int;        /* integral of sigma over table positions (cell scheme) */
     uint32_t *tf_color_int;        /* integral of c*sigma, 3 per entry (cell scheme) */
     uint32_t int_frac_bits;        /* fraction bits of the two integrals: 28 - tf_log2 */
+    uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
+    uint32_t alpha_step_ds;        /* the step (unit distances, UQ16.16) it was built for */
     uint8_t *strip;                /* strip buffer: width * strip_rows pixels */
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
 } qvr_context;

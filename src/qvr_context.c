@@ -127,7 +127,7 @@ static qvr_status qvr__config_check(const qvr_render_config *c)
 
 /* Sub-buffer sizes, each rounded up to 8 bytes. */
 typedef struct {
-    size_t minmax, empty, sigma, color, alpha, sigma_int, color_int, prefix, strip, total;
+    size_t minmax, empty, sigma, color, alpha, alpha_step, sigma_int, color_int, prefix, strip, total;
 } qvr__layout;
 
 static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
@@ -153,11 +153,12 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     l->sigma = qvr__round8(entries * sizeof(uint32_t));
     l->color = qvr__round8(entries * 3 * sizeof(uint16_t));
     l->alpha = qvr__round8(entries * sizeof(uint16_t));
+    l->alpha_step = c->integration == QVR_INTEGRATE_UNIFORM ? qvr__round8(entries * sizeof(uint32_t)) : 0;
     l->sigma_int = cell ? qvr__round8(entries * sizeof(uint32_t)) : 0;
     l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
     l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
     l->strip = qvr__round8((size_t)c->width * c->strip_rows * qvr_pixel_bytes(c->format));
-    l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->sigma_int +
+    l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
                l->color_int + l->prefix + l->strip + 8; /* + 8: alignment of mem itself */
 }
 
@@ -197,6 +198,8 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->tf_sigma = (uint32_t *)(void *)p; p += l.sigma;
     ctx->tf_color = (uint16_t *)(void *)p; p += l.color;
     ctx->tf_alpha = (uint16_t *)(void *)p; p += l.alpha;
+    ctx->tf_alpha_step = l.alpha_step ? (uint32_t *)(void *)p : NULL; p += l.alpha_step;
+    ctx->alpha_step_ds = 0;
     ctx->tf_sigma_int = l.sigma_int ? (uint32_t *)(void *)p : NULL; p += l.sigma_int;
     ctx->tf_color_int = l.color_int ? (uint32_t *)(void *)p : NULL; p += l.color_int;
     ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;

@@ -32,14 +32,14 @@ void qvr_dda_init(qvr_dda *d, const int32_t p_in[3], const int32_t dir[3], int32
             if (c > last) c = last;                     /* on the far face: last cell */
             d->step[a] = 1;
             /* D = 2^30 / dir in Q16.32: (2^62 / dir) has 32 fraction bits. */
-            d->t_delta[a] = (int64_t)qvr_udiv64((uint64_t)1 << 62, (uint32_t)dir[a]);
+            d->t_delta[a] = (int64_t)(((uint64_t)1 << 62) / (uint32_t)dir[a]);
             if (d->t_delta[a] > QVR_DDA_T_NEVER) d->t_delta[a] = QVR_DDA_T_NEVER;
             d->t_next[a] = qvr__plane_t(d->t_delta[a], (uint32_t)(((c + 1) << 16) - p));
         } else if (dir[a] < 0) {
             if (frac == 0 && c > 0) c--;                /* on a plane, moving down: cell below */
             if (c > last) c = last;
             d->step[a] = -1;
-            d->t_delta[a] = (int64_t)qvr_udiv64((uint64_t)1 << 62, (uint32_t)(-dir[a]));
+            d->t_delta[a] = (int64_t)(((uint64_t)1 << 62) / (uint32_t)(-dir[a]));
             if (d->t_delta[a] > QVR_DDA_T_NEVER) d->t_delta[a] = QVR_DDA_T_NEVER;
             d->t_next[a] = qvr__plane_t(d->t_delta[a], (uint32_t)(p - (c << 16)));
         } else {

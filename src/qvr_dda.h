@@ -44,7 +44,7 @@ typedef struct {
  * Starts a traversal. p_in: Q16.16 index coordinates inside the domain; dir: Q2.30 unit vector;
  * t_len: Q16.16 length (>= 0); n: the volume's dims. A zero-length ray or a volume with fewer
  * than 2 voxels on an axis yields no segment. Set-up cost: one 64-bit division per non-parallel
- * axis (shift-and-subtract, no libgcc), none per step.
+ * axis, none per step.
  */
 void qvr_dda_init(qvr_dda *d, const int32_t p_in[3], const int32_t dir[3], int32_t t_len,
                   const uint32_t n[3]);

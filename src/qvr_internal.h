@@ -60,6 +60,8 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
 
 /* qvr_raycast.c */
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st);
+/* Unit distances per full uniform step (cfg.step / cfg.unit_distance), UQ16.16. */
+uint32_t qvr__uniform_ds(const qvr_render_config *cfg);
 
 /* qvr_tf.c */
 uint32_t qvr__tf_entries(const qvr_volume *vol);

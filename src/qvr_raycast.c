@@ -85,10 +85,9 @@ static inline uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
     return (uint32_t)((int32_t)t[0] + ((((int32_t)t[3] - (int32_t)t[0]) * (int32_t)r) >> 11));
 }
 
-/* Composites one segment of optical depth tau (UQ6.26) and colour c (UQ1.15 each). */
-static inline void qvr__composite(qvr__acc *s, uint32_t tau, const uint32_t c[3])
+/* Composites one segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each). */
+static inline void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3])
 {
-    uint32_t alpha = QVR_UQ31_ONE - qvr_exp_neg_uq26(tau);
     if (s->f2b) {
         uint32_t w = qvr__mul_uq31(s->T, alpha);
         s->T -= w;
@@ -104,11 +103,12 @@ static inline void qvr__composite(qvr__acc *s, uint32_t tau, const uint32_t c[3]
     }
 }
 
-/* tau = sigma (UQ4.28) * ds (UQ16.16), UQ6.26, saturating. */
-static inline uint32_t qvr__tau(uint32_t sigma, uint32_t ds_q16)
+/* Opacity 1 - exp(-sigma ds) of a segment (UQ1.31): sigma UQ4.28, ds UQ16.16; the optical
+ * depth sigma*ds (UQ6.26) saturates, where exp(-x) is 0 anyway. */
+static inline uint32_t qvr__alpha(uint32_t sigma, uint32_t ds_q16)
 {
     uint64_t t = qvr__umul64(sigma, ds_q16) >> 18;
-    return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
+    return QVR_UQ31_ONE - qvr_exp_neg_uq26(t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t);
 }
 
 /* ---- uniform scheme: one trilinear sample ---- */
@@ -117,17 +117,29 @@ static inline void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], const
 {
     int32_t f = qvr__trilinear(s, cell, qvr__frac11(pos[0], cell[0]), qvr__frac11(pos[1], cell[1]),
                                qvr__frac11(pos[2], cell[2]));
-    s->st->samples++;
     if (s->ctx->cfg.method == QVR_METHOD_MIP) {
         if (f > s->mip) s->mip = f;
         return;
     }
-    uint32_t u = (uint32_t)f >> s->ctx->value_shift;
-    uint32_t sigma = qvr__sigma_at(s->ctx, u);
-    if (sigma == 0) return;
-    uint32_t c[3] = {qvr__color_at(s->ctx, u, 0), qvr__color_at(s->ctx, u, 1),
-                     qvr__color_at(s->ctx, u, 2)};
-    qvr__composite(s, qvr__tau(sigma, ds_q16), c);
+    const qvr_context *ctx = s->ctx;
+    uint32_t u = (uint32_t)f >> ctx->value_shift;
+    uint32_t i = u >> 11, r = u & 2047u;
+    uint32_t alpha;
+    if (ds_q16 == s->ds_q16) {
+        /* a full step: the frame's opacity table, linear between entries */
+        const uint32_t *t = ctx->tf_alpha_step + i;
+        if ((t[0] | t[1]) == 0) return;
+        alpha = (uint32_t)((int64_t)t[0] + (qvr__smul64((int32_t)(t[1] - t[0]), (int32_t)r) >> 11));
+    } else {
+        uint32_t sigma = qvr__sigma_at(ctx, u);
+        if (sigma == 0) return;
+        alpha = qvr__alpha(sigma, ds_q16);
+    }
+    const uint16_t *ct = ctx->tf_color + 3 * i;
+    uint32_t c[3];
+    for (int ch = 0; ch < 3; ch++)
+        c[ch] = (uint32_t)((int32_t)ct[ch] + ((((int32_t)ct[ch + 3] - (int32_t)ct[ch]) * (int32_t)r) >> 11));
+    qvr__composite(s, alpha, c);
 }
 
 /* ---- cell scheme: pre-integrated segment with a linear interpolant ---- */
@@ -214,7 +226,7 @@ static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q
             c[ch] = qvr__ratio_uq15(dK, dS);
         }
     }
-    qvr__composite(s, qvr__tau(sigma, ds_q16), c);
+    qvr__composite(s, qvr__alpha(sigma, ds_q16), c);
 }
 #endif
 
@@ -255,45 +267,126 @@ static void qvr__leap(qvr_dda *d)
     d->t_cur = t_exit;
 }
 
-/* Uniform samples: t_k = (k + 1/2) h, pos_k = p_in + t_k dir, both as base + k * increment so
- * that a leap's re-synchronisation lands on exactly the values stepping would have reached. */
-typedef struct {
-    int64_t h, t_first, t;     /* Q16.32 */
-    int64_t inc[3], base[3], pos[3];
-    int64_t k;
-} qvr__samples;
-
-static void __attribute__((noinline)) qvr__samples_resync(qvr__samples *sm, int64_t t_from)
+/* Clamped cell of a sample position (Q16.32) on one axis. */
+static inline int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
 {
-    /* first k with t_first + k h >= t_from */
-    int64_t k = t_from <= sm->t_first ? 0 : (t_from - sm->t_first + sm->h - 1) / sm->h;
-    if (k <= sm->k) return;
-    sm->k = k;
-    sm->t = sm->t_first + qvr_mul_shr_i64(k, sm->h, 0);
-    for (int a = 0; a < 3; a++) sm->pos[a] = sm->base[a] + qvr_mul_shr_i64(k, sm->inc[a], 0);
+    int32_t c = (int32_t)(pos_q32 >> 32);
+    return c < 0 ? 0 : c > last ? last : c;
 }
 
-static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int64_t s,
+                                 const int32_t last[3], const int32_t blk[3])
 {
+    for (int a = 0; a < 3; a++)
+        if ((qvr__cell_of(pos[a] + qvr_mul_shr_i64(s, inc[a], 0), last[a]) >> QVR_BLOCK_LOG2) != blk[a])
+            return false;
+    return true;
+}
+
+/* How many samples, from the current one, lie in block blk: an estimate from the plane
+ * distances, then corrected with the very position arithmetic the samples use, so that a leap
+ * skips exactly the samples of the block and no other. Per leap, not per sample. */
+static int64_t __attribute__((noinline))
+qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remaining,
+                      const int32_t last[3], const int32_t blk[3])
+{
+    int64_t s = remaining;
+    for (int a = 0; a < 3; a++) {
+        int64_t sa;
+        if (inc[a] > 0) {
+            int64_t bound = (int64_t)(blk[a] + 1) << (32 + QVR_BLOCK_LOG2);
+            sa = (bound - pos[a] + inc[a] - 1) / inc[a];
+        } else if (inc[a] < 0) {
+            int64_t bound = (int64_t)blk[a] << (32 + QVR_BLOCK_LOG2);
+            sa = (pos[a] - bound) / -inc[a] + 1;
+        } else {
+            continue;
+        }
+        if (sa < s) s = sa;
+    }
+    if (s < 1) s = 1;
+    while (s > 1 && !qvr__sample_in_block(pos, inc, s - 1, last, blk)) s--;
+    while (s < remaining && qvr__sample_in_block(pos, inc, s, last, blk)) s++;
+    return s;
+}
+
+/*
+ * The uniform scheme: samples at the midpoints t_k = (k + 1/2) h of the intervals
+ * [k h, (k+1) h] from the entry point, pos_k = p_in + t_k dir, stepped by exact 64-bit
+ * additions (so after k steps pos is exactly base + k * inc, whichever samples a leap skipped).
+ * The last, shorter interval [K h, t_len] is sampled at its midpoint with its own length.
+ */
+static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    const qvr_context *ctx = s->ctx;
+    const int64_t h = s->ray->h_q32, t_end = (int64_t)s->ray->t_len << 16;
+    const int32_t last[3] = {(int32_t)s->n[0] - 2, (int32_t)s->n[1] - 2, (int32_t)s->n[2] - 2};
+    if (last[0] < 0 || last[1] < 0 || last[2] < 0 || t_end <= 0) return;
+    const int64_t K = t_end / h; /* full intervals; one division per ray */
+    const bool leap = ctx->cfg.leap;
+    int64_t inc[3], pos[3];
+    for (int a = 0; a < 3; a++) {
+        inc[a] = qvr_mul_shr_i64(h, dir[a], 30);
+        pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(h / 2, dir[a], 30);
+    }
+    int32_t blk[3] = {-1, -1, -1};
+    size_t prev_cell = (size_t)-1;
+    uint64_t samples = 0, cells = 0, leapt = 0;
+    int64_t k = 0;
+    while (k < K && !s->stopped) {
+        int32_t c[3] = {qvr__cell_of(pos[0], last[0]), qvr__cell_of(pos[1], last[1]),
+                        qvr__cell_of(pos[2], last[2])};
+        if (leap && ((c[0] >> QVR_BLOCK_LOG2) != blk[0] || (c[1] >> QVR_BLOCK_LOG2) != blk[1] ||
+                     (c[2] >> QVR_BLOCK_LOG2) != blk[2])) {
+            blk[0] = c[0] >> QVR_BLOCK_LOG2;
+            blk[1] = c[1] >> QVR_BLOCK_LOG2;
+            blk[2] = c[2] >> QVR_BLOCK_LOG2;
+            if (qvr__block_skippable(s, c)) {
+                int64_t n = qvr__samples_in_block(pos, inc, K - k, last, blk);
+                k += n;
+                for (int a = 0; a < 3; a++) pos[a] += qvr_mul_shr_i64(n, inc[a], 0);
+                leapt++;
+                continue;
+            }
+        }
+        size_t cell = (size_t)c[0] + s->sy * (size_t)c[1] + s->sz * (size_t)c[2];
+        if (cell != prev_cell) { cells++; prev_cell = cell; }
+        samples++;
+        qvr__uniform_sample(s, c, pos, s->ds_q16);
+        k++;
+        pos[0] += inc[0];
+        pos[1] += inc[1];
+        pos[2] += inc[2];
+    }
+    if (!s->stopped && K * h < t_end) {
+        int64_t start = K * h, len = t_end - start, mid = start + len / 2, p[3];
+        int32_t c[3];
+        for (int a = 0; a < 3; a++) {
+            p[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);
+            c[a] = qvr__cell_of(p[a], last[a]);
+        }
+        uint32_t ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)h);
+        if (ds) { samples++; qvr__uniform_sample(s, c, p, ds); }
+    }
+    s->st->samples += samples;
+    s->st->cells_visited += cells;
+    s->st->blocks_leapt += leapt;
+    if (s->stopped) s->st->rays_terminated_early++;
+}
+
+/* The cell scheme: the DDA walk, leaping transparent blocks, one pre-integrated segment per
+ * cell. */
+static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+#if QVR_ENABLE_CELL
     const qvr_ray *ray = s->ray;
     const bool leap = s->ctx->cfg.leap;
     qvr_dda d;
     qvr_dda_init(&d, p_in, dir, ray->t_len, s->n);
     int32_t blk[3] = {-1, -1, -1};
-    const bool uniform = s->ctx->cfg.integration == QVR_INTEGRATE_UNIFORM;
-    qvr__samples sm;
-    sm.h = ray->h_q32;
-    sm.t_first = sm.h / 2;
-    sm.t = sm.t_first;
-    sm.k = 0;
-    for (int a = 0; a < 3; a++) {
-        sm.inc[a] = qvr_mul_shr_i64(sm.h, dir[a], 30);
-        sm.base[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(sm.t_first, dir[a], 30);
-        sm.pos[a] = sm.base[a];
-    }
     int32_t f_prev = 0;
     bool have_prev = false;
-
+    uint64_t cells = 0, leapt = 0;
     while (!d.done && !s->stopped) {
         if (leap && ((d.cell[0] >> QVR_BLOCK_LOG2) != blk[0] || (d.cell[1] >> QVR_BLOCK_LOG2) != blk[1] ||
                      (d.cell[2] >> QVR_BLOCK_LOG2) != blk[2])) {
@@ -302,9 +395,8 @@ static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
             blk[2] = d.cell[2] >> QVR_BLOCK_LOG2;
             if (qvr__block_skippable(s, d.cell)) {
                 qvr__leap(&d);
-                s->st->blocks_leapt++;
+                leapt++;
                 have_prev = false;
-                if (uniform && !d.done) qvr__samples_resync(&sm, d.t_cur);
                 continue;
             }
         }
@@ -317,66 +409,48 @@ static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
         int32_t next_cell = d.cell[a] + d.step[a];
         bool last = t_exit >= d.t_end || next_cell < 0 || next_cell > d.last[a];
         if (last) t_exit = d.t_end;
-        s->st->cells_visited++;
-        if (uniform) {
-            /* full samples whose interval [t - h/2, t + h/2] ends inside the ray */
-            while (sm.t < t_exit && sm.t + sm.t_first <= d.t_end && !s->stopped) {
-                qvr__uniform_sample(s, d.cell, sm.pos, s->ds_q16);
-                sm.k++;
-                sm.t += sm.h;
-                sm.pos[0] += sm.inc[0];
-                sm.pos[1] += sm.inc[1];
-                sm.pos[2] += sm.inc[2];
+        cells++;
+        int32_t t0 = (int32_t)(d.t_cur >> 16), t1 = (int32_t)(t_exit >> 16);
+        if (t1 > t0) {
+            int32_t f0, f1, pos[3];
+            if (have_prev) {
+                f0 = f_prev;
+            } else {
+                for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
+                f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
+                                    qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
             }
-            if (last && !s->stopped) {
-                /* the final, shorter interval [t - h/2, t_end]: sampled at its midpoint */
-                int64_t start = sm.t - sm.t_first;
-                if (start < d.t_end) {
-                    int64_t len = d.t_end - start, mid = start + len / 2;
-                    uint32_t ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)sm.h);
-                    int64_t pos[3];
-                    int32_t cell[3];
-                    for (int b = 0; b < 3; b++) {
-                        pos[b] = ((int64_t)p_in[b] << 16) + qvr_mul_shr_i64(mid, dir[b], 30);
-                        int32_t c = (int32_t)(pos[b] >> 32);
-                        cell[b] = c < 0 ? 0 : c > d.last[b] ? d.last[b] : c;
-                    }
-                    if (ds) qvr__uniform_sample(s, cell, pos, ds);
-                }
-            }
+            for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t1, dir[b]) >> 30);
+            f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
+                                qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
+            uint64_t ds = qvr__umul64((uint32_t)(t1 - t0), ray->k_q16) >> 16;
+            qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds);
+            f_prev = f1;
+            have_prev = true;
         }
-#if QVR_ENABLE_CELL
-        else {
-            int32_t t0 = (int32_t)(d.t_cur >> 16), t1 = (int32_t)(t_exit >> 16);
-            if (t1 > t0) {
-                int32_t f0, f1, pos[3];
-                if (have_prev) {
-                    f0 = f_prev;
-                } else {
-                    for (int b = 0; b < 3; b++)
-                        pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
-                    f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
-                                        qvr__frac11_q16(pos[1], d.cell[1]),
-                                        qvr__frac11_q16(pos[2], d.cell[2]));
-                }
-                for (int b = 0; b < 3; b++)
-                    pos[b] = p_in[b] + (int32_t)(qvr__smul64(t1, dir[b]) >> 30);
-                f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
-                                    qvr__frac11_q16(pos[1], d.cell[1]),
-                                    qvr__frac11_q16(pos[2], d.cell[2]));
-                uint64_t ds = qvr__umul64((uint32_t)(t1 - t0), ray->k_q16) >> 16;
-                qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds);
-                f_prev = f1;
-                have_prev = true;
-            }
-        }
-#endif
         if (last) break;
         d.t_cur = t_exit;
         d.cell[a] = next_cell;
         d.t_next[a] += d.t_delta[a];
     }
-    if (s->stopped && s->f2b) s->st->rays_terminated_early++;
+    s->st->cells_visited += cells;
+    s->st->blocks_leapt += leapt;
+    if (s->stopped) s->st->rays_terminated_early++;
+#else
+    (void)s; (void)p_in; (void)dir;
+#endif
+}
+
+static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    if (s->ctx->cfg.integration == QVR_INTEGRATE_UNIFORM) qvr__walk_uniform(s, p_in, dir);
+    else qvr__walk_cells(s, p_in, dir);
+}
+
+uint32_t qvr__uniform_ds(const qvr_render_config *cfg)
+{
+    uint64_t ds = ((uint64_t)(uint32_t)cfg->step << 16) / (uint32_t)cfg->unit_distance;
+    return ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds;
 }
 
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
@@ -390,8 +464,7 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.n[2] = ctx->vol.nz;
     s.sy = ctx->vol.nx;
     s.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
-    uint64_t ds = ((uint64_t)(uint32_t)ctx->cfg.step << 16) / (uint32_t)ctx->cfg.unit_distance;
-    s.ds_q16 = ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds;
+    s.ds_q16 = qvr__uniform_ds(&ctx->cfg);
     s.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
     s.t_stop = ctx->cfg.ert >= 65536u ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15);
     s.T = QVR_UQ31_ONE;

@@ -77,6 +77,20 @@ qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink,
     if (s != QVR_OK) return s;
     const qvr_render_config *cfg = &ctx->cfg;
     const uint32_t W = cfg->width, H = cfg->height, bpp = qvr_pixel_bytes(cfg->format);
+    if (ctx->tf_alpha_step) {
+        /* Every full uniform step has the same length in unit distances, so its opacity per
+         * TF entry is tabulated once (and kept while the TF and step stay the same). */
+        uint32_t ds = qvr__uniform_ds(cfg);
+        if (ctx->alpha_step_ds != ds) {
+            const uint32_t entries = (1u << ctx->tf_log2) + 1u;
+            for (uint32_t i = 0; i < entries; i++) {
+                uint64_t t = qvr__umul64(ctx->tf_sigma[i], ds) >> 18;
+                ctx->tf_alpha_step[i] =
+                    ctx->tf_sigma[i] ? QVR_UQ31_ONE - qvr_exp_neg_uq26(t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t) : 0;
+            }
+            ctx->alpha_step_ds = ds;
+        }
+    }
     uint32_t bg31[3];
     for (int ch = 0; ch < 3; ch++)
         bg31[ch] = (uint32_t)(((uint64_t)cfg->background[ch] << 31) / 65535u);

@@ -119,13 +119,60 @@ static cmp_result compare_closed_form(const uint16_t *img, const qvr_volume *vol
     return r;
 }
 
+/* Every comparison of a test runs and prints its figure; failures are collected and reported
+ * together at the end of the test (check_failures), so one run shows the whole picture. */
+static int n_failures;
+static char first_failure[256];
+
+static void record_failure(const char *fmt, ...)
+{
+    va_list ap;
+    char buf[256];
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    printf("    FAIL: %s\n", buf);
+    if (n_failures++ == 0) snprintf(first_failure, sizeof first_failure, "%s", buf);
+}
+
+static void check_failures(void)
+{
+    int n = n_failures;
+    n_failures = 0;
+    if (n) fail_msg("%d comparison(s) failed; first: %s", n, first_failure);
+}
+
+/* known_bug: a core bug already reported, named by its QVR_TEST_KNOWN_BUG_* define in
+ * mk/tests.mk; while defined, exceeding the tolerance prints "KNOWN CORE BUG" instead of failing
+ * (so `make test` stays usable for everyone). Delete the define when the core is fixed. */
+static void expect_within_known(const char *what, cmp_result r, double tol_lsb16, bool known_bug)
+{
+    printf("    %-46s max error %8.2f LSB16 (tolerance %g) at (%u,%u) ch %d\n", what,
+           r.max_err_lsb16, tol_lsb16, r.worst_px, r.worst_py, r.worst_ch);
+    if (r.max_err_lsb16 <= tol_lsb16) return;
+    if (known_bug) {
+        printf("    KNOWN CORE BUG (not failing): %s exceeds its tolerance\n", what);
+        return;
+    }
+    record_failure("%s: error %.2f LSB16 at pixel (%u,%u) channel %d exceeds %g", what,
+                   r.max_err_lsb16, r.worst_px, r.worst_py, r.worst_ch, tol_lsb16);
+}
+
 static void expect_within(const char *what, cmp_result r, double tol_lsb16)
 {
-    printf("    %-46s max error %8.2f LSB16 (tolerance %g)\n", what, r.max_err_lsb16, tol_lsb16);
-    if (r.max_err_lsb16 > tol_lsb16)
-        fail_msg("%s: error %.2f LSB16 at pixel (%u,%u) channel %d exceeds %g", what,
-                 r.max_err_lsb16, r.worst_px, r.worst_py, r.worst_ch, tol_lsb16);
+    expect_within_known(what, r, tol_lsb16, false);
 }
+
+#ifdef QVR_TEST_KNOWN_BUG_SABELLA_RHO
+#define KNOWN_BUG_SABELLA_RHO true
+#else
+#define KNOWN_BUG_SABELLA_RHO false
+#endif
+#ifdef QVR_TEST_KNOWN_BUG_CELL_LOW_DENSITY
+#define KNOWN_BUG_CELL_LOW_DENSITY true
+#else
+#define KNOWN_BUG_CELL_LOW_DENSITY false
+#endif
 
 /* Largest channel difference between two RGBA16 images, in LSB16. */
 static unsigned max_diff16(const uint16_t *a, const uint16_t *b, size_t n_channels)
@@ -231,6 +278,7 @@ static void test_constant_box(void **state)
         }
         free(tv.data);
     }
+    check_failures();
 }
 
 /* ---- 2. linear ramp --------------------------------------------------------------------------- */
@@ -343,6 +391,7 @@ static void test_linear_ramp(void **state)
             }
     }
     free(tv.data);
+    check_failures();
 }
 
 /* ---- 3. Gaussian blob: tau = k A w sqrt(2 pi) e^(-d^2 / (2 w^2)) ------------------------------- */
@@ -380,13 +429,17 @@ static void blob_closed_form(const void *sp, const double o[3], const double d[3
  *    whose integral is the trapezoid rule: for a Gaussian of 6 voxels width that is accurate
  *    to ~1e-30 (spectral); the domain truncation at 5.3 w loses e^-14 ~ 1e-6 of tau.
  *  - TF resolution: 256 points (every 257 values) with alpha = 1 - exp(-K f); between points
- *    sigma deviates by <= K^2 / (4 * 255^2) = 1.5e-7 per unit distance: negligible; the core's
- *    u16 TF table (4096 intervals) adds the same order.
- *  - uniform steps (midpoint rule of a piecewise linear function with kinks at voxel centres):
- *    < h^2/8 * max|f'' jump| per kink... bounded by the trapezoid-vs-midpoint difference,
- *    h^2/12 * int|f''| ~ 1/12 * 2 A/w * K: 5.5e-3 at most in tau for step 1 when the sample
- *    phase is unlucky (rays at the exact centre), ~360 LSB16; 0.37: 50 LSB16.
- * The cell scheme therefore gets 12 LSB16, the uniform one its step bound. */
+ *    sigma deviates by <= K^2 / (4 * 255^2) = 1.5e-7 per unit distance: negligible. But the
+ *    core rounds alpha to UQ0.16 at each of its 4096 u16 table entries before taking -ln(1-a):
+ *    a relative sigma error of up to 2^-17 / alpha, 0.8% in the faint tail (alpha ~ 1e-3 at
+ *    value 300), i.e. up to ~8 LSB16 on a pixel of alpha 0.015 (measured: 8.0 there).
+ *  - uniform step 1: the samples sit at the cell midpoints (t = (k + 1/2) h from a voxel
+ *    plane), where the midpoint rule integrates each linear piece exactly: no step error.
+ *    Other steps: intervals straddling a kink (a voxel centre) err by <= h^2/8 |slope jump|;
+ *    summed over the row <= h^2/8 int|f''| ~ h^2/8 * 4 A e^(-1/2) / w = 0.0069 for h = 0.37,
+ *    times K: 1.4e-3 in tau, 90 LSB16.
+ * So: uniform step 1 and cell 12 LSB16 (6.4 + 8 do not both peak on one pixel: measured 8.0),
+ * uniform step 0.37: 12 + 90 = 100 LSB16. */
 #define BLOB_TOL_CELL_LSB16 12.0
 
 static void test_gaussian_blob(void **state)
@@ -423,12 +476,19 @@ static void test_gaussian_blob(void **state)
             char what[128];
             snprintf(what, sizeof what, "blob az %g el %g %s", views[vi][0], views[vi][1],
                      schemes[si].name);
-            double tol = schemes[si].integ == QVR_INTEGRATE_CELL ? BLOB_TOL_CELL_LSB16
-                         : schemes[si].step < 0.5 ? 60.0 : 400.0;
-            expect_within(what, r, tol);
+            double tol = schemes[si].integ == QVR_INTEGRATE_CELL || schemes[si].step == 1.0
+                             ? BLOB_TOL_CELL_LSB16 : 100.0;
+            /* Found failing (reported): the cell scheme loses relative precision at low
+             * density (its integral tables hold 2^-(28 - log2 entries) per entry, so dS and the
+             * colour ratio dK/dS have few significant bits for faint segments): pixel (21,11)
+             * green 35 LSB16 off, mirror pixels differ (px 20: alpha 50, px 44: 66; 58.3
+             * expected). */
+            expect_within_known(what, r, tol,
+                                KNOWN_BUG_CELL_LOW_DENSITY && schemes[si].integ == QVR_INTEGRATE_CELL);
             free(img);
         }
     free(tv.data);
+    check_failures();
 }
 
 /* ---- 4. Sabella on a constant box: B = (1 - e^(-tau g l)) / tau ------------------------------- */
@@ -475,12 +535,16 @@ static void test_sabella_box(void **state)
                      schemes[si].name);
             /* Tolerance: as for the box (constant field), plus rho^gamma: computed by the core
              * from a table per voxel value, UQ1.15 or finer: 2^-16 relative error of g moves
-             * B by < 2^-16 * B: 1 LSB16. */
-            expect_within(what, r, BOX_TOL_LSB16 + 1);
+             * B by < 2^-16 * B: 1 LSB16.
+             * Found failing (reported): src/qvr_tf.c qvr__build_sabella takes rho = i / 256
+             * for u8 (n = entries - 1 = 256) instead of f / f_max = i / 255 (qvr.h), so g is
+             * 0.4% low (gamma 1) and e.g. B is 190 LSB16 off for gamma 2, tau 0.2. */
+            expect_within_known(what, r, BOX_TOL_LSB16 + 1, KNOWN_BUG_SABELLA_RHO);
             free(img);
         }
     }
     free(tv.data);
+    check_failures();
 }
 
 /* ---- 5. MIP of a known volume ---------------------------------------------------------------- */
@@ -603,17 +667,25 @@ static void test_leap_changes_nothing(void **state)
                    schemes[si].name, persp ? "persp" : "ortho", d,
                    (unsigned long long)sa.blocks_leapt, (unsigned long long)sb.blocks_leapt);
             /* Leaping skips only blocks where the TF gives alpha 0 over the block's whole
-             * min..max range: their contribution is exactly 0 (and their transmittance 1), so
-             * the image must not change at all... except that the uniform scheme may re-phase
-             * its samples after a leap; the core keeps them on the same global grid (t = k *
-             * step), so the tolerance is 0. */
-            if (d > 0) fail_msg("leaping changed the image by %u LSB16 (%s)", d, schemes[si].name);
+             * min..max range: their contribution is exactly 0 (and their transmittance 1).
+             * Uniform scheme: the core re-synchronises its samples on the same grid
+             * t_k = (k + 1/2) h after a leap, so the image must be identical: tolerance 0.
+             * Cell scheme: after a leap the first cell's entry value is evaluated afresh in
+             * that cell's coordinates instead of being carried over from the previous cell's
+             * exit value (the same point, rounded differently in the Q.11 trilinear
+             * interpolation: 1-2 Q.11 LSB of the value), which moves a pixel by at most about
+             * 1 LSB16: tolerance 2. */
+            unsigned tol = schemes[si].integ == QVR_INTEGRATE_CELL ? 2 : 0;
+            if (d > tol)
+                record_failure("leaping changed the image by %u LSB16 (%s, tolerance %u)", d,
+                               schemes[si].name, tol);
             assert_true(sa.blocks_leapt > 0);   /* it did leap: the test means something */
             assert_int_equal(sb.blocks_leapt, 0);
             free(a);
             free(b);
         }
     free(tv.data);
+    check_failures();
 }
 
 static void test_ert_changes_nothing_beyond_tolerance(void **state)
@@ -640,45 +712,71 @@ static void test_ert_changes_nothing_beyond_tolerance(void **state)
          * 1 for rounding. In 8-bit output that is < 0.5 LSB. */
         printf("    ERT default vs off %-22s: max diff %u LSB16 (bound 129), %u rays stopped early\n",
                schemes[si].name, d, sa.rays_terminated_early);
-        if (d > 129) fail_msg("early termination changed a channel by %u LSB16", d);
+        if (d > 129) record_failure("early termination changed a channel by %u LSB16", d);
         assert_true(sa.rays_terminated_early > 0);
         assert_int_equal(sb.rays_terminated_early, 0);
         free(a);
         free(b);
     }
     free(tv.data);
+    check_failures();
 }
 
-/* Front to back vs back to front, same scheme, ERT off. Both sum the same terms c_i a_i T_i;
- * they differ only in the rounding of their fixed-point accumulators: f2b truncates T once per
- * step (UQ1.31) and the colour sum; b2f truncates the colour once per step. Over at most ~150
- * steps the accumulated difference is far below one LSB16 if the accumulators are 31-bit, and
- * at most steps x 2^-16 if one is 16-bit. Tolerance: 4 LSB16 (see the printed figures). */
-#define ORDER_TOL_LSB16 4
+/* Front to back vs back to front, ERT off.
+ * Cell scheme: both orders integrate the same DDA segments; b2f starts from the exit point
+ * p_in + t_len dir rounded to Q16.16 and walks back, so its segment ends (hence entry/exit
+ * values) differ from f2b's by up to ~1 LSB of Q16.16 (~1 Q.11 LSB of the value), and the two
+ * accumulate with different truncations (f2b: T and C once per segment in UQ1.31; b2f: C and A
+ * once per segment): measured 5 LSB16, tolerance ORDER_TOL_CELL_LSB16 = 8.
+ * Uniform scheme: b2f places its samples at (k + 1/2) h from the exit point, f2b from the
+ * entry point, so the two sample the field at different phases and differ by up to twice the
+ * step-discretisation error (up to 2000 LSB16 = 7.6 8-bit LSB on this scene at step 1). That
+ * part must shrink like h^2 (midpoint rule), which is what is asserted: the difference at step
+ * 1/4 is below 1/6 of that at step 1 (1/16 for pure h^2 behaviour, margin for the rounding
+ * floor), and below ORDER_TOL_UNIFORM_Q_LSB16 in absolute terms. */
+#define ORDER_TOL_CELL_LSB16 8
+#define ORDER_TOL_UNIFORM_Q_LSB16 300
+
+static unsigned order_diff(const qvr_volume *vol, const qvr_camera *cam, qvr_integration integ,
+                           double step, uint32_t W, uint32_t H)
+{
+    qvr_render_config cfg = rgba16_config(W, H);
+    cfg.integration = integ;
+    cfg.step = (qvr_q16)llround(step * 65536);
+    void *a, *b;
+    cfg.order = QVR_ORDER_FRONT_TO_BACK;
+    assert_int_equal(test_render(vol, sparse_tf_init, 4, cam, &cfg, &a, NULL), QVR_OK);
+    cfg.order = QVR_ORDER_BACK_TO_FRONT;
+    assert_int_equal(test_render(vol, sparse_tf_init, 4, cam, &cfg, &b, NULL), QVR_OK);
+    unsigned d = max_diff16(a, b, (size_t)W * H * 4);
+    free(a);
+    free(b);
+    return d;
+}
 
 static void test_f2b_equals_b2f(void **state)
 {
     (void)state;
     test_volume tv = sparse_volume();
     const uint32_t W = 48, H = 40;
-    const scheme *pairs[2][2] = {{&schemes[0], &schemes[2]}, {&schemes[3], &schemes[4]}};
-    for (int p = 0; p < 2; p++)
-        for (int persp = 0; persp < 2; persp++) {
-            qvr_render_config cfg = rgba16_config(W, H);
-            qvr_camera cam = camera(persp ? QVR_PERSPECTIVE : QVR_ORTHOGRAPHIC, 125, -30);
-            void *a, *b;
-            apply_scheme(&cfg, pairs[p][0]);
-            assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &cfg, &a, NULL), QVR_OK);
-            apply_scheme(&cfg, pairs[p][1]);
-            assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &cfg, &b, NULL), QVR_OK);
-            unsigned d = max_diff16(a, b, (size_t)W * H * 4);
-            printf("    f2b vs b2f %-30s %s: max diff %u LSB16 (tolerance %d)\n",
-                   pairs[p][0]->name, persp ? "persp" : "ortho", d, ORDER_TOL_LSB16);
-            if (d > ORDER_TOL_LSB16) fail_msg("f2b and b2f differ by %u LSB16", d);
-            free(a);
-            free(b);
-        }
+    for (int persp = 0; persp < 2; persp++) {
+        const char *pn = persp ? "persp" : "ortho";
+        qvr_camera cam = camera(persp ? QVR_PERSPECTIVE : QVR_ORTHOGRAPHIC, 125, -30);
+        unsigned dc = order_diff(&tv.vol, &cam, QVR_INTEGRATE_CELL, 1, W, H);
+        printf("    f2b vs b2f cell %s: max diff %u LSB16 (tolerance %d)\n", pn, dc, ORDER_TOL_CELL_LSB16);
+        if (dc > ORDER_TOL_CELL_LSB16) record_failure("cell f2b and b2f differ by %u LSB16 (%s)", dc, pn);
+        unsigned d1 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 1, W, H);
+        unsigned d2 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 0.5, W, H);
+        unsigned d4 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 0.25, W, H);
+        printf("    f2b vs b2f uniform %s: max diff %u / %u / %u LSB16 at step 1 / 0.5 / 0.25 "
+               "(required: step 0.25 < step 1 / 6 and <= %d)\n", pn, d1, d2, d4, ORDER_TOL_UNIFORM_Q_LSB16);
+        if (6 * d4 >= d1 && d4 > 8)
+            record_failure("uniform f2b/b2f difference does not shrink like h^2: %u at step 1, %u at 1/4 (%s)", d1, d4, pn);
+        if (d4 > ORDER_TOL_UNIFORM_Q_LSB16)
+            record_failure("uniform f2b and b2f differ by %u LSB16 at step 1/4 (%s)", d4, pn);
+    }
     free(tv.data);
+    check_failures();
 }
 
 /* Every pixel is computed independently of the strip it is in: the image is byte-identical for

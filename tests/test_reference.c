@@ -254,6 +254,17 @@ static void tf_eval(const qvr_tf_point *tf, size_t n, double f, double rgba[4])
     rgba[3] = pa + s * (qa - pa);
 }
 
+/* Brute-force error bounds. The midpoint-layer scheme below converges as h^2, but with a
+ * constant that oscillates (the kinks at cell faces and TF points fall anywhere inside a step),
+ * so |b(n) - b(2n)| is no safe error estimate. Measured on the rays of these tests (ML41,
+ * vtk-ramp, axis-parallel and oblique, both projections) against 1.28e6 steps: at most 1.1e-7
+ * at 4e4 steps (and the reference agreed with the 1.28e6-step values to 1.3e-10). The bounds
+ * leave a factor ~10 (40k) and, for 1.28e6 steps, the h^2 scaling 1.1e-7 / 32^2 = 1.1e-10 plus
+ * TIGHT. A structural error (a cell missed or counted twice, a wrong TF piece or crossing)
+ * changes a ray through 41^3 voxels by ~1e-2, far above both. */
+#define BRUTE_40K 1e-6
+#define BRUTE_1280K (TIGHT + 1e-9)
+
 /* Brute-force emission-absorption along one ray: n midpoint steps, each step a homogeneous
  * layer (exact for piecewise-constant media, O(h^2) for the continuous one). */
 static void brute_ea(const test_vol *v, const qvr_tf_point *tf, size_t ntf, double ud,
@@ -477,8 +488,7 @@ static void test_grazing_and_flat(void **state)
     free(flat.data);
 
     /* ML with an odd grid seen along an axis: the centre rays run along the planes i = 20 and
-     * k = 20 and through voxel centres; compare with brute force there (tolerance: see
-     * test_against_brute_force). */
+     * k = 20 and through voxel centres; compare with brute force there (tolerance BRUTE_40K). */
     test_vol v = vol_ml(41);
     qvr_tf_point tf[8];
     size_t n = tf_vtk_ramp(tf);
@@ -488,15 +498,13 @@ static void test_grazing_and_flat(void **state)
     for (uint32_t p = 0; p < 41; p++) {
         uint32_t px = p, py = 20; /* centre row, then centre column */
         if (p % 2) { px = 20; py = p; }
-        double o[3], d[3], b1[4], b2[4];
+        double o[3], d[3], b[4];
         tray(&tc, px, py, o, d);
-        brute_ea(&v, tf, n, 1.0, o, d, 20000, b1);
-        brute_ea(&v, tf, n, 1.0, o, d, 40000, b2);
+        brute_ea(&v, tf, n, 1.0, o, d, 40000, b);
         for (int ch = 0; ch < 4; ch++) {
             double got = img[4 * (py * 41 + px) + ch];
-            double bound = TIGHT + 4.0 * fabs(b1[ch] - b2[ch]) + 1e-12;
-            if (fabs(got - b2[ch]) > bound)
-                fail_msg("(%u,%u) ch %d: ref %.10f brute %.10f bound %.3g", px, py, ch, got, b2[ch], bound);
+            if (fabs(got - b[ch]) > BRUTE_40K)
+                fail_msg("(%u,%u) ch %d: ref %.10f brute %.10f", px, py, ch, got, b[ch]);
         }
     }
     free(img);
@@ -914,7 +922,8 @@ static void test_sabella_constant(void **state)
     free(v.data);
 }
 
-/* gamma != 1 through the adaptive path against brute force (midpoint rule on G, O(h^2)). */
+/* gamma != 1 through the adaptive path against brute force (midpoint rule on G, O(h^2); measured
+ * against 1.28e6 steps its error at 4e4 steps is below 3e-9 on these rays: bound 1e-7). */
 static void test_sabella_gamma(void **state)
 {
     (void)state;
@@ -929,21 +938,18 @@ static void test_sabella_gamma(void **state)
     double *img = render(&v, tf, 2, &cam, &cfg, TIGHT);
     test_cam tc = tcam(&v, &cam, &cfg);
     for (uint32_t p = 0; p < 144; p++) {
-        double o[3], d[3], t0, t1, Gs[2];
+        double o[3], d[3], t0, t1, G = 0.0;
         tray(&tc, p % 12, p / 12, o, d);
         double l = chord(&v, o, d, &t0, &t1);
-        for (int r = 0; r < 2; r++) {
-            int ns = r ? 40000 : 20000;
-            Gs[r] = 0.0;
-            for (int s = 0; s < ns && l > 0.0; s++) {
-                double t = t0 + (t1 - t0) * (s + 0.5) / ns, q[3];
-                for (int a = 0; a < 3; a++) q[a] = o[a] + t * d[a];
-                Gs[r] += pow(field(&v, q) / 255.0, g) * l / ns;
-            }
+        const int ns = 40000;
+        for (int s = 0; s < ns && l > 0.0; s++) {
+            double t = t0 + (t1 - t0) * (s + 0.5) / ns, q[3];
+            for (int a = 0; a < 3; a++) q[a] = o[a] + t * d[a];
+            G += pow(field(&v, q) / 255.0, g) * l / ns;
         }
-        double A = -expm1(-ts * Gs[1]);
-        double bound = TIGHT + 4 * fabs(-expm1(-ts * Gs[0]) - A) + 1e-12;
-        assert_true(fabs(img[4 * p + 3] - A) <= bound);
+        double A = -expm1(-ts * G), B = fmin(1.0, A / ts);
+        assert_true(fabs(img[4 * p + 3] - A) <= 1e-7);
+        assert_true(fabs(img[4 * p + 0] - B) <= 1e-7 / ts);
     }
     free(img);
     free(v.data);
@@ -952,10 +958,8 @@ static void test_sabella_gamma(void **state)
 /* ---- general accuracy -------------------------------------------------------------------- */
 
 /* The ML volume with vtk-ramp (crossings of TF points inside cells, varying colour): the
- * reference against the brute-force integrator for oblique orthographic and perspective rays,
- * and against itself at a much tighter tolerance. Brute force is O(h^2) (kinks at cell faces and
- * TF points are O(h^2) too); |b(n) - b(2n)| estimates 3/4 of b(n)'s error, so 4 |b(n) - b(2n)|
- * safely bounds b(2n)'s. */
+ * reference against the brute-force integrator for oblique orthographic and perspective rays
+ * (bounds: BRUTE_40K, BRUTE_1280K). */
 static void test_against_brute_force(void **state)
 {
     (void)state;
@@ -968,15 +972,18 @@ static void test_against_brute_force(void **state)
         double *img = render(&v, tf, n, &cam, &cfg, TIGHT);
         test_cam tc = tcam(&v, &cam, &cfg);
         for (uint32_t p = 0; p < 100; p++) {
-            double o[3], d[3], b1[4], b2[4];
+            double o[3], d[3], b[4];
+            /* every pixel at 4e4 steps; three of them at 1.28e6 steps */
+            int fine = p == 44 || p == 47 || p == 63;
+            double bound = fine ? BRUTE_1280K : BRUTE_40K;
             tray(&tc, p % 10, p / 10, o, d);
-            brute_ea(&v, tf, n, 1.0, o, d, 20000, b1);
-            brute_ea(&v, tf, n, 1.0, o, d, 40000, b2);
+            brute_ea(&v, tf, n, 1.0, o, d, fine ? 1280000 : 40000, b);
+            if (fine) assert_true(b[3] > 0.1); /* a ray that really crosses the volume */
             for (int ch = 0; ch < 4; ch++) {
-                double got = img[4 * p + ch], bound = TIGHT + 4 * fabs(b1[ch] - b2[ch]) + 1e-12;
-                if (fabs(got - b2[ch]) > bound)
+                double got = img[4 * p + ch];
+                if (fabs(got - b[ch]) > bound)
                     fail_msg("proj %d pixel %u ch %d: ref %.10f brute %.10f bound %.3g", pr, p, ch,
-                             got, b2[ch], bound);
+                             got, b[ch], bound);
             }
         }
         free(img);

@@ -221,15 +221,18 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         stress_ray ray;
         stress_pixel_ray(&s->vol, &s->cam, cfg, px, py, &ray);
         stress_tol tol = stress_pixel_tolerance(s, &b, &ray);
-        double ar16 = lsb16(tol.arith);
-        double steps_lsb = ar16 + 1;   /* +1: the final round(65535 x) of each image */
+        double ara = lsb16(tol.arith_a), arc = lsb16(tol.arith_c);
+        double ar16 = fmax(ara, arc);
 
-        /* range: premultiplied colour <= alpha (EA, MIP); Sabella grey = min(1, alpha/tau) */
+        /* range: premultiplied colour <= alpha (EA, MIP), exactly: the core keeps C <= 1 - T in
+         * UQ1.31 by construction (qvr_raycast.c: w = T alpha floored, C += w c with c <= 1; b2f:
+         * floored products of C <= A) and the output rounding is monotone.
+         * Sabella: grey = round(65535 min(1, A31/tau)); from the rounded alpha it is within
+         * 0.5 + 0.5/tau LSB16 (+0.5 for the floor of the division). */
         if (cfg->method != QVR_METHOD_SABELLA) {
             for (int ch = 0; ch < 3; ch++)
-                if (q[ch] > q[3] + steps_lsb) {
-                    violation(&c, INV_RANGE_PREMUL, "pixel (%u,%u) ch %d = %u > alpha %u (+%.1f LSB16)",
-                              px, py, ch, q[ch], q[3], steps_lsb);
+                if (q[ch] > q[3]) {
+                    violation(&c, INV_RANGE_PREMUL, "pixel (%u,%u) ch %d = %u > alpha %u", px, py, ch, q[ch], q[3]);
                     break;
                 }
             if (s->tf_kind == TF_ZERO && (q[0] | q[1] | q[2] | q[3]))
@@ -238,12 +241,11 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         } else {
             if (q[0] != q[1] || q[1] != q[2])
                 violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) not grey: %u %u %u", px, py, q[0], q[1], q[2]);
-            double want = fmin(1.0, q[3] / 65535.0 / tau_sab);
-            /* the alpha's own error (arith) is divided by tau too */
-            double tl = (steps_lsb * fmax(1.0, 1.0 / tau_sab) + steps_lsb) / 65535.0;
-            if (fabs(q[0] / 65535.0 - want) > tl)
-                violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) grey %u, min(1, alpha/tau) = %.1f (tol %.1f LSB16)",
-                          px, py, q[0], want * 65535, tl * 65535);
+            double want = fmin(1.0, q[3] / 65535.0 / tau_sab) * 65535.0;
+            double tl = 1.0 + 0.5 / tau_sab;
+            if (fabs(q[0] - want) > tl)
+                violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) grey %u, min(1, alpha/tau) = %.2f (tol %.2f LSB16)",
+                          px, py, q[0], want, tl);
         }
         /* a ray that misses the domain (with margin) gives exactly nothing */
         if (ray.len_ud == 0 && ray.dlen_ud == 0 && (q[0] | q[1] | q[2] | q[3]))
@@ -265,12 +267,23 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                     want[ch] = cfg->method == QVR_METHOD_SABELLA ? fmin(1.0, A / tau_sab) : col_const[ch] * A;
             }
             /* tolerance: arithmetic + the table's resampling at this one value + geometry */
-            double kk = cfg->method == QVR_METHOD_SABELLA ? fmax(1.0, 4.0 / tau_sab) : 4.0;
-            double tl = tol.arith + 1.0 / 65535 +
-                        fmin(1.0, kk * (L * b.table_sigma_err + b.sigma_max * ray.dlen_ud) +
-                                      (cfg->method == QVR_METHOD_MIP ? (ray.dlen_ud >= 0.5 * L && ray.dlen_ud > 0 ? 1 : 0) : 0) +
-                                      b.table_col_err);
+            /* tolerance: arithmetic + the table at this one value + the chord's sensitivity
+             * (no discretisation: the integrand is constant along the chord) */
+            double ka = 1.0, kc = cfg->method == QVR_METHOD_SABELLA ? 1.0 / tau_sab : 4.0;
+            double dt = L * b.table_sigma_err + b.sigma_max * ray.dlen_ud;
+            double tla, tlc;
+            if (cfg->method == QVR_METHOD_MIP) {
+                double g = (ray.dlen_ud >= 0.5 * L && ray.dlen_ud > 0) ? 1 : 0;
+                tla = tol.arith_a + fmin(1.0, b.table_alp_err + g);
+                tlc = tol.arith_c + fmin(1.0, b.table_col_err + g);
+            } else {
+                tla = tol.arith_a + fmin(1.0, ka * dt);
+                tlc = tol.arith_c + fmin(1.0, kc * dt + (cfg->method == QVR_METHOD_SABELLA ? 0 : b.table_col_err));
+            }
+            tla += 0.5 / 65535;
+            tlc += 0.5 / 65535;
             for (int ch = 0; ch < 4; ch++) {
+                double tl = ch == 3 ? tla : tlc;
                 double e = fabs(q[ch] / 65535.0 - want[ch]);
                 if (e > tl) {
                     violation(&c, INV_CLOSED_FORM, "pixel (%u,%u) ch %d: got %u, closed form %.2f, |err| %.2f > tol %.2f LSB16 "
@@ -288,17 +301,22 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
 
         if (ref) {
             /* + the reference's own stated accuracy (its tolerance, twice for safety) */
-            double tl = tol.total + 1.0 / 65535 + 2 * o->ref_tolerance;
-            if (tl < 1) {
+            /* + the final rounding (0.5 LSB16) + the reference's own stated accuracy, twice */
+            double tla = tol.total_a + 0.5 / 65535 + 2 * o->ref_tolerance;
+            double tlc = tol.total_c + 0.5 / 65535 + 2 * o->ref_tolerance;
+            double tl = fmax(tla, tlc);
+            if (tla < 1 || tlc < 1) {
                 t->ref_checked_pixels++;
                 for (int ch = 0; ch < 4; ch++) {
+                    tl = ch == 3 ? tla : tlc;
+                    if (tl >= 1) continue;
                     double e = fabs(q[ch] / 65535.0 - ref[4 * p + ch]);
                     if (e / tl > t->max_err_over_tol) t->max_err_over_tol = e / tl;
                     if (e > tl) {
                         violation(&c, INV_REFERENCE, "pixel (%u,%u) ch %d: core %u, reference %.2f, |err| %.2f > tol %.2f LSB16 "
                                   "(arith %.2f disc %.2f table %.2f geom %.2f; chord %.4g ud, %.4g cells)",
                                   px, py, ch, q[ch], ref[4 * p + ch] * 65535, e * 65535, tl * 65535,
-                                  tol.arith * 65535, tol.disc * 65535, tol.table * 65535, tol.geom * 65535,
+                                  (ch == 3 ? tol.arith_a : tol.arith_c) * 65535, tol.disc * 65535, tol.table * 65535, tol.geom * 65535,
                                   ray.len_ud, ray.cells);
                         break;
                     }
@@ -309,7 +327,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             if (o->verbose)
                 printf("  px(%2u,%2u) core %5u %5u %5u %5u  ref %8.1f %8.1f %8.1f %8.1f  tol %.1f (a %.1f d %.1f t %.1f g %.1f) chord %.4g\n",
                        px, py, q[0], q[1], q[2], q[3], ref[4 * p] * 65535, ref[4 * p + 1] * 65535,
-                       ref[4 * p + 2] * 65535, ref[4 * p + 3] * 65535, tl * 65535, tol.arith * 65535,
+                       ref[4 * p + 2] * 65535, ref[4 * p + 3] * 65535, tl * 65535, ar16,
                        tol.disc * 65535, tol.table * 65535, tol.geom * 65535, ray.len_ud);
         }
 
@@ -318,23 +336,28 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             violation(&c, INV_STRIPS, "pixel (%u,%u) differs with strip_rows %u vs %u: %u %u %u %u vs %u %u %u %u",
                       px, py, v_strip.strip_rows, cfg->strip_rows, i_strip[4 * p], i_strip[4 * p + 1],
                       i_strip[4 * p + 2], i_strip[4 * p + 3], q[0], q[1], q[2], q[3]);
-        /* f2b vs b2f: both are the same sum evaluated in the two orders, each within arith of
-         * the exact-arithmetic sum, so within 2 arith + 1 (output rounding) of each other */
+        /* f2b vs b2f: the back-to-front walk starts its uniform samples at the exit point, so
+         * they sit elsewhere than the front-to-back ones: each image is within arith + disc +
+         * table of the exact integral (the chord is the same one), so they are within twice that
+         * of each other (+1 for the two output roundings) */
+        double ord_tol = 2 * lsb16(fmax(tol.total_a, tol.total_c)) + 1;
         if (i_f2b && i_b2f) {
             int d = pixel_diff(i_f2b + 4 * p, i_b2f + 4 * p);
-            if (d > 2 * ar16 + 1)
+            if (d > ord_tol)
                 violation(&c, INV_ORDER, "pixel (%u,%u): f2b %u %u %u %u vs b2f %u %u %u %u (%d > %.1f LSB16)",
                           px, py, i_f2b[4 * p], i_f2b[4 * p + 1], i_f2b[4 * p + 2], i_f2b[4 * p + 3],
-                          i_b2f[4 * p], i_b2f[4 * p + 1], i_b2f[4 * p + 2], i_b2f[4 * p + 3], d, 2 * ar16 + 1);
+                          i_b2f[4 * p], i_b2f[4 * p + 1], i_b2f[4 * p + 2], i_b2f[4 * p + 3], d, ord_tol);
         }
-        /* leaping skips only blocks whose opacity is 0 everywhere: identical samples elsewhere */
+        /* leaping skips only blocks whose opacity is 0 everywhere, and the core re-synchronises
+         * its samples to exactly the positions stepping reaches (qvr_raycast.c, qvr_blocks.c:
+         * "exactly the same result as walking it"): identical images required */
         if (i_f2b && i_leap) {
             int d = pixel_diff(i_f2b + 4 * p, i_leap + 4 * p);
-            if (d > 2 * ar16 + 1)
+            if (d > 0)
                 violation(&c, INV_LEAP, "pixel (%u,%u): leap=%d %u %u %u %u vs leap=%d %u %u %u %u (%d > %.1f LSB16)",
                           px, py, (int)cfg->leap, i_f2b[4 * p], i_f2b[4 * p + 1], i_f2b[4 * p + 2],
                           i_f2b[4 * p + 3], (int)!cfg->leap, i_leap[4 * p], i_leap[4 * p + 1],
-                          i_leap[4 * p + 2], i_leap[4 * p + 3], d, 2 * ar16 + 1);
+                          i_leap[4 * p + 2], i_leap[4 * p + 3], d, 0.0);
         }
         /* early termination at threshold E neglects at most the remaining transmittance 1 - E of
          * light, in alpha and in colour; and stopping early can only lower alpha (transmittance

@@ -87,37 +87,35 @@ typedef struct {
     double sigma_max;       /* largest extinction per unit distance the TF gives on the data */
     double grad_ud;         /* bound of |df/ds|, value units per unit distance */
     double lin_dev;         /* cell scheme: bound of |f - linear interpolant| within a cell */
-    double fmin, fmax;      /* range of the data */
-    /* moduli of continuity: omega(d) = max |q(f1) - q(f2)| over |f1 - f2| <= d, f in range */
+    double vmin, vmax;      /* range of the data */
+    /* the value grid for the moduli of continuity: omega(d) = max |q(f1) - q(f2)|, |f1-f2| <= d */
     int n_grid;
-    double *grid_f;         /* sorted sample values of f */
-    double *sig;            /* sigma(f) (EA) or tau*g(f) (Sabella) at grid_f */
-    double *col[3];         /* TF colour (EA), premultiplied colour*alpha (MIP), unused (Sab.) */
-    double *alp;            /* MIP: alpha(f) */
-    double table_sigma_err; /* resampling of the TF into the core's table: sigma error */
-    double table_col_err;   /* and colour error */
+    double *grid_f;
+    double *sig;            /* exact extinction (EA: -ln(1-alpha); Sabella: tau rho^gamma) */
+    double *col[3];         /* exact TF colour (EA), colour*alpha (MIP) */
+    double *alp;            /* exact TF alpha (MIP) */
+    double table_sigma_err; /* the core's TF table (knots + linear) vs the exact TF, on the data */
+    double table_col_err;
+    double table_alp_err;
     double df_disc;         /* value error of the scheme's samples (README: disc) */
-    double om_sig_disc, om_col_disc, om_alp_disc; /* omega_sigma, omega_c, omega_alpha at df_disc */
-    double table_alp_err;   /* MIP: alpha error of the table */
+    double om_sig_disc, om_col_disc, om_alp_disc; /* the moduli at df_disc */
+    double ds_rel_err;      /* uniform: relative error of the per-sample length ds (UQ16.16) */
 } stress_bounds;
 
 void stress_bounds_init(stress_bounds *b, const stress_scene *s);
 void stress_bounds_free(stress_bounds *b);
 double stress_omega(const stress_bounds *b, const double *q, double d);
-
-/* Tolerance of one pixel against the reference, per channel (r g b a), in [0,1] units; a value
- * >= 1 means the bound says nothing for this pixel. terms[] (optional) receives the parts. */
-typedef struct {
-    double arith, disc, geom, table, total;
-} stress_tol;
-stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
-                                  const stress_ray *ray);
-
 double stress_tf_channel(const stress_scene *s, double f, int ch);
 double stress_sigma_at(const stress_scene *s, double f);
 
-/* Arithmetic error model of the core (README.md): a + b*n in LSB of 2^-16 for n steps. */
-double stress_arith_lsb16(const stress_scene *s, double steps);
+/* Tolerance of one pixel against the reference, in [0,1] output units; parts >= 1 mean the
+ * bound says nothing for this pixel. arith_a / arith_c: the core's rounding alone (alpha,
+ * colour), used also for the self-consistency checks (orders, leaping, ert). */
+typedef struct {
+    double arith_a, arith_c, disc, table, geom, total_a, total_c;
+} stress_tol;
+stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
+                                  const stress_ray *ray);
 
 /* checks.c */
 typedef struct {

@@ -33,7 +33,7 @@ for t in $TARGETS; do
     done
 done
 
-pass=0 fail=0
+pass=0 fail=0 skip=0
 report() { # STATUS TARGET SCENE TEXT
     printf '%-4s %-10s %-22s %s\n' "$1" "$2" "$3" "$4"
     if [ "$1" = PASS ]; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
@@ -68,6 +68,13 @@ for v in $VOLSETS; do
                 continue
             fi
             set -- $line
+            if [ "$6" = nomem ]; then
+                # Only a board whose RAM truly is smaller than qvr_mem_required() may skip a scene
+                # (the micro:bit: 16 KiB); the image checked NEED > HAVE before saying so.
+                printf '%-4s %-10s %-22s %s\n' SKIP "$t" "$s" "qvr_mem_required() = $7 bytes, the board has $8 bytes of free RAM"
+                skip=$((skip + 1))
+                continue
+            fi
             if [ "$6" != ok ]; then
                 shift 5
                 report FAIL "$t" "$s" "$*"
@@ -83,10 +90,11 @@ for v in $VOLSETS; do
                 report FAIL "$t" "$s" "$res"
             fi
         done
-        if [ "$rc" != 0 ] && ! grep -q '^done .* errors=0' "$log"; then
+        if [ "$rc" != 0 ] && ! grep -q '^done .* errors=0$' "$log"; then
             report FAIL "$t" "$v-image" "image exit status $rc; last console line: $(tail -n 1 "$log" | tr -d '\r')"
         fi
     done
 done
+[ "$skip" -gt 0 ] && echo "$skip skipped: scenes needing more working memory than the board has (listed above)"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

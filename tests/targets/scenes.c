@@ -17,18 +17,20 @@
 #define RGBA16 QVR_PIXEL_RGBA16
 
 /* The set for one volume: 64x64 GRAY8 and 160x120 RGB565, both integration schemes and MIP, plus
- * the other options once each (perspective, back to front, dithering, RGB888, RGBA16, Sabella). */
+ * the other options once each (perspective, back to front, dithering, RGB888, RGBA16, Sabella).
+ * Strip heights vary (1, 3, 4, 8 and the whole frame) to cover the strip logic; they are chosen so
+ * that every u8 scene fits the micro:bit's 16 KiB RAM. */
 #define SCENES_FOR(vol, tfam, az, el)                                                            \
     {vol "-g64-uni", vol, 64, 64, GRAY8, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0},         \
     {vol "-g64-cell", vol, 64, 64, GRAY8, EA, CELL, F2B, ORTHO, false, tfam, az, el, 0, 0},       \
-    {vol "-g64-mip", vol, 64, 64, GRAY8, MIP, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0},        \
+    {vol "-g64-mip", vol, 64, 64, GRAY8, MIP, UNI, F2B, ORTHO, false, tfam, az, el, 0, 64},       \
     {vol "-c160-uni", vol, 160, 120, RGB565, EA, UNI, F2B, PERSP, false, tfam, az, el, 0, 0},     \
     {vol "-c160-cell", vol, 160, 120, RGB565, EA, CELL, F2B, PERSP, false, tfam, az, el, 0, 0},   \
     {vol "-c160-mip", vol, 160, 120, RGB565, MIP, UNI, F2B, PERSP, false, tfam, az, el, 0, 0},    \
     {vol "-c160-b2f", vol, 160, 120, RGB565, EA, UNI, B2F, ORTHO, false, tfam, az + 60, el, 0, 4}, \
     {vol "-c160-dither", vol, 160, 120, RGB565, EA, CELL, F2B, ORTHO, true, tfam, az, el + 25, 0, 1}, \
     {vol "-rgb888-half", vol, 48, 40, RGB888, EA, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, Q16(0.5), 3}, \
-    {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 40},       \
+    {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8},        \
     {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0}
 
 const target_scene target_scenes[] = {

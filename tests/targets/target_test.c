@@ -9,8 +9,9 @@
  *   image volume=NAME target=T endian=little|big bits=32|64 work=BYTES ctx=BYTES
  *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES
  *   scene NAME W H BPP disabled FEATURE STATUS   (a feature compiled out; the expected refusal)
+ *   scene NAME W H BPP nomem NEED HAVE            (the board's RAM is too small for the scene)
  *   scene NAME W H BPP error WHAT                 (any failure: this scene fails on this target)
- *   done ok=N disabled=N errors=N
+ *   done ok=N disabled=N nomem=N errors=N
  * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian, so it is the same
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
  *
@@ -170,7 +171,7 @@ static bool work_layout(work_area *w)
     return true;
 }
 
-/* Renders one scene; returns 0 = ok, 1 = disabled as expected, 2 = error. */
+/* Renders one scene; returns 0 = ok, 1 = disabled as expected, 2 = error, 3 = too little RAM. */
 static int run_scene(const target_scene *s, const work_area *w)
 {
     const qvr_volume *vol = &test_volume;
@@ -197,12 +198,14 @@ static int run_scene(const target_scene *s, const work_area *w)
         st = QVR_ERR_PARAM;
         stage = "qvr_mem_required returned 0";
     } else if (need > w->mem_size) {
-        put(" error needs ");
+        /* Not an error of the core: the board is too small for this scene (run.sh reports it
+         * as skipped, naming both sizes). */
+        put(" nomem ");
         put_u64(need);
-        put(" bytes of working memory, the board has ");
+        put(" ");
         put_u64(w->mem_size);
         put("\n");
-        return 2;
+        return 3;
     } else if ((st = qvr_init(w->ctx, w->mem, w->mem_size, vol, &cfg)) != QVR_OK) {
         stage = "qvr_init";
     } else if ((st = qvr_set_tf(w->ctx, tf, tf_n)) != QVR_OK) {
@@ -342,7 +345,7 @@ int app_main(void)
     put(" ctx=");
     put_u64(qvr_context_size());
     put("\n");
-    uint32_t ok = 0, disabled = 0, errors = 0;
+    uint32_t ok = 0, disabled = 0, errors = 0, nomem = 0;
     for (size_t i = 0; i < target_scene_count; i++) {
         if (!str_eq(target_scenes[i].volume, test_volume_name))
             continue;
@@ -351,6 +354,8 @@ int app_main(void)
             ok++;
         else if (r == 1)
             disabled++;
+        else if (r == 3)
+            nomem++;
         else
             errors++;
     }
@@ -358,6 +363,8 @@ int app_main(void)
     put_u64(ok);
     put(" disabled=");
     put_u64(disabled);
+    put(" nomem=");
+    put_u64(nomem);
     put(" errors=");
     put_u64(errors);
     put("\n");

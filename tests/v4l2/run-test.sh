@@ -45,7 +45,9 @@ for tool in qemu-system-x86_64 ffmpeg gst-launch-1.0 gst-inspect-1.0 v4l2-ctl ti
 done
 gst-inspect-1.0 v4l2src >/dev/null 2>&1 || cannot_run "GStreamer has no v4l2src (gstreamer1.0-plugins-good)"
 
-"$HERE/build-guest.sh" "$BUILD/guest"
+GUEST=${V4L2_GUEST_DIR:-$BUILD/guest}
+CHECK=${V4L2_CHECK_FRAMES:-$BUILD/check-frames}
+"$HERE/build-guest.sh" "$GUEST"
 rc=$?
 [ $rc -eq 77 ] && cannot_run "the guest could not be built (reason above)"
 [ $rc -eq 0 ] || { echo "test-v4l2: FAIL: building the guest failed" >&2; exit 1; }
@@ -67,6 +69,32 @@ for fmt in $FORMATS; do
     $WRITER --dump-dir "$REF/$fmt" --pix "$fmt" --size "$SIZE" --frames "$PERIOD" || {
         echo "test-v4l2: FAIL: the writer could not dump the host frames for $fmt" >&2; exit 1; }
 done
+
+# The host frames are `qvr render`'s frames: for a few frame indices whose azimuth is a whole
+# number of degrees, `V4L2_RENDER_CMD --azimuth A --format rgb888|gray8` must give, pixel for
+# pixel, the dumped rgb24 and grey frames (the PNG decoded by ffmpeg). yuyv and rgb565 frames are
+# made by the same code from the same core output (yuv.c, unit-tested).
+if [ -n "${V4L2_RENDER_CMD:-}" ]; then
+    for k in 0 $((PERIOD / 3)) $((PERIOD - 1)); do
+        [ $((k * 360 % PERIOD)) -eq 0 ] || continue
+        az=$((k * 360 / PERIOD))
+        for pair in rgb888:rgb24:rgb24 gray8:grey:gray; do
+            cfmt=${pair%%:*}; rest=${pair#*:}; sfmt=${rest%%:*}; ffmt=${rest#*:}
+            case " $FORMATS " in *" $sfmt "*) ;; *) continue;; esac
+            x="$BUILD/render-$k-$cfmt"
+            $V4L2_RENDER_CMD --azimuth "$az" --size "$SIZE" --format "$cfmt" -o "$x.png" &&
+                ffmpeg -nostdin -loglevel error -y -i "$x.png" -f rawvideo -pix_fmt "$ffmt" "$x.raw" || {
+                echo "test-v4l2: FAIL: could not render frame $k with qvr render" >&2; exit 1; }
+            f=$(printf '%s/%s/frame-%04d.%s' "$REF" "$sfmt" "$k" "$sfmt")
+            if cmp -s "$x.raw" "$f"; then
+                echo "  ok   qvr render --azimuth $az --format $cfmt equals streamed frame $k ($sfmt)"
+            else
+                echo "test-v4l2: FAIL: qvr render --azimuth $az --format $cfmt differs from frame $k of the stream ($f)" >&2
+                exit 1
+            fi
+        done
+    done
+fi
 
 RES="$BUILD/run"
 rm -rf "$RES"
@@ -90,7 +118,7 @@ FORCE_RMMOD='${V4L2_FORCE_RMMOD-1}'
 EOF
 echo "test-v4l2: booting the guest (TCG; formats: $FORMATS; exclusive_caps: $MODES; $NREAD frames per reader)"
 TB=$(date +%s)
-"$HERE/run-guest.sh" "$BUILD/guest" "$RES" "$HERE/guest-main.sh" "$GUEST_TIMEOUT" >"$RES/console.txt" 2>&1
+"$HERE/run-guest.sh" "$GUEST" "$RES" "$HERE/guest-main.sh" "$GUEST_TIMEOUT" >"$RES/console.txt" 2>&1
 grc=$?
 TG=$(( $(date +%s) - TB ))
 grep -e '^guest' "$RES/console.txt" | sed 's/^/  /'
@@ -125,7 +153,7 @@ for mode in $MODES; do
         expect "format-$tag" 0
         for reader in ffmpeg gst v4l2ctl; do
             expect "read-$tag-$reader" 0
-            out=$("$BUILD/check-frames" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-$reader.raw")
+            out=$("$CHECK" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-$reader.raw")
             echo "  $out"
             case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
         done
@@ -136,7 +164,7 @@ for mode in $MODES; do
             expect "rmmod-while-streaming-$mode" nz
             expect "writer-alive-after-rmmod-$mode" 0
             expect "read-$tag-after-rmmod-v4l2ctl" 0
-            out=$("$BUILD/check-frames" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-after-rmmod-v4l2ctl.raw")
+            out=$("$CHECK" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-after-rmmod-v4l2ctl.raw")
             echo "  after a refused rmmod: $out"
             case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
         fi
@@ -150,6 +178,8 @@ if [ -n "${V4L2_FORCE_RMMOD-1}" ]; then
         "writer-after-force-rmmod 0"|"writer-after-force-rmmod still-running"|"")
             fail "writer after rmmod -f: '$line' (it must stop with a non-zero status)";;
     esac
+    grep -q "gone" "$RES/log/writer-force-rmmod.log" ||
+        fail "writer after rmmod -f did not report the device as gone (see $RES/log/writer-force-rmmod.log)"
     echo "  device removed mid-stream (rmmod -f), the writer said: $(tail -n 2 "$RES/log/writer-force-rmmod.log" | tr '\n' ' ')"
 fi
 

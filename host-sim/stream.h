@@ -1,0 +1,40 @@
+/*
+ * stream.h - `qvr stream`: renders an animation and writes it to a V4L2 output device (e.g. a
+ * v4l2loopback camera) at a steady rate, or, with --dump-dir, writes the same frames to files.
+ *
+ *   qvr stream (--device /dev/videoN | --dump-dir DIR) [render options as for qvr render]
+ *              [--fps F] [--frames N] [--period P] [--animate orbit|tf-sweep|slice|none]
+ *              [--pix yuyv|rgb24|grey|rgb565] [--late drop|stretch] [--timeout MS] [--quiet]
+ *
+ *  --fps F       target rate (default 30). Frame k is due at t0 + k/F on CLOCK_MONOTONIC: the
+ *                schedule is computed from k, never accumulated, so it does not drift.
+ *  --frames N    stop after N frames written (default 0: until SIGINT or SIGTERM; with
+ *                --dump-dir the default is one period).
+ *  --period P    frames per animation cycle (default N if N > 0, else 120); frame k shows
+ *                animation phase k mod P (animate.h defines each animation).
+ *  --animate     default orbit.
+ *  --pix         default yuyv (what browsers and most applications accept); see yuv.h for how
+ *                each is made from the core's output. --format is set by --pix.
+ *  --late        what to do when rendering is slower than the rate: drop (default) skips the
+ *                frames whose time slot has passed, so the animation keeps to real time;
+ *                stretch renders every frame and shifts the schedule, so the animation slows
+ *                down. The summary says how many frames were dropped or late.
+ *  --timeout MS  longest wait for the device to accept one frame (default 2000).
+ *  --dump-dir D  no device: writes frames 0..N-1 as D/frame-%04u.<pix> (exactly the bytes
+ *                --device would write for those frame indices; no pacing). Each file is written to
+ *                a temporary name and renamed.
+ * A progress line (frames, fps achieved, render ms) is shown on a terminal (stderr), not
+ * otherwise; the summary goes to stdout (frames written, dropped, mean and worst render time).
+ * Exit status: 0 after N frames or a SIGINT/SIGTERM; 2 for bad options or input; 1 when the
+ * device fails (no such device, not an output, busy, format refused, gone mid-stream, timeout).
+ */
+#ifndef QVR_HOST_STREAM_H
+#define QVR_HOST_STREAM_H
+
+/** `qvr stream`; argv[0] is the program, argv[1] "stream". Returns the exit status. */
+int qvr_cmd_stream(int argc, char **argv);
+
+/** The same; the name host-sim/main.c looks up (a weak symbol there). */
+int qvr_stream_main(int argc, char **argv);
+
+#endif
