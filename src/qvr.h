@@ -141,7 +141,10 @@ typedef struct {
     uint32_t width, height;     /**< 1..QVR_MAX_IMAGE_DIM */
     uint32_t strip_rows;        /**< rows per strip handed to the sink, 1..height */
     qvr_pixel_format format;
-    bool dither;                /**< ordered 4x4 dithering, RGB565 only */
+    bool dither;                /**< ordered 4x4 dithering, RGB565 only: a channel x quantised
+                                     to M levels (31 or 63) becomes
+                                     min(M, floor(M x + (2 B[py&3][px&3] + 1)/32)), Bayer
+                                     B = {{0,8,2,10},{12,4,14,6},{3,11,1,9},{15,7,13,5}} */
     uint16_t background[3];     /**< background colour, UQ0.16 with 65535 = 1.0 */
     qvr_method method;
     qvr_integration integration;

@@ -53,7 +53,7 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
     }
     uint32_t ls = qvr_isqrt64(sum);
     if (ls == 0) return false;
-    for (int a = 0; a < 3; a++) dir[a] = (int32_t)(((int64_t)es[a] << 30) / (int64_t)ls);
+    for (int a = 0; a < 3; a++) dir[a] = (int32_t)(((int64_t)es[a] * ((int64_t)1 << 30)) / (int64_t)ls);
     /* k = |d| G_min / (L ud), L = ls * 2^(sh-32): k_q16 = D16 * G20 * 2^(28-sh) / (ls * U16) */
     uint64_t k = qvr__scaled_ratio(d_q16, (uint64_t)fr->g_min_q20, 28 - sh,
                                    (uint64_t)ls * fr->unit_q16);

@@ -310,6 +310,12 @@ qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remain
     return s;
 }
 
+/* Number of whole steps h in t_end: one 64-bit division per ray, kept out of the sample loop. */
+static int64_t __attribute__((noinline)) qvr__full_steps(int64_t t_end, int64_t h)
+{
+    return t_end / h;
+}
+
 /*
  * The uniform scheme: samples at the midpoints t_k = (k + 1/2) h of the intervals
  * [k h, (k+1) h] from the entry point, pos_k = p_in + t_k dir, stepped by exact 64-bit
@@ -322,7 +328,7 @@ static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t 
     const int64_t h = s->ray->h_q32, t_end = (int64_t)s->ray->t_len << 16;
     const int32_t last[3] = {(int32_t)s->n[0] - 2, (int32_t)s->n[1] - 2, (int32_t)s->n[2] - 2};
     if (last[0] < 0 || last[1] < 0 || last[2] < 0 || t_end <= 0) return;
-    const int64_t K = t_end / h; /* full intervals; one division per ray */
+    const int64_t K = qvr__full_steps(t_end, h);
     const bool leap = ctx->cfg.leap;
     int64_t inc[3], pos[3];
     for (int a = 0; a < 3; a++) {
@@ -358,8 +364,9 @@ static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t 
         pos[1] += inc[1];
         pos[2] += inc[2];
     }
-    if (!s->stopped && K * h < t_end) {
-        int64_t start = K * h, len = t_end - start, mid = start + len / 2, p[3];
+    const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
+    if (!s->stopped && full_end < t_end) {
+        int64_t start = full_end, len = t_end - start, mid = start + len / 2, p[3];
         int32_t c[3];
         for (int a = 0; a < 3; a++) {
             p[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);

@@ -187,6 +187,14 @@ static void check_ray(ray_case *rc)
         return;
     }
 
+    static ref_seg ref[MAX_SEGS];
+    long double t_stop;
+    size_t nr = reference_cells(rc, ref, MAX_SEGS, &t_stop);
+    /* Where the exact ray leaves the grid before t_len (the caller clipped in another
+     * precision), the DDA ends its last segment at t_len anyway (qvr_dda.c: "leaving the grid
+     * ends the ray exactly at t_len"): the last segment may run past its cell by that slack. */
+    bool leaves_early = t_stop < rc->len;
+
     /* Segments: positive length, contiguous from 0, distinct cells in the grid, each step to a
      * cell adjacent in every axis by at most 1 (so nothing is jumped over). */
     int64_t sum = 0;
@@ -212,16 +220,15 @@ static void check_ray(ray_case *rc)
         /* The ray really is in (or within DDA_EPS_T of) the reported cell over [t0, t1]. */
         long double e0, e1;
         cell_interval(rc, s->cell, &e0, &e1);
+        bool last_seg = k + 1 == ns;
+        if (last_seg && leaves_early && s->t1 == rc->t_len && e1 >= t_stop - DDA_EPS_T)
+            e1 = rc->len; /* the exit cell, extended to t_len (see above) */
         if (s->t0 / 65536.0L < e0 - DDA_EPS_T || s->t1 / 65536.0L > e1 + DDA_EPS_T)
             RAY_FAIL(rc, "segment %zu: cell %d,%d,%d for t in [%.8Lf, %.8Lf], but the ray is in "
                          "it for [%.8Lf, %.8Lf]", k, s->cell[0], s->cell[1], s->cell[2],
                      s->t0 / 65536.0L, s->t1 / 65536.0L, e0, e1);
         sum += s->t1 - s->t0;
     }
-
-    static ref_seg ref[MAX_SEGS];
-    long double t_stop;
-    size_t nr = reference_cells(rc, ref, MAX_SEGS, &t_stop);
 
     /* Every cell the exact ray crosses for more than 2 * DDA_EPS_T is visited, with matching
      * entry and exit parameters, in the reference's order. Axes along which the ray does not
@@ -246,23 +253,22 @@ static void check_ray(ray_case *rc)
         if (k == ns)
             RAY_FAIL(rc, "cell %d,%d,%d (t in [%.8Lf, %.8Lf]) not visited in order", ref[r].cell[0],
                      ref[r].cell[1], ref[r].cell[2], ref[r].t0, ref[r].t1);
+        long double want_t1 = ref[r].t1;
+        if (r + 1 == nr && k + 1 == ns && leaves_early) want_t1 = rc->len; /* extended exit */
         if (fabsl(seg[k].t0 / 65536.0L - ref[r].t0) > DDA_EPS_T ||
-            fabsl(seg[k].t1 / 65536.0L - ref[r].t1) > DDA_EPS_T)
+            fabsl(seg[k].t1 / 65536.0L - want_t1) > DDA_EPS_T)
             RAY_FAIL(rc, "cell %d,%d,%d: DDA t [%.8Lf, %.8Lf], exact [%.8Lf, %.8Lf]",
                      ref[r].cell[0], ref[r].cell[1], ref[r].cell[2], seg[k].t0 / 65536.0L,
                      seg[k].t1 / 65536.0L, ref[r].t0, ref[r].t1);
         next_k = k + 1;
     }
-    /* Total length: exactly t_len when the exact ray is still well inside the grid at t_len
-     * (qvr_dda.h: "the last ends at t_len unless the ray leaves the grid first"), else it ends
-     * within DDA_EPS_T of where the exact ray leaves. */
-    if (t_stop >= rc->len && nr > 0 && ns > 0) {
+    /* Total length: exactly t_len, the segments being contiguous from 0 (qvr_dda.h: "their
+     * lengths add up exactly"; the last one ends at t_len). */
+    if (nr > 0 || ns > 0) {
         n_exact_len++;
         if (sum != rc->t_len)
-            RAY_FAIL(rc, "segment lengths add up to %lld, t_len is %d", (long long)sum, rc->t_len);
-    } else if (fabsl(sum / 65536.0L - t_stop) > DDA_EPS_T) {
-        RAY_FAIL(rc, "segments end at %.8Lf, the exact ray leaves the grid at %.8Lf",
-                 sum / 65536.0L, t_stop);
+            RAY_FAIL(rc, "segment lengths add up to %lld, t_len is %d (exact ray leaves the grid "
+                         "at %.8Lf)", (long long)sum, rc->t_len, t_stop);
     }
 }
 

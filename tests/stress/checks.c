@@ -8,20 +8,21 @@
 #include <string.h>
 #include <time.h>
 
+#include "qvr_internal.h"
 #include "reference.h"
 #include "stress.h"
 
 enum {
     INV_STATUS = 0, INV_PROTOCOL, INV_RANGE_PREMUL, INV_ZERO_TF, INV_MISS_EMPTY, INV_SABELLA_GREY,
     INV_CLOSED_FORM, INV_REFERENCE, INV_STRIPS, INV_ORDER, INV_LEAP, INV_ERT, INV_ERT_MONOTONE,
-    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_COUNT
+    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_COUNT
 };
 
 static const char *const inv_names[INV_COUNT] = {
     "status", "strip-protocol", "premultiplied<=alpha", "zero-tf-black", "miss-is-empty",
     "sabella-grey=alpha/tau", "closed-form", "reference", "strip-height", "f2b=b2f", "leap=noleap",
     "ert-residual", "ert-monotone(transmittance never rises)", "8bit-formats", "stats",
-    "reference-status", "reference-closed-form"};
+    "reference-status", "reference-closed-form", "ray-end-points(1/256 voxel)"};
 
 const char *stress_invariant_name(int id) { return id >= 0 && id < INV_COUNT ? inv_names[id] : "?"; }
 
@@ -71,18 +72,43 @@ static uint16_t *render(ctx_t *c, const qvr_render_config *cfg, const char *what
     double t0 = now_s();
     stress_core_result r = stress_render_core(&c->s->vol, c->s->tf, c->s->tf_n, &c->s->cam, cfg, img);
     c->t->core_seconds += now_s() - t0;
-    if (r.status != QVR_OK) {
-        violation(c, INV_STATUS, "%s: qvr returned %d (%s) for a valid scene", what, (int)r.status,
-                  qvr_status_str(r.status));
+    if (r.status != c->s->expect_status) {
+        violation(c, INV_STATUS, "%s: qvr returned %d (%s), expected %d (%s)", what, (int)r.status,
+                  qvr_status_str(r.status), (int)c->s->expect_status, qvr_status_str(c->s->expect_status));
         free(img);
         return NULL;
     }
+    if (r.status != QVR_OK) { free(img); return NULL; }
     if (r.protocol_errors)
         violation(c, INV_PROTOCOL, "%s: %d sink protocol errors, first: %s", what, r.protocol_errors,
                   r.protocol_msg);
     if (st) *st = r.stats;
     if (hash) *hash = stress_fnv(*hash, img, bytes);
     return img;
+}
+
+/* The core's own rays (qvr_internal.h: qvr__frame_setup, qvr__ray_setup), one per pixel:
+ * rays[p] valid where ok[p]. Returns false if the frame cannot be set up. */
+static bool core_rays(const stress_scene *s, qvr_ray *rays, bool *ok)
+{
+    size_t need = qvr_mem_required(&s->vol, &s->cfg);
+    if (!need) return false;
+    qvr_context *ctx = malloc(qvr_context_size());
+    void *mem = malloc(need);
+    bool good = qvr_init(ctx, mem, need, &s->vol, &s->cfg) == QVR_OK;
+    qvr_frame fr;
+    if (good) good = qvr__frame_setup(ctx, &s->cam, &fr) == QVR_OK;
+    if (good)
+        for (uint32_t py = 0; py < s->cfg.height; py++)
+            for (uint32_t px = 0; px < s->cfg.width; px++) {
+                size_t p = (size_t)py * s->cfg.width + px;
+                bool in = (int32_t)py >= fr.py0 && (int32_t)py <= fr.py1 && (int32_t)px >= fr.px0 &&
+                          (int32_t)px <= fr.px1;
+                ok[p] = in && qvr__ray_setup(&fr, px, py, s->cfg.width, s->cfg.height, &rays[p]);
+            }
+    free(mem);
+    free(ctx);
+    return good;
 }
 
 /* largest |a - b| over the four channels of one pixel, in 16-bit LSB */
@@ -157,7 +183,19 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
 
     qvr_stats st_main;
     uint16_t *img = render(&c, cfg, "main", &st_main, &hash);
-    if (!img) { t->violations += c.violations; return c.violations; }
+    if (!img) {
+        if (s->expect_status != QVR_OK && o->with_reference) {
+            /* the reference must refuse the same scene with the same status (reference.h) */
+            double *rr = malloc(sizeof(double) * 4 * np);
+            qvr_status rs = qvr_ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, rr, NULL);
+            if (rs != s->expect_status)
+                violation(&c, INV_REF_STATUS, "reference returned %d (%s) where the core refuses with %d (%s)",
+                          (int)rs, qvr_status_str(rs), (int)s->expect_status, qvr_status_str(s->expect_status));
+            free(rr);
+        }
+        t->violations += c.violations;
+        return c.violations;
+    }
 
     /* variants: strip height, ert off (f2b), b2f, leap toggled */
     qvr_render_config v_strip = *cfg;
@@ -207,6 +245,9 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         }
     }
     double tau_sab = cfg->sabella_tau / 65536.0;
+    qvr_ray *crays = malloc(sizeof(qvr_ray) * np);
+    bool *cok = calloc(np, sizeof(bool));
+    bool have_crays = core_rays(s, crays, cok);
     double sigma_const = 0, col_const[3] = {0, 0, 0}, alpha_const = 0;
     if (s->constant_box) {
         double f0 = stress_voxel(&s->vol, 0, 0, 0);
@@ -247,6 +288,33 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                 violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) grey %u, min(1, alpha/tau) = %.2f (tol %.2f LSB16)",
                           px, py, q[0], want, tl);
         }
+        /* the core's ray against the exact one: entry p_in and end p_in + t_len dir within 1/256
+         * voxel of the exact entry and exit, where the ray is well conditioned (its chord moves
+         * by less than 1/1024 voxel under the core's position error, stress_pixel_ray) */
+        if (have_crays && ray.len_ud > 0) {
+            double dl_idx = ray.dlen_ud / ray.ud_per_index;
+            if (!cok[p] && dl_idx < 1.0 / 1024 && ray.len_ud / ray.ud_per_index > 1.0 / 1024)
+                violation(&c, INV_RAY_ENDS, "pixel (%u,%u): the core casts no ray, the exact one has a chord of %.6g voxel",
+                          px, py, ray.len_ud / ray.ud_per_index);
+            if (cok[p] && dl_idx < 1.0 / 1024) {
+                const qvr_ray *cr = &crays[p];
+                double ein = 0, eout = 0;
+                for (int a = 0; a < 3; a++) {
+                    double pin = cr->p_in[a] / 65536.0, d = cr->dir[a] / 1073741824.0;
+                    double pout = pin + (cr->t_len / 65536.0) * d;
+                    double xin = ray.o[a] + ray.t0 * ray.d[a], xout = ray.o[a] + ray.t1 * ray.d[a];
+                    ein = fmax(ein, fabs(pin - xin));
+                    eout = fmax(eout, fabs(pout - xout));
+                }
+                if (ein > 1.0 / 256 || eout > 1.0 / 256)
+                    violation(&c, INV_RAY_ENDS, "pixel (%u,%u): core ray entry %.3g / end %.3g voxel from the exact ones "
+                              "(core p_in %d,%d,%d dir %d,%d,%d t_len %d; exact entry %.5f,%.5f,%.5f exit %.5f,%.5f,%.5f)",
+                              px, py, ein, eout, cr->p_in[0], cr->p_in[1], cr->p_in[2], cr->dir[0], cr->dir[1],
+                              cr->dir[2], cr->t_len, ray.o[0] + ray.t0 * ray.d[0], ray.o[1] + ray.t0 * ray.d[1],
+                              ray.o[2] + ray.t0 * ray.d[2], ray.o[0] + ray.t1 * ray.d[0],
+                              ray.o[1] + ray.t1 * ray.d[1], ray.o[2] + ray.t1 * ray.d[2]);
+            }
+        }
         /* a ray that misses the domain (with margin) gives exactly nothing */
         if (ray.len_ud == 0 && ray.dlen_ud == 0 && (q[0] | q[1] | q[2] | q[3]))
             violation(&c, INV_MISS_EMPTY, "pixel (%u,%u) misses the domain but = %u %u %u %u", px, py,
@@ -280,8 +348,11 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                 tla = tol.arith_a + fmin(1.0, ka * dt);
                 tlc = tol.arith_c + fmin(1.0, kc * dt + (cfg->method == QVR_METHOD_SABELLA ? 0 : b.table_col_err));
             }
-            tla += 0.5 / 65535;
-            tlc += 0.5 / 65535;
+            double resid = (cfg->order == QVR_ORDER_FRONT_TO_BACK || cfg->method == QVR_METHOD_MIP) && cfg->ert < 65536
+                         ? (65536 - cfg->ert) / 65536.0 : 0.0;
+            if (cfg->method == QVR_METHOD_SABELLA) resid /= fmin(1.0, tau_sab);
+            tla += 0.5 / 65535 + resid;
+            tlc += 0.5 / 65535 + resid;
             for (int ch = 0; ch < 4; ch++) {
                 double tl = ch == 3 ? tla : tlc;
                 double e = fabs(q[ch] / 65535.0 - want[ch]);
@@ -302,8 +373,12 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         if (ref) {
             /* + the reference's own stated accuracy (its tolerance, twice for safety) */
             /* + the final rounding (0.5 LSB16) + the reference's own stated accuracy, twice */
-            double tla = tol.total_a + 0.5 / 65535 + 2 * o->ref_tolerance;
-            double tlc = tol.total_c + 0.5 / 65535 + 2 * o->ref_tolerance;
+            /* early termination (f2b, ert < 1) neglects at most 1 - ert of light and opacity */
+            double resid = (cfg->order == QVR_ORDER_FRONT_TO_BACK || cfg->method == QVR_METHOD_MIP) && cfg->ert < 65536
+                         ? (65536 - cfg->ert) / 65536.0 : 0.0;
+            if (cfg->method == QVR_METHOD_SABELLA) resid /= fmin(1.0, tau_sab);
+            double tla = tol.total_a + resid + 0.5 / 65535 + 2 * o->ref_tolerance;
+            double tlc = tol.total_c + resid + 0.5 / 65535 + 2 * o->ref_tolerance;
             double tl = fmax(tla, tlc);
             if (tla < 1 || tlc < 1) {
                 t->ref_checked_pixels++;
@@ -380,6 +455,8 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         }
     }
     free(ref);
+    free(crays);
+    free(cok);
     if (need_bounds) stress_bounds_free(&b);
 done:
     free(img); free(i_strip); free(i_f2b); free(i_b2f); free(i_leap);

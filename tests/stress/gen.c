@@ -150,31 +150,37 @@ static void gen_voxels(stress_rng *r, stress_scene *s)
             }
 }
 
-static void gen_spacing(stress_rng *r, qvr_volume *v)
+/* Spacing in [0.01, 100] with anisotropy (largest / smallest) up to 1000, the issue's range;
+ * 3% of scenes go further, up to 8000: above QVR_MAX_ANISOTROPY (4096) the core must refuse
+ * the volume with QVR_ERR_SPACING (s->expect_status). */
+static void gen_spacing(stress_rng *r, stress_scene *s)
 {
-    double base = rng_logu(r, 0.01, 100.0), sp[3];
-    for (int a = 0; a < 3; a++) sp[a] = base;
-    double p = rng_unit(r);
-    if (p < 0.3) {
-        /* anisotropic: ratios up to 1000 between the extremes, all within [0.01, 100] */
+    qvr_volume *v = &s->vol;
+    double sp[3], p = rng_unit(r), ratio_cap = 1000;
+    if (rng_chance(r, 0.03)) ratio_cap = 8000;
+    if (p < 0.6) {
+        double base = rng_logu(r, 0.01, 100.0);
+        sp[0] = sp[1] = sp[2] = base;
+    } else if (p < 0.85) {
         for (int a = 0; a < 3; a++) sp[a] = rng_logu(r, 0.01, 100.0);
-        double mn = fmin(sp[0], fmin(sp[1], sp[2])), mx = fmax(sp[0], fmax(sp[1], sp[2]));
-        if (mx / mn > 1000) {
-            for (int a = 0; a < 3; a++) if (sp[a] > mn * 1000) sp[a] = mn * 1000;
-        }
-        if (rng_chance(r, 0.3)) { sp[rng_range(r, 0, 2)] = fmin(base * 1000, 100.0); }
-    } else if (p < 0.4) {
-        int a = (int)rng_range(r, 0, 2);
-        sp[a] = base * (rng_chance(r, 0.5) ? 1000.0 : 0.001);
-        if (sp[a] < 0.01 || sp[a] > 100) { base = sp[a] < 0.01 ? 10 : 0.1; sp[0] = sp[1] = sp[2] = base;
-            sp[a] = base * (base > 1 ? 0.001 : 1000.0); }
+    } else {
+        /* one axis at the extreme ratio */
+        double ratio = rng_chance(r, 0.5) ? ratio_cap : rng_logu(r, 10, ratio_cap);
+        double lo = rng_logu(r, 0.01, 100.0 / fmin(ratio, 9999.0));
+        sp[0] = sp[1] = sp[2] = lo;
+        sp[rng_range(r, 0, 2)] = lo * ratio;
     }
+    double mn = fmin(sp[0], fmin(sp[1], sp[2]));
     for (int a = 0; a < 3; a++) {
+        if (sp[a] > mn * ratio_cap) sp[a] = mn * ratio_cap;
         qvr_q16 q = q16(sp[a]);
         if (q < 655) q = 655;              /* 0.01 after rounding */
         if (q > 100 * 65536) q = 100 * 65536;
         v->spacing[a] = q;
     }
+    qvr_q16 lo = v->spacing[0], hi = v->spacing[0];
+    for (int a = 1; a < 3; a++) { if (v->spacing[a] < lo) lo = v->spacing[a]; if (v->spacing[a] > hi) hi = v->spacing[a]; }
+    s->expect_status = (int64_t)hi > (int64_t)lo * QVR_MAX_ANISOTROPY ? QVR_ERR_SPACING : QVR_OK;
 }
 
 static uint32_t ch(stress_rng *r)
@@ -360,7 +366,7 @@ void stress_generate(stress_scene *s, uint64_t seed)
     gen_dims(r, n);
     v->nx = n[0]; v->ny = n[1]; v->nz = n[2];
     v->type = rng_chance(r, 0.5) ? QVR_VOXEL_U8 : QVR_VOXEL_U16;
-    gen_spacing(r, v);
+    gen_spacing(r, s);
     gen_voxels(r, s);
     gen_tf(r, s);
 

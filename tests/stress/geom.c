@@ -28,6 +28,26 @@ double stress_unit_world(const qvr_volume *v, const qvr_render_config *cfg)
     return ud * smin;
 }
 
+/* sin, cos of a Q16.16 angle in degrees with exact reduction modulo 360 and to an octant, so
+ * multiples of 90 degrees give exact 0 and +-1 (as the reference does: axis-parallel rays stay
+ * exactly axis-parallel) */
+static void sincos_deg(int32_t deg, double *s, double *c)
+{
+    const int64_t full = 360LL * 65536, quarter = 90LL * 65536;
+    int64_t a = (int64_t)deg % full;
+    if (a < 0) a += full;
+    int q = (int)(a / quarter);
+    int64_t rem = a - q * quarter;
+    if (rem > quarter / 2) { rem -= quarter; q++; }
+    double x = (double)rem / 65536.0 * (M_PI / 180.0), sx = sin(x), cx = cos(x);
+    switch (q & 3) {
+    case 0: *s = sx; *c = cx; break;
+    case 1: *s = cx; *c = -sx; break;
+    case 2: *s = -sx; *c = -cx; break;
+    default: *s = -cx; *c = sx; break;
+    }
+}
+
 static void cross(const double a[3], const double b[3], double o[3])
 {
     o[0] = a[1] * b[2] - a[2] * b[1];
@@ -94,16 +114,17 @@ void stress_pixel_ray(const qvr_volume *v, const qvr_camera *cam, const qvr_rend
     double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * M_PI / 180.0;
     bool persp = cam->projection == QVR_PERSPECTIVE;
     double dist = cam->distance_r ? cam->distance_r / 65536.0 : (persp ? 1.0 / sin(fov / 2) : 2.0);
-    double az = cam->azimuth_deg / 65536.0, el = cam->elevation_deg / 65536.0;
-    double a = fmod(az, 360.0) * M_PI / 180.0, e = fmod(el, 360.0) * M_PI / 180.0;
-    double eye[3] = {dist * R * cos(e) * sin(a), -dist * R * cos(e) * cos(a), dist * R * sin(e)};
-    double fw[3] = {-cos(e) * sin(a), cos(e) * cos(a), -sin(e)};
+    double sa, ca, se, ce;
+    sincos_deg(cam->azimuth_deg, &sa, &ca);
+    sincos_deg(cam->elevation_deg, &se, &ce);
+    double eye[3] = {dist * R * ce * sa, -dist * R * ce * ca, dist * R * se};
+    double fw[3] = {-ce * sa, ce * ca, -se};
     double Z[3] = {0, 0, 1}, rt[3], up[3];
     /* exactly at the poles (elevation = +-90 mod 360) the convention fixes right */
     int32_t em = cam->elevation_deg % (360 * 65536);
     if (em < 0) em += 360 * 65536;
     if (em == 90 * 65536 || em == 270 * 65536) {
-        rt[0] = cos(a); rt[1] = sin(a); rt[2] = 0;
+        rt[0] = ca; rt[1] = sa; rt[2] = 0;
         fw[0] = 0; fw[1] = 0; fw[2] = em == 90 * 65536 ? -1 : 1;
     } else {
         cross(fw, Z, rt);

@@ -43,7 +43,15 @@ stress_core_result stress_render_core(const qvr_volume *vol, const qvr_tf_point 
     stress_core_result res;
     memset(&res, 0, sizeof res);
     size_t need = qvr_mem_required(vol, cfg);
-    if (need == 0) { res.status = QVR_ERR_PARAM; return res; }
+    if (need == 0) {
+        /* invalid arguments (documented): qvr_init says which, and must not touch memory */
+        qvr_context *c0 = (qvr_context *)malloc(qvr_context_size());
+        unsigned char guard[16];
+        res.status = qvr_init(c0, guard, 0, vol, cfg);
+        if (res.status == QVR_OK) res.status = QVR_ERR_MEM; /* mem_required said invalid */
+        free(c0);
+        return res;
+    }
     void *mem = malloc(need);
     qvr_context *ctx = (qvr_context *)malloc(qvr_context_size());
     if (!mem || !ctx) { free(mem); free(ctx); res.status = QVR_ERR_MEM; return res; }

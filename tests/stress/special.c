@@ -84,7 +84,10 @@ int stress_test_api(bool verbose)
     api_scene a;
     int calls = 0;
     api_default(&a);
-    EXPECT(api_run(&a, count_sink, &calls) == QVR_OK && calls == 4, "valid scene: 4 strips expected, got %d", calls);
+    {
+        uint32_t want = (a.cfg.height + a.cfg.strip_rows - 1) / a.cfg.strip_rows;
+        EXPECT(api_run(&a, count_sink, &calls) == QVR_OK && calls == (int)want, "valid scene: %u strips expected, got %d", want, calls);
+    }
 
     /* image size */
     api_default(&a); a.cfg.width = 0;
@@ -230,7 +233,14 @@ int stress_test_exp(bool full, bool verbose)
     int nonmono = 0;
     for (uint64_t x = 0; x < xend; x += (x < (1u << 20) || x + (1u << 20) > QVR_EXP_X_MAX_UQ26) ? 1 : stride) {
         uint32_t y = qvr_exp_neg_uq26((uint32_t)x);
-        if (y > prev && nonmono++ < 3) EXPECT(0, "exp not monotone at x = %llu (%u > %u)", (unsigned long long)x, y, prev);
+        if (y > prev && nonmono++ < 3) {
+            /* find the exact step */
+            uint64_t xs = x;
+            while (xs > 0 && qvr_exp_neg_uq26((uint32_t)(xs - 1)) >= y) xs--;
+            EXPECT(0, "exp not monotone: exp(%llu) = %u < exp(%llu) = %u (x = %.9f)", (unsigned long long)xs - 1,
+                   qvr_exp_neg_uq26((uint32_t)(xs - 1)), (unsigned long long)xs, qvr_exp_neg_uq26((uint32_t)xs),
+                   xs / 67108864.0);
+        }
         if (y > QVR_UQ31_ONE) EXPECT(0, "exp above 1 at %llu", (unsigned long long)x);
         prev = y;
         if ((x & 15) == 0 || x < (1u << 20) || x + (1u << 20) > QVR_EXP_X_MAX_UQ26) {
@@ -282,6 +292,7 @@ static int cmp_d(const void *a, const void *b)
 static int brute_cells(const double p[3], const double d[3], double tlen, const uint32_t n[3],
                        ref_seg *out, int cap)
 {
+    if (n[0] < 2 || n[1] < 2 || n[2] < 2) return 0;   /* no cells (qvr_dda.h) */
     int nt = 0;
     double *ts = malloc(sizeof(double) * (size_t)(n[0] + n[1] + n[2] + 8));
     ts[nt++] = 0;
@@ -395,7 +406,8 @@ int stress_test_dda_long(bool verbose)
     struct { uint32_t n[3]; double from[3], to[3]; const char *what; } rays[] = {
         {{2048, 4, 4}, {0, 0, 0}, {2047, 3, 3}, "2048x4x4 diagonal"},
         {{2048, 4, 4}, {2047, 3, 3}, {0, 0, 0}, "2048x4x4 diagonal, negative"},
-        {{2048, 2048, 4}, {0, 0, 0}, {2047, 2047, 3}, "2048x2048x4 diagonal (4096 cells)"},
+        {{2048, 2048, 4}, {0, 0, 0}, {2047, 2047, 3}, "2048x2048x4 diagonal (through cell edges)"},
+        {{2048, 2048, 4}, {0, 0, 0}, {2047, 2040.3, 3}, "2048x2048x4 near-diagonal (4096 cells)"},
         {{2048, 2048, 4}, {0, 2047, 0.5}, {2047, 0, 2.5}, "2048x2048x4 anti-diagonal"},
         {{2048, 2048, 2048}, {0, 0, 0}, {2047, 2047, 2047}, "2048^3 main diagonal (corners)"},
         {{2048, 4, 4}, {0, 1.5, 1.5}, {2047, 1.5, 1.5}, "2048x4x4 axis-parallel"},

@@ -43,6 +43,7 @@ typedef struct {
     stress_vox_kind vox_kind;
     stress_cam_kind cam_kind;
     bool constant_box;                     /* constant field, constant TF: closed form known */
+    qvr_status expect_status;              /* QVR_OK, or the refusal the scene is made to test */
 } stress_scene;
 
 /* gen.c */

@@ -23,6 +23,7 @@ DEFAULTS = [
     ('vtk-fp', 'step=1'),
     ('volpack', 'mode=classified;ert=1;minop=0'),
 ]
+MIP_DEFAULTS = [('qvr-mip-uniform', 'step=1;ert=1;leap=1'), ('vtk-fp', 'mip;step=1')]
 BEGIN, END = '<!-- bench:begin -->', '<!-- bench:end -->'
 
 
@@ -53,10 +54,14 @@ def plots(out, rows):
     os.makedirs(pdir, exist_ok=True)
     made = []
     for scene in SCENES:
-        srows = [r for r in rows if r['scene'] == scene and fnum(r['rmse']) is not None]
+        srows = [dict(r) for r in rows if r['scene'] == scene and fnum(r['rmse']) is not None]
         if not srows:
             continue
         sizes = sorted({(int(r['width']), int(r['height'])) for r in srows}, key=lambda s: s[0] * s[1])
+        # MIP rows are a different picture (their own reference): their own series.
+        for r in srows:
+            if r['setting'].startswith('mip;') and not r['renderer'].endswith('(mip)'):
+                r['renderer'] += ' (mip)'
         renderers = sorted({r['renderer'] for r in srows})
         panels = []
         for w, h in sizes:
@@ -66,7 +71,7 @@ def plots(out, rows):
                        for r in srows if r['renderer'] == ren and int(r['width']) == w and int(r['height']) == h]
                 if not pts:
                     continue
-                base = os.path.join(pdir, '%s-%dx%d-%s' % (scene, w, h, ren))
+                base = os.path.join(pdir, '%s-%dx%d-%s' % (scene, w, h, ren.replace(' (mip)', '-mip')))
                 with open(base + '.dat', 'w') as f:
                     f.writelines('%g %g\n' % p for p in pts)
                 with open(base + '.front', 'w') as f:
@@ -79,9 +84,9 @@ def plots(out, rows):
               'set multiplot layout 1,%d title "%s: time per frame against RMSE vs qvr reference '
               '(8-bit LSB), lines: Pareto fronts"' % (len(panels), scene),
               'set logscale xy', 'set grid', 'set xlabel "time per frame (ms, median)"',
-              'set ylabel "RMSE (8-bit LSB)"', 'set key top right']
+              'set ylabel "RMSE (8-bit LSB)"', 'set key bottom left']
         colours = {'qvr-raycast-uniform': '#0060c0', 'qvr-raycast-cell': '#00a060', 'qvr-mip-uniform': '#8040c0',
-                   'vtk-fp': '#d04000', 'volpack': '#a0a000'}
+                   'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080', 'volpack': '#a0a000'}
         for (w, h), series in panels:
             gp.append('set title "%dx%d"' % (w, h))
             parts = []
@@ -165,13 +170,28 @@ def summary(rows, srows):
             picked = [find(rows, scene, w, h, ren, st) for ren, st in DEFAULTS]
             if vtk:
                 cands = [r for r in rows if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h
-                         and r['renderer'].startswith('qvr-') and fnum(r['rmse']) is not None
+                         and r['renderer'].startswith('qvr-raycast') and fnum(r['rmse']) is not None
                          and float(r['rmse']) <= float(vtk['rmse'])]
                 if cands:
                     best = min(cands, key=lambda r: float(r['time_ms_median']))
                     if best not in picked:
                         picked.append(dict(best, renderer=best['renderer'] + ' (qvr best)'))
             for r in picked:
+                if not r:
+                    continue
+                t = float(r['time_ms_median'])
+                ratio = '%.2f' % (vt / t) if vt and t > 0 else '-'
+                lines.append('| %s | %dx%d | %s | %s | %.3g | %s | %.1f | %.2f | %.1f |' % (
+                    scene, w, h, r['renderer'], r['setting'], t, ratio, float(r['max_lsb']), float(r['rmse']),
+                    float(r['psnr_db'])))
+    lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',
+              '| scene | size | renderer | setting | ms | vs VTK | max LSB | RMSE | PSNR dB |',
+              '|---|---|---|---|---:|---:|---:|---:|---:|']
+    for scene in SCENES:
+        for w, h in ((64, 64), (256, 256)):
+            vtk = find(rows, scene, w, h, 'vtk-fp', 'mip;step=1')
+            vt = fnum(vtk['time_ms_median']) if vtk else None
+            for r in [find(rows, scene, w, h, ren, st) for ren, st in MIP_DEFAULTS]:
                 if not r:
                     continue
                 t = float(r['time_ms_median'])

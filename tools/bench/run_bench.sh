@@ -5,7 +5,8 @@
 # full:  every scene (ml41 ml128 blobs brainsmall cthead ch2bet) at 64x64, 160x120 and 256x256,
 #        orthographic orbit camera azimuth 30, elevation 20, default view height (the bounding
 #        sphere's diameter); qvr at every setting of qvr-bench's list, VTK's fixed-point ray
-#        caster at sample distances 0.5, 1, 2 voxels, VolPack at four settings; the scaling runs;
+#        caster at sample distances 0.5, 1, 2 voxels, VolPack at four settings; MIP for qvr and
+#        VTK (against the MIP reference); the scaling runs;
 #        then build/bench/results.csv, scaling.csv, stats.csv, prep.csv, the plots and the README
 #        table (tools/bench/report.py).
 # smoke: ml41 and blobs at 64x64, one timed frame each, no timing assertions; the peer-alignment
@@ -86,24 +87,32 @@ echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,sampl
 echo "scene,renderer,setting,what,ms" > "$PREP"
 
 # ---- references (cached: they only depend on the scene, the view and qvr-bench) ----------------
-ref_of() { echo "$REF/$1-$2.f32"; }
+ref_of() { echo "$REF/$1-$2-${3:-raycast}.f32"; } # scene size [method]
 for s in $SCENES; do
     for z in $SIZES; do
-        r=$(ref_of "$s" "$z")
-        if [ ! -f "$r" ] || [ "$r" -ot "$QB" ] || [ "$r" -ot "$VOL/$s.raw" ]; then
-            "$QB" ref "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL -o "$r"
-        fi
+        for m in raycast mip; do
+            r=$(ref_of "$s" "$z" $m)
+            if [ ! -f "$r" ] || [ "$r" -ot "$QB" ] || [ "$r" -ot "$VOL/$s.raw" ]; then
+                "$QB" ref "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --method $m -o "$r"
+            fi
+        done
     done
 done
 
 # ---- qvr -----------------------------------------------------------------------------------------
-SETTINGS=""
-[ "$MODE" = smoke ] && SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1"
+SETTINGS="" MIP_SETTINGS="mip/uniform/0.5/1/1,mip/uniform/1/1/1,mip/uniform/2/1/1"
+if [ "$MODE" = smoke ]; then
+    SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1" MIP_SETTINGS="mip/uniform/1/1/1"
+fi
 for s in $SCENES; do
     for z in $SIZES; do
         log "qvr $s $z"
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
             --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" $SETTINGS
+        # MIP against the MIP reference (VolPack has no MIP; VTK's is below).
+        "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
+            --ref "$(ref_of "$s" "$z" mip)" --reps $REPS --csv "$CSV" --stats "$STATS" \
+            --settings "$MIP_SETTINGS"
     done
 done
 
@@ -127,7 +136,7 @@ if [ $HAVE_VOLPACK = 1 ]; then
                 e=$("$QB" score --ref "$(ref_of "$s" "$z")" --img "$img" --size "$z")
                 read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
                 echo "$s,${z%x*},${z#*x},volpack,$tag,$t,$ml,$rm,$ps" >> "$CSV"
-                [ "$mode" = classified ] && what=classify || what=octree
+                if [ "$mode" = classified ]; then what=classify; else what=octree; fi
                 echo "$s,volpack,$tag,$what,$p" >> "$PREP"
             done
         done
@@ -135,26 +144,34 @@ if [ $HAVE_VOLPACK = 1 ]; then
 fi
 
 # ---- VTK --------------------------------------------------------------------------------------------
-VTK_STEPS="0.5 1 2"
-[ "$MODE" = smoke ] && VTK_STEPS="1"
+VTK_STEPS="0.5 1 2" VTK_MIP_STEPS="0.5 1 2"
+if [ "$MODE" = smoke ]; then VTK_STEPS="1" VTK_MIP_STEPS="1"; fi
 if [ $HAVE_VTK = 1 ]; then
     jobs=$OUT/vtk-jobs.txt; : > "$jobs"
     for s in $SCENES; do
         for z in $SIZES; do
             for step in $VTK_STEPS; do
-                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-$step.f32 $s:$z:$step" >> "$jobs"
+                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-$step.f32 $s:$z:$step:ea ea" >> "$jobs"
+            done
+            for step in $VTK_MIP_STEPS; do
+                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-mip-$step.f32 $s:$z:$step:mip mip" >> "$jobs"
             done
         done
     done
     log "VTK ($(wc -l < "$jobs") jobs)"
     timeout 1200 xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" "$jobs" > "$OUT/vtk-out.txt"
     while read -r tag first med; do
-        IFS=: read -r s z step <<< "$tag"
+        IFS=: read -r s z step blend <<< "$tag"
         t=${med#time_ms_median=}; f=${first#first_ms=}
-        e=$("$QB" score --ref "$(ref_of "$s" "$z")" --img "$IMG/$s-$z-vtk-$step.f32" --size "$z")
+        if [ "$blend" = mip ]; then
+            img=$IMG/$s-$z-vtk-mip-$step.f32 ref=$(ref_of "$s" "$z" mip) tag="mip;step=$step"
+        else
+            img=$IMG/$s-$z-vtk-$step.f32 ref=$(ref_of "$s" "$z") tag="step=$step"
+        fi
+        e=$("$QB" score --ref "$ref" --img "$img" --size "$z")
         read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
-        echo "$s,${z%x*},${z#*x},vtk-fp,step=$step,$t,$ml,$rm,$ps" >> "$CSV"
-        [ "$f" != "-1.000" ] && echo "$s,vtk-fp,step=$step,first-render,$f" >> "$PREP"
+        echo "$s,${z%x*},${z#*x},vtk-fp,$tag,$t,$ml,$rm,$ps" >> "$CSV"
+        if [ "$f" != "-1.000" ]; then echo "$s,vtk-fp,$tag,first-render,$f" >> "$PREP"; fi
     done < "$OUT/vtk-out.txt"
 fi
 
@@ -175,8 +192,8 @@ if [ "$MODE" = smoke ]; then
         awk -v a="$rm" -v b="$rm_shift" -v t=$BOUND 'BEGIN { exit !(a < t && b > t) }' ||
             { log "FAIL: $1's image does not match the qvr reference of the same scene"; exit 1; }
     }
-    [ $HAVE_VOLPACK = 1 ] && check volpack "$IMG/blobs-64x64-volpack-classified-1-0.f32"
-    [ $HAVE_VTK = 1 ] && check vtk-fp "$IMG/blobs-64x64-vtk-1.f32"
+    if [ $HAVE_VOLPACK = 1 ]; then check volpack "$IMG/blobs-64x64-volpack-classified-1-0.f32"; fi
+    if [ $HAVE_VTK = 1 ]; then check vtk-fp "$IMG/blobs-64x64-vtk-1.f32"; fi
 fi
 
 # ---- scaling runs (full) ---------------------------------------------------------------------------
@@ -202,7 +219,7 @@ if [ "$MODE" = full ]; then
     for z in 64x64 128x128 256x256 512x512; do
         add_qvr image ml128 $z "$VOL/ml128.scene" 0 "$QS"
         add_vp image ml128 $z "$VOL/ml128.scene" 0
-        echo "$VOL/ml128.scene ${z%x*} ${z#*x} $AZ $EL 0 1 $REPS $IMG/scale-image-$z.f32 image:ml128:$z" >> "$vjobs"
+        echo "$VOL/ml128.scene ${z%x*} ${z#*x} $AZ $EL 0 1 $REPS $IMG/scale-image-$z.f32 image:ml128:$z ea" >> "$vjobs"
     done
     # Time against volume size at fixed visible content: a 64^3 Marschner-Lobb block in the
     # centre of an empty N^3 volume, the camera framing the block (view height 1.2 x its
@@ -214,7 +231,7 @@ if [ "$MODE" = full ]; then
         vh=$(awk -v n=$n 'BEGIN { printf "%.6f", 1.2 * 63 * sqrt(3) / (0.5 * sqrt(3) * (n - 1)) }')
         add_qvr volume embed$n 256x256 "$VOL/embed$n.scene" "$vh" "$QS"
         add_vp volume embed$n 256x256 "$VOL/embed$n.scene" "$vh"
-        echo "$VOL/embed$n.scene 256 256 $AZ $EL $vh 1 $REPS $IMG/scale-volume-$n.f32 volume:embed$n:256x256" >> "$vjobs"
+        echo "$VOL/embed$n.scene 256 256 $AZ $EL $vh 1 $REPS $IMG/scale-volume-$n.f32 volume:embed$n:256x256 ea" >> "$vjobs"
     done
     if [ $HAVE_VTK = 1 ]; then
         log "VTK scaling ($(wc -l < "$vjobs") jobs)"

@@ -4,8 +4,9 @@ qvr's conventions, times them and writes their exact images.
 
 Run with /usr/bin/python3 (Debian's python3-vtk9) under Xvfb (this VTK build has only an X
 window class):  xvfb-run -a /usr/bin/python3 vtk_bench.py JOBS
-JOBS: one job per line, "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG"
-(VIEW_HEIGHT_R 0 = qvr's default 2, the bounding sphere's diameter). For every job one line on
+JOBS: one job per line, "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND]"
+(VIEW_HEIGHT_R 0 = qvr's default 2, the bounding sphere's diameter; BLEND ea, the default,
+for emission-absorption compositing, or mip for maximum intensity projection). For every job one line on
 stdout: "TAG first_ms=<first render of this scene, which builds gradients and the min-max
 volume; -1 if the scene was already warm> time_ms_median=<median GetTimeToDraw of at least REPS
 renders, and of at least MIN_SECONDS of them, after a warm-up>". A bad job line is one message on stderr and exit status 2.
@@ -16,6 +17,8 @@ Mapping qvr's scene (src/qvr.h) onto VTK:
    parallel scale = half of qvr's view height; the viewport is the whole W x H window.
  - TF: vtkColorTransferFunction (RGB space) and vtkPiecewiseFunction with the same control
    points; scalar-opacity unit distance = the smallest spacing (qvr's default unit distance).
+ - MIP: SetBlendModeToMaximumIntensity; VTK maps the ray's maximum through the colour and
+   opacity functions and premultiplies, as qvr.h's MIP (colour c(m)*a(m), alpha a(m)).
  - Linear interpolation, unshaded, sample distance STEP x smallest spacing,
    AutoAdjustSampleDistancesOff, image sample distance 1, one thread.
  - The image is the mapper's own ray-cast image (GetRayCastImage: premultiplied RGBA,
@@ -125,8 +128,12 @@ class Scene:
         sq = sum(((n - 1) * sp) ** 2 for n, sp in zip(s['dims'], s['spacing']))
         self.radius = 0.5 * math.sqrt(sq) if sq > 0 else 0.5 * max(s['spacing'])
 
-    def setup(self, w, h, az, el, vh_r, step):
+    def setup(self, w, h, az, el, vh_r, step, blend):
         self.rw.SetSize(w, h)
+        if blend == 'mip':
+            self.mapper.SetBlendModeToMaximumIntensity()
+        else:
+            self.mapper.SetBlendModeToComposite()
         self.mapper.SetSampleDistance(step * self.smin)
         a, e = math.radians(az), math.radians(el)
         d = 2.0 * self.radius  # qvr's default orthographic distance (2R)
@@ -177,9 +184,11 @@ def main():
     with open(sys.argv[1]) as f:
         jobs = [l.split() for l in f if l.strip() and not l.startswith('#')]
     for job in jobs:
-        if len(job) != 10:
+        if len(job) == 10:
+            job.append('ea')
+        if len(job) != 11 or job[10] not in ('ea', 'mip'):
             fail("bad job line: %s" % ' '.join(job))
-        path, w, h, az, el, vh, step, reps, out, tag = job
+        path, w, h, az, el, vh, step, reps, out, tag, blend = job
         try:
             w, h, reps = int(w), int(h), int(reps)
             az, el, vh, step = float(az), float(el), float(vh), float(step)
@@ -188,7 +197,7 @@ def main():
         if path not in scenes:
             scenes[path] = Scene(path)
         sc = scenes[path]
-        sc.setup(w, h, az, el, vh, step)
+        sc.setup(w, h, az, el, vh, step, blend)
         first_ms = -1.0
         sc.rw.Render()  # warm-up; the scene's first render also builds gradients and min-max
         if not sc.warm:
