@@ -8,6 +8,13 @@
 #include "qvr_dda.h"
 #include "qvr_fixed.h"
 
+/* Keeps rarely-run set-up code (per leap, per ray) out of the sample loops it is called from. */
+#if defined(__GNUC__)
+#define QVR__NOINLINE __attribute__((noinline))
+#else
+#define QVR__NOINLINE
+#endif
+
 #define QVR__MAGIC 0x51565231u  /* "QVR1" */
 #define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */

@@ -286,7 +286,7 @@ static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int
 /* How many samples, from the current one, lie in block blk: an estimate from the plane
  * distances, then corrected with the very position arithmetic the samples use, so that a leap
  * skips exactly the samples of the block and no other. Per leap, not per sample. */
-static int64_t __attribute__((noinline))
+static int64_t QVR__NOINLINE
 qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remaining,
                       const int32_t last[3], const int32_t blk[3])
 {
@@ -311,7 +311,7 @@ qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remain
 }
 
 /* Number of whole steps h in t_end: one 64-bit division per ray, kept out of the sample loop. */
-static int64_t __attribute__((noinline)) qvr__full_steps(int64_t t_end, int64_t h)
+static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
 {
     return t_end / h;
 }
