@@ -19,3 +19,8 @@ $(BUILD)/gen_tables: tools/gen_tables.c | $(BUILD)/core
 .PHONY: tables
 tables: $(BUILD)/gen_tables
 	$(BUILD)/gen_tables > src/qvr_tables.c.tmp && mv src/qvr_tables.c.tmp src/qvr_tables.c
+
+# Fixed-point against the double reference, as a table in README.md.
+.PHONY: accuracy
+accuracy: $(BUILD)/qvr
+	QVR=$(BUILD)/qvr tools/accuracy_table.sh --readme
