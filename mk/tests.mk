@@ -86,6 +86,19 @@ test-render: $(TEST_DIR)/test_render test-data
 TEST_TARGETS += test-render
 endif
 
+# ---- golden images: tests/golden.sh renders a small scene set with $(BUILD)/qvr -------------
+ifneq ($(and $(strip $(HAVE_QVR_RENDER)),$(wildcard mk/host.mk)),)
+test-golden: $(BUILD)/qvr
+	@bash tests/golden.sh check $(BUILD)/qvr $(TEST_DIR)/golden
+
+# Re-renders tests/golden/ after an intended change of the core's output; review, then commit.
+update-golden: $(BUILD)/qvr
+	@bash tests/golden.sh update $(BUILD)/qvr $(TEST_DIR)/golden
+ifneq ($(wildcard tests/golden/*.rgba),)
+TEST_TARGETS += test-golden
+endif
+endif
+
 # ---- generated tables: tools/gen_tables must reproduce src/qvr_tables.c byte for byte ------
 ifneq ($(wildcard tools/gen_tables.c),)
 $(TEST_DIR)/gen_tables: tools/gen_tables.c | $(TEST_DIR)

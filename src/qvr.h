@@ -203,9 +203,8 @@ typedef struct qvr_context {
     uint32_t *tf_sigma;            /* extinction per unit distance, UQ4.28, N+1 entries */
     uint16_t *tf_color;            /* r, g, b per entry, UQ1.15 */
     uint16_t *tf_alpha;            /* TF opacity per entry, UQ0.16 (MIP output) */
-    uint32_t *tf_sigma_int;        /* integral of sigma over table positions (cell scheme) */
-    uint32_t *tf_color_int;        /* integral of c*sigma, 3 per entry (cell scheme) */
-    uint32_t int_frac_bits;        /* fraction bits of the two integrals: 28 - tf_log2 */
+    uint64_t *tf_sigma_int;        /* integral of sigma over table positions, UQ36.28 (cell) */
+    uint64_t *tf_color_int;        /* integral of c*sigma, 3 per entry, UQ36.28 (cell) */
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
     uint32_t alpha_step_ds;        /* the step (unit distances, UQ16.16) it was built for */
     uint8_t *strip;                /* strip buffer: width * strip_rows pixels */

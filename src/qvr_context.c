@@ -154,8 +154,8 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     l->color = qvr__round8(entries * 3 * sizeof(uint16_t));
     l->alpha = qvr__round8(entries * sizeof(uint16_t));
     l->alpha_step = c->integration == QVR_INTEGRATE_UNIFORM ? qvr__round8(entries * sizeof(uint32_t)) : 0;
-    l->sigma_int = cell ? qvr__round8(entries * sizeof(uint32_t)) : 0;
-    l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
+    l->sigma_int = cell ? qvr__round8(entries * sizeof(uint64_t)) : 0;
+    l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint64_t)) : 0;
     l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
     l->strip = qvr__round8((size_t)c->width * c->strip_rows * qvr_pixel_bytes(c->format));
     l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
@@ -200,13 +200,12 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->tf_alpha = (uint16_t *)(void *)p; p += l.alpha;
     ctx->tf_alpha_step = l.alpha_step ? (uint32_t *)(void *)p : NULL; p += l.alpha_step;
     ctx->alpha_step_ds = 0;
-    ctx->tf_sigma_int = l.sigma_int ? (uint32_t *)(void *)p : NULL; p += l.sigma_int;
-    ctx->tf_color_int = l.color_int ? (uint32_t *)(void *)p : NULL; p += l.color_int;
+    ctx->tf_sigma_int = l.sigma_int ? (uint64_t *)(void *)p : NULL; p += l.sigma_int;
+    ctx->tf_color_int = l.color_int ? (uint64_t *)(void *)p : NULL; p += l.color_int;
     ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;
     ctx->strip = p;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;
     ctx->value_shift = vol->type == QVR_VOXEL_U8 ? 0u : 16u - (uint32_t)QVR_TF16_LOG2;
-    ctx->int_frac_bits = 28u - ctx->tf_log2;
     qvr__blocks_build(ctx);
     ctx->magic = QVR__MAGIC;
     return QVR_OK;

@@ -17,7 +17,10 @@ uint32_t qvr_exp_neg_uq26(uint32_t x)
     p = 0x40000000u - qvr__mul_uq31(r, p);          /* 1/2 - r*(...) */
     p = QVR_UQ31_ONE - qvr__mul_uq31(r, p);         /* 1 - r*(...) */
     p = QVR_UQ31_ONE - qvr__mul_uq31(r, p);         /* exp(-r) */
-    return qvr__mul_uq31(qvr_exp_table[k], p);
+    /* Never below the next knot's value, so the function cannot rise across a knot where the
+     * polynomial's truncation falls under the rounded table entry. */
+    uint32_t e = qvr__mul_uq31(qvr_exp_table[k], p);
+    return e < qvr_exp_table[k + 1] ? qvr_exp_table[k + 1] : e;
 }
 
 /* ln(m) for m in [1, 2), m in UQ1.31 (2^31 <= m < 2^32). Result UQ0.32. */

@@ -115,7 +115,7 @@ static inline bool qvr__q16_from_int(int32_t i, int32_t *out)
 /** Q16.16 -> nearest integer (ties away from zero). */
 static inline int32_t qvr__q16_round(int32_t x)
 {
-    return x >= 0 ? (int32_t)(((int64_t)x + 32768) >> 16) : -(int32_t)(((int64_t)-x + 32768) >> 16);
+    return x >= 0 ? (int32_t)(((int64_t)x + 32768) >> 16) : -(int32_t)((-(int64_t)x + 32768) >> 16);
 }
 
 /**

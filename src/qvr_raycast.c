@@ -144,12 +144,13 @@ static inline void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], const
 
 /* ---- cell scheme: pre-integrated segment with a linear interpolant ---- */
 #if QVR_ENABLE_CELL
-/* Integral of sigma (or c*sigma) from 0 to table position u (Q.11), in the integral format. */
-static inline uint32_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int ch)
+/* Integral of sigma (ch < 0) or c_ch*sigma from 0 to table position u (Q.11), UQ36.28. */
+static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int ch)
 {
     uint32_t i = u >> 11;
     int32_t r = (int32_t)(u & 2047u);
-    uint32_t s0, s1, base;
+    uint32_t s0, s1;
+    uint64_t base;
     if (ch < 0) {
         s0 = ctx->tf_sigma[i];
         s1 = ctx->tf_sigma[i + 1];
@@ -162,41 +163,43 @@ static inline uint32_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int 
     /* int_0^r (s0 + (s1-s0) x) dx = r s0 + r^2/2 (s1 - s0), r = raw/2048, in UQ4.28 */
     int64_t part = (int64_t)(qvr__umul64(s0, (uint32_t)r) >> 11) +
                    (qvr__smul64((int32_t)(s1 - s0) >> 1, r * r) >> 22);
-    if (part < 0) part = 0;
-    return base + (uint32_t)((uint64_t)part >> ctx->tf_log2);
+    return base + (uint64_t)(part < 0 ? 0 : part);
 }
 
-static inline int qvr__bitlen32(uint32_t x)
+static inline int qvr__bitlen64(uint64_t x)
 {
     int b = 0;
+    while (x >> 32) { b += 32; x >>= 32; }
     while (x) { b++; x >>= 1; }
     return b;
 }
 
 /* num / den in UQ1.15 for num <= den (clamped), from a 32-bit division of 16-bit operands. */
-static inline uint32_t qvr__ratio_uq15(uint32_t num, uint32_t den)
+static inline uint32_t qvr__ratio_uq15(uint64_t num, uint64_t den)
 {
-    int sh = qvr__bitlen32(den) - 16;
+    int sh = qvr__bitlen64(den) - 16;
     if (sh > 0) { num >>= sh; den >>= sh; }
     if (den == 0) return 0;
-    uint32_t q = (num << 15) / den;
-    return q > 32768u ? 32768u : q;
+    if (num > den) return 32768u;
+    return (uint32_t)(((uint32_t)num << 15) / (uint32_t)den);
 }
 
-/* Mean extinction dS / du in UQ4.28: dS in the integral format, du in Q.11 table units
- * (du >= 256). One 32-bit division with a 16-bit divisor: relative error below 2^-15. */
-static inline uint32_t qvr__mean_sigma(const qvr_context *ctx, uint32_t ds, uint32_t du)
+/* Mean extinction dS / du in UQ4.28: dS in UQ36.28, du in Q.11 table units (du >= 256). One
+ * 32-bit division of a 31..32-bit numerator by a divisor of at most 16 bits: relative error
+ * below 2^-15. */
+static inline uint32_t qvr__mean_sigma(uint64_t ds, uint32_t du)
 {
     if (ds == 0) return 0;
-    int lz = 32 - qvr__bitlen32(ds);
-    uint32_t num = ds << lz;
-    int sd = qvr__bitlen32(du) - 16;
-    if (sd > 0) du = (du + (1u << (sd - 1))) >> sd; else sd = 0;
+    int e = 11;                         /* mean_q28 = (ds_q28 / du_raw) * 2^11 */
+    int b = qvr__bitlen64(ds);
+    uint32_t num = b > 32 ? (uint32_t)(ds >> (b - 32)) : (uint32_t)(ds << (32 - b));
+    e += b - 32;
+    int sd = 0;
+    while ((du >> sd) >= (1u << 16)) sd++;
+    if (sd > 0) du = (du + (1u << (sd - 1))) >> sd;
+    e -= sd;
     uint32_t q = num / du;
-    /* ds_real = num 2^-lz 2^-(28-L), du_real = du' 2^sd 2^-11, so
-     * mean_q28 = (num / du') 2^(L + 11 - lz - sd). */
-    int e = (int)ctx->tf_log2 + 11 - lz - sd;
-    uint64_t m = e >= 0 ? (uint64_t)q << e : (uint64_t)q >> -e;
+    uint64_t m = e >= 0 ? (e > 31 ? UINT64_MAX : (uint64_t)q << e) : (uint64_t)q >> (e < -63 ? 63 : -e);
     return m > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)m;
 }
 
@@ -218,11 +221,11 @@ static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q
         if (sigma == 0) return;
         for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, um, ch);
     } else {
-        uint32_t dS = qvr__integral_at(ctx, u1, -1) - qvr__integral_at(ctx, u0, -1);
+        uint64_t dS = qvr__integral_at(ctx, u1, -1) - qvr__integral_at(ctx, u0, -1);
         if (dS == 0) return;
-        sigma = qvr__mean_sigma(ctx, dS, du);
+        sigma = qvr__mean_sigma(dS, du);
         for (int ch = 0; ch < 3; ch++) {
-            uint32_t dK = qvr__integral_at(ctx, u1, ch) - qvr__integral_at(ctx, u0, ch);
+            uint64_t dK = qvr__integral_at(ctx, u1, ch) - qvr__integral_at(ctx, u0, ch);
             c[ch] = qvr__ratio_uq15(dK, dS);
         }
     }

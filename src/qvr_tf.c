@@ -9,8 +9,8 @@
  * Per entry: extinction sigma = -ln(1 - alpha) per unit distance (UQ4.28, alpha clamped to
  * 1 - 2^-16), colour (UQ1.15), alpha (UQ0.16, for MIP). For the cell scheme also the integrals
  * S(i) = int_0^i sigma and K_c(i) = int_0^i c*sigma over table positions (trapezoids of the
- * linear pieces), in UQ(4+log2 N).(28-log2 N): a segment's mean extinction and colour are
- * differences of them.
+ * linear pieces), in UQ36.28 (uint64, the full precision of sigma even for faint segments): a
+ * segment's mean extinction and colour are differences of them.
  */
 #include "qvr_internal.h"
 
@@ -48,12 +48,10 @@ static void qvr__tf_eval(const qvr_tf_point *p, size_t n, uint32_t v, uint32_t o
 static void qvr__build_integrals(qvr_context *ctx, uint32_t entries)
 {
     if (!ctx->tf_sigma_int) return;
-    const uint32_t sh = ctx->tf_log2 + 1u; /* trapezoid /2 and the change of format */
-    uint64_t s = 0, k[3] = {0, 0, 0};
+    uint64_t s = 0, k[3] = {0, 0, 0}; /* twice the trapezoid sums, UQ36.28 */
     for (uint32_t i = 0; i < entries; i++) {
-        ctx->tf_sigma_int[i] = (uint32_t)((s + (1u << (sh - 1))) >> sh);
-        for (int c = 0; c < 3; c++)
-            ctx->tf_color_int[3 * i + c] = (uint32_t)((k[c] + (1u << (sh - 1))) >> sh);
+        ctx->tf_sigma_int[i] = (s + 1u) >> 1;
+        for (int c = 0; c < 3; c++) ctx->tf_color_int[3 * i + c] = (k[c] + 1u) >> 1;
         if (i + 1 < entries) {
             s += (uint64_t)ctx->tf_sigma[i] + ctx->tf_sigma[i + 1];
             for (int c = 0; c < 3; c++)
@@ -63,15 +61,17 @@ static void qvr__build_integrals(qvr_context *ctx, uint32_t entries)
     }
 }
 
-/* Sabella's extinction table: sigma_i = min(tau * (i/N)^gamma, 16 ln 2), UQ4.28. */
+/* Sabella's extinction table: sigma_i = min(tau * rho_i^gamma, 16 ln 2), UQ4.28, with
+ * rho_i = v_i / f_max for the entry's value v_i (capped at 1 beyond f_max). */
 static void qvr__build_sabella(qvr_context *ctx, uint32_t entries)
 {
     const uint32_t sigma_max = 0xB17217F8u; /* 16 ln 2 in UQ4.28 (11.09) */
-    const uint32_t n = entries - 1;
+    const uint32_t f_max = ctx->vol.type == QVR_VOXEL_U8 ? 255u : 65535u;
     for (uint32_t i = 0; i < entries; i++) {
         uint32_t sigma = 0;
         if (i > 0) {
-            uint32_t rho_q16 = (uint32_t)(((uint64_t)i << 16) / n); /* (0, 1] */
+            uint64_t rho = (((uint64_t)i << ctx->value_shift) << 16) / f_max;
+            uint32_t rho_q16 = rho > 65536u ? 65536u : (uint32_t)rho; /* (0, 1] */
             uint32_t lnr = qvr_neglog_uq16(rho_q16);                 /* -ln rho, UQ6.26 */
             uint64_t x = qvr__umul64(lnr, (uint32_t)ctx->cfg.sabella_gamma) >> 16;
             uint32_t g = qvr_exp_neg_uq26(x > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)x); /* UQ1.31 */

@@ -10,7 +10,7 @@ set -euo pipefail
 mode=${1:?usage: golden.sh check|update QVR OUTDIR}
 qvr=${2:?}
 out=${3:?}
-golden_dir=tests/golden
+golden_dir=${GOLDEN_DIR:-tests/golden}
 mkdir -p "$out"
 
 # name | options (each scene exercises a different path of the core)

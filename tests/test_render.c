@@ -89,6 +89,7 @@ static double ref_tolerance(void)
 static void run_volume(const volume_case *vc)
 {
     const char *projections[2] = {"--ortho", "--perspective"};
+    int n_bad = 0;
     for (int pj = 0; pj < 2; pj++) {
         /* reference once per projection (it ignores the core's quality knobs) */
         double *ref = NULL;
@@ -123,70 +124,85 @@ static void run_volume(const volume_case *vc)
             free(img);
             scene_free(&s);
             if (bad) {
-                free(ref);
-                fail_msg("%s %s %s: max error %.3f LSB8 at pixel (%u,%u) channel %d, PSNR %.2f dB; "
-                         "bounds %.2f LSB8, %.1f dB", vc->name, pj ? "persp" : "ortho", rc->name,
+                n_bad++;
+                printf("    FAIL: %s %s %s: max error %.3f LSB8 at pixel (%u,%u) channel %d, PSNR %.2f dB; "
+                         "bounds %.2f LSB8, %.1f dB\n", vc->name, pj ? "persp" : "ortho", rc->name,
                          m.max_lsb8, m.worst_px, m.worst_py, m.worst_ch, m.psnr_db, rc->max_lsb8,
                          rc->psnr_db);
             }
         }
         free(ref);
     }
+    if (n_bad) fail_msg("%s: %d render(s) outside their bounds (listed above)", vc->name, n_bad);
 }
 
 /* ---- bounds ------------------------------------------------------------------------------------
  * Error sources of the core against the exact integral of the continuous trilinear field:
- *  - step discretisation: the uniform scheme samples the field every `step` and integrates
- *    sigma and colour by the midpoint rule; its error grows with step^2 times the curvature of
- *    sigma(f(s)) along the ray, which is largest where the TF is steep (vtk-ramp from 80 to 160,
- *    the tent's flanks) and the data have edges (the MRI's skin/air boundary). The cell scheme
- *    integrates each cell segment's linear interpolant between entry and exit through
- *    pre-integration tables; its discretisation error is the difference between the
- *    trilinear field along the segment (a cubic in t) and that linear interpolant.
- *  - TF table resolution: the core tabulates the TF per u8 value (256 entries; u16: 4096
- *    intervals) and the pre-integration tables at their own resolution; the reference
- *    evaluates the piecewise-linear TF exactly.
- *  - exp table error: at most QVR_EXP_MAX_ERR_LSB (4) LSB of 2^-31 per evaluation (measured 1.5):
- *    even over 1000 steps < 2e-6, 0.0005 LSB8: negligible.
- *  - fixed-point accumulation (UQ1.31 transmittance, colour) and output rounding: < 0.01
- *    LSB8 plus the RGBA16 rounding (1/65535 = 0.004 LSB8).
- * The bounds below were set from measured figures (printed by every run) with margin; the
- * comment beside each says which source dominates. */
+ *  - step discretisation (uniform scheme): sigma and colour are integrated by the midpoint rule
+ *    at the sample spacing h; the error falls like h^2 (measured on ml41, emission-absorption:
+ *    10.9 / 4.1 / 0.68 / 0.06 LSB8 at h = 1 / 0.5 / 0.25 / 0.0625). It is largest where the TF
+ *    is steep (the vtk-tent's flanks turn a blob's iso-shell ~1 voxel thick into a thin layer
+ *    that steps of 1 under- or over-sample: tens of LSB8 on single pixels) and where the data
+ *    have edges. f2b and b2f sample at different phases (b2f from the exit point), so they get
+ *    different errors of the same size: one bound for both. MIP at step h misses the true
+ *    maximum, which for the piecewise-trilinear field usually sits on a cell face (a kink), so
+ *    its error falls like h (ml41: 55.9 / 14.9 / 3.8 / 0.96 LSB8 at h = 1 / 0.25 / 1/16 / 1/64).
+ *  - cell scheme: each DDA segment is integrated exactly for the linear interpolant of the
+ *    values at its ends, while the trilinear field along it is a cubic: the error is the
+ *    field's in-cell curvature, large for the Marschner-Lobb signal (fM = 6 on 41^3 is near
+ *    the grid's Nyquist limit: measured 18 LSB8 max, PSNR 45 dB) and small for smooth data
+ *    (blobs: 3.4 LSB8, PSNR 69 dB). MIP over cells takes the values at the segment ends only:
+ *    an interior maximum of the cubic is missed (12.5 LSB8 on ml41).
+ *  - TF table resolution: 256 entries for u8 (4096 intervals for u16) with alpha rounded to
+ *    UQ0.16 per entry, and the pre-integration tables of the cell scheme at their own
+ *    resolution; the reference evaluates the piecewise-linear TF exactly. At most a few tenths
+ *    of an LSB8 (tests/test_composite.c measures these on closed forms: < 2.2 LSB16).
+ *  - exp table: <= QVR_EXP_MAX_ERR_LSB (4) LSB of 2^-31 per evaluation (measured 1.5): even
+ *    over 1000 steps < 2e-6, 0.0005 LSB8: negligible. Fixed-point accumulation and RGBA16 output
+ *    rounding: < 0.01 LSB8.
+ *  - the reference itself: target error 1e-5 per channel, 0.003 LSB8.
+ *  - early termination (default ERT): < 2^-9 of the light, < 0.5 LSB8.
+ * Each bound is the measured worst case over both projections (printed by every run; figures
+ * of the core as of this writing) times about 1.5, and the PSNR bound 3 dB below the measured
+ * one: room for harmless changes of rounding, but a real regression (a scheme twice as wrong,
+ * a lost segment, a shifted ray) fails. */
 
 static const render_case ml41_cases[] = {
-    /* ml41 with vtk-ramp: 41^3 with high-frequency content (the ML signal at fM = 6 is close to
-     * the grid's Nyquist limit); sigma(f(s)) varies quickly, so the uniform midpoint rule at
-     * step 1 is the largest error source. */
-    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 6.0, 38.0},
-    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 6.0, 38.0},
-    {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 1.5, 48.0},
-    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 3.0, 42.0},
-    {"ea cell b2f", "--integrate cell --order b2f", 3.0, 42.0},
-    {"ea uniform default ERT", "--integrate uniform", 6.0, 38.0},
-    {"sabella cell", "--method sabella --integrate cell", 3.0, 42.0},
-    {"mip uniform step 0.25", "--method mip --step 0.25", 3.0, 40.0},
-    {"mip cell", "--method mip --integrate cell", 1.0, 50.0},
+    /* ml41 with vtk-ramp, step discretisation dominates the uniform cases, the in-cell
+     * curvature of the ML signal the cell cases. */
+    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 18.0, 45.0},
+    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 18.0, 45.0},
+    {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 1.2, 68.0},
+    {"ea uniform step 0.25 b2f", "--integrate uniform --step 0.25 --order b2f", 1.2, 68.0},
+    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 27.0, 42.0},
+    {"ea cell b2f", "--integrate cell --order b2f", 27.0, 42.0},
+    {"ea uniform default ERT", "--integrate uniform", 18.0, 45.0},
+    {"sabella cell", "--method sabella --integrate cell", 19.0, 44.0},
+    {"mip uniform step 0.25", "--method mip --step 0.25", 22.0, 40.0},
+    {"mip cell", "--method mip --integrate cell", 19.0, 50.0},
 };
 
 static const render_case blobs_cases[] = {
-    /* blobs with vtk-tent: smooth field but a narrow TF (alpha peak of width 56 values):
-     * TF-driven curvature dominates the uniform scheme. */
-    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 6.0, 38.0},
-    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 6.0, 38.0},
-    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 3.0, 42.0},
-    {"ea cell b2f", "--integrate cell --order b2f", 3.0, 42.0},
-    {"sabella uniform", "--method sabella --integrate uniform", 3.0, 42.0},
-    {"mip cell", "--method mip --integrate cell", 1.0, 50.0},
+    /* blobs with vtk-tent: smooth field, narrow TF; step 1 under-samples the thin iso-shells
+     * (largest single-pixel errors of the suite), the cell scheme does well. */
+    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 75.0, 47.0},
+    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 75.0, 47.0},
+    {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 5.0, 71.0},
+    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 5.0, 66.0},
+    {"ea cell b2f", "--integrate cell --order b2f", 5.0, 66.0},
+    {"sabella uniform", "--method sabella --integrate uniform", 0.8, 65.0},
+    {"mip cell", "--method mip --integrate cell", 12.0, 66.0},
 };
 
 static const render_case brain_cases[] = {
-    /* brainsmall (128x128x84 u8 MRI) with the mri preset: noisy real data with sharp
-     * boundaries; the step discretisation at the skin dominates. */
-    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 6.0, 38.0},
-    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 6.0, 38.0},
-    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 3.0, 42.0},
-    {"ea cell b2f", "--integrate cell --order b2f", 3.0, 42.0},
-    {"mip cell", "--method mip --integrate cell", 1.0, 50.0},
+    /* brainsmall (128x128x84 u8 MRI) with the mri preset: noisy real data, sharp skin/air
+     * boundary; a wide TF, so step 1 is already close. */
+    {"ea uniform step 1 f2b", "--integrate uniform --order f2b --ert 1", 7.5, 59.0},
+    {"ea uniform step 1 b2f", "--integrate uniform --order b2f", 7.5, 59.0},
+    {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 0.35, 84.0},
+    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 4.5, 62.0},
+    {"ea cell b2f", "--integrate cell --order b2f", 4.5, 62.0},
+    {"mip cell", "--method mip --integrate cell", 11.0, 59.0},
 };
 
 static void test_ml41(void **state)

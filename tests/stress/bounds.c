@@ -158,7 +158,7 @@ void stress_bounds_init(stress_bounds *b, const stress_scene *s)
     memset(b, 0, sizeof *b);
     const qvr_volume *v = &s->vol;
     uint32_t n[3] = {v->nx, v->ny, v->nz};
-    double lo_v = 1e300, hi_v = -1e300, D[3] = {0, 0, 0}, lin = 0;
+    double lo_v = 1e300, hi_v = -1e300, D[3] = {0, 0, 0}, lin = 0, crange = 0;
     for (uint32_t k = 0; k < n[2]; k++)
         for (uint32_t j = 0; j < n[1]; j++)
             for (uint32_t i = 0; i < n[0]; i++) {
@@ -186,11 +186,13 @@ void stress_bounds_init(stress_bounds *b, const stress_scene *s)
                         myz = fmax(myz, fabs(c[0][0][t] - c[0][1][t] - c[1][0][t] + c[1][1][t]));
                     }
                     lin = fmax(lin, fmin(chi - clo, 3.0 / 8.0 * (mxy + mxz + myz)));
+                    crange = fmax(crange, chi - clo);
                 }
             }
     b->vmin = lo_v;
     b->vmax = hi_v;
     b->lin_dev = lin;
+    b->cell_range = crange;
     double uw = stress_unit_world(v, &s->cfg), g2 = 0;
     for (int a = 0; a < 3; a++) { double q = D[a] / (v->spacing[a] / 65536.0); g2 += q * q; }
     b->grad_ud = sqrt(g2) * uw;
@@ -240,6 +242,12 @@ void stress_bounds_init(stress_bounds *b, const stress_scene *s)
     double cd = 0;
     for (int c = 0; c < 3; c++) cd = fmax(cd, stress_omega(b, b->col[c], b->df_disc));
     b->om_col_disc = cd;
+    /* the cell scheme colours a whole segment with its extinction-weighted mean colour, where
+     * the exact integral weights it by the attenuation inside the segment too: both are
+     * averages of c over the segment's values, so they differ by at most omega_c(cell range) */
+    cd = 0;
+    for (int c = 0; c < 3; c++) cd = fmax(cd, stress_omega(b, b->col[c], crange + pos));
+    b->om_col_cell = cd;
     /* ds = floor(step * 65536 / unit) in UQ16.16 (qvr__cast): relative error < 1 / ds_raw when
      * the division is inexact */
     uint32_t unit = s->cfg.unit_distance ? (uint32_t)s->cfg.unit_distance : 65536u;
@@ -300,6 +308,11 @@ static void stress_arith(const stress_scene *s, const stress_bounds *b, const st
         double k_raw = ray->ud_per_index * 65536.0;
         rel = 1.0 / fmax(k_raw, 1.0) + 1.0 / 32768;
         dtau = n * (1.0 / 67108864) + n * b->sigma_max / 65536.0;
+        /* the integral tables (qvr_tf.c) hold int sigma in UQ(4+Lg).(28-Lg), Lg = log2 of the
+         * table intervals (8 for u8, 12 for u16); two lookups are off by <= 1.5 LSB each, and
+         * the mean dS/du divides by du >= 1/8 table interval: sigma off by <= 3 * 8 LSB */
+        double lg = s->vol.type == QVR_VOXEL_U8 ? 8 : QVR_TF16_LOG2;
+        dtau += L * 24.0 * pow(2.0, lg - 28);
     } else {
         double smin = fmin(s->vol.spacing[0], fmin(s->vol.spacing[1], s->vol.spacing[2])) / 65536.0;
         double h_ud = (s->cfg.step / 65536.0) * smin / stress_unit_world(&s->vol, &s->cfg);
@@ -354,7 +367,8 @@ stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
             tc = ta / (s->cfg.sabella_tau / 65536.0);
         } else {
             /* |C - C~| <= omega_c + delta + delta e^delta <= omega_c + 4 delta (delta <= 1) */
-            tc = 4 * (delta + dtab + dg) + b->om_col_disc + b->table_col_err;
+            tc = 4 * (delta + dtab + dg) + b->table_col_err +
+                 (s->cfg.integration == QVR_INTEGRATE_CELL ? b->om_col_cell : b->om_col_disc);
         }
         t.disc = delta;
         t.table = dtab;

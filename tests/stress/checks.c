@@ -29,7 +29,7 @@ const char *stress_invariant_name(int id) { return id >= 0 && id < INV_COUNT ? i
 static double now_s(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 

@@ -386,7 +386,10 @@ void stress_generate(stress_scene *s, uint64_t seed)
               : q16(rng_logu(r, 1.0 / 1024, 4.0));
     if (cfg->step < 64) cfg->step = 64;
     if (cfg->step > 262144) cfg->step = 262144;
-    if (rng_chance(r, 0.25)) cfg->unit_distance = q16(rng_logu(r, 0.25, 4.0));
+    /* unit distance: default 1, or anywhere in its documented range [1/16, 1024] */
+    if (rng_chance(r, 0.25)) cfg->unit_distance = q16(rng_chance(r, 0.8) ? rng_logu(r, 0.25, 4.0)
+                                                                           : rng_logu(r, 1.0 / 16, 1024.0));
+    if (cfg->unit_distance && cfg->unit_distance < 4096) cfg->unit_distance = 4096;
     double pe = rng_unit(r);
     cfg->ert = pe < 0.6 ? QVR_ERT_DEFAULT : pe < 0.8 ? 65536u : (uint32_t)rng_range(r, 32768, 65536);
     cfg->leap = rng_chance(r, 0.7);

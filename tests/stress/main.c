@@ -11,6 +11,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -148,15 +149,20 @@ int main(int argc, char **argv)
         }
     }
     double el = now_s() - t0;
+    struct rusage ru_self, ru_kids;
+    getrusage(RUSAGE_SELF, &ru_self);
+    getrusage(RUSAGE_CHILDREN, &ru_kids);
+    double cpu = ru_self.ru_utime.tv_sec + ru_self.ru_utime.tv_usec * 1e-6 + ru_self.ru_stime.tv_sec +
+                 ru_kids.ru_utime.tv_sec + ru_kids.ru_utime.tv_usec * 1e-6 + ru_kids.ru_stime.tv_sec;
     if (o.hash_only) {
         printf("stress-hash %016llx scenes=%ld seed=%llu\n", (unsigned long long)total.image_hash,
                total.scenes, (unsigned long long)seed);
         return total.violations ? 1 : 0;
     }
-    printf("stress: %ld scenes (seeds %llu..%llu), %ld pixels, %.1f s wall with %llu jobs "
-           "(core %.1f s, reference %.1f s of CPU)\n",
+    printf("stress: %ld scenes (seeds %llu..%llu), %ld pixels, %.1f s wall with %llu jobs, %.1f s CPU "
+           "(core renders %.1f s, reference %.1f s)\n",
            total.scenes, (unsigned long long)seed, (unsigned long long)(seed + count - 1), total.pixels,
-           el, (unsigned long long)jobs, total.core_seconds, total.ref_seconds);
+           el, (unsigned long long)jobs, cpu, total.core_seconds, total.ref_seconds);
     if (o.with_reference)
         printf("stress: reference compared on %ld pixels (%.1f%%), bound vacuous (>= 1) on %ld; "
                "largest error/tolerance %.3f\n", total.ref_checked_pixels,

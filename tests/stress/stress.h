@@ -88,6 +88,8 @@ typedef struct {
     double sigma_max;       /* largest extinction per unit distance the TF gives on the data */
     double grad_ud;         /* bound of |df/ds|, value units per unit distance */
     double lin_dev;         /* cell scheme: bound of |f - linear interpolant| within a cell */
+    double cell_range;      /* largest value range (max - min of the 8 corners) of a cell */
+    double om_col_cell;     /* omega_c(cell_range): the cell scheme's mean colour per segment */
     double vmin, vmax;      /* range of the data */
     /* the value grid for the moduli of continuity: omega(d) = max |q(f1) - q(f2)|, |f1-f2| <= d */
     int n_grid;

@@ -118,6 +118,14 @@ for mode in $MODES; do
             status "read-$tag-after-rmmod-v4l2ctl $?"
         fi
         stop_writer "writer-$tag"
+        if [ "$fmt" = "$ERRFMT" ]; then
+            # --frames N ends the stream by itself, with N frames written, whatever the pacing:
+            # --fps 1000 is faster than any frame is rendered here, so the frames are late, and
+            # --late stretch must still write every one of them.
+            in_root timeout 60 $WRITER --device $DEV --pix "$fmt" --size "$SIZE" --fps 1000 \
+                --late stretch --frames 5 >/results/log/frames-limit-$mode.log 2>&1
+            status "frames-limit-$mode $?"
+        fi
     done
     rmmod v4l2loopback >/results/log/rmmod-$mode.log 2>&1
     status "rmmod-idle-exclusive_caps=$mode $?"

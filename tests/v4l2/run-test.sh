@@ -169,6 +169,12 @@ for mode in $MODES; do
             case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
         fi
     done
+    case " $FORMATS " in *" $ERRFMT "*)
+        expect "frames-limit-$mode" 0
+        grep -q "^qvr stream: 5 frames written\|^test-writer: 5 frames written" "$RES/log/frames-limit-$mode.log" ||
+            fail "frames-limit-$mode: the writer did not report 5 frames written (see $RES/log/frames-limit-$mode.log)"
+        echo "  --frames 5 --fps 1000 --late stretch: $(grep 'frames written' "$RES/log/frames-limit-$mode.log")";;
+    esac
     expect "rmmod-idle-exclusive_caps=$mode" 0
 done
 if [ -n "${V4L2_FORCE_RMMOD-1}" ]; then

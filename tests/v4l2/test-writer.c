@@ -56,6 +56,7 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--frames")) frames = (unsigned)strtoul(v, NULL, 10);
         else if (!strcmp(a, "--period")) period = (unsigned)strtoul(v, NULL, 10);
         else if (!strcmp(a, "--fps")) fps = strtod(v, NULL);
+        else if (!strcmp(a, "--late")) { /* qvr stream option; this writer never renders late */ }
         else { fprintf(stderr, "test-writer: unknown option %s\n", a); return 2; }
         i++;
     }
