@@ -205,6 +205,7 @@ typedef struct qvr_context {
     uint16_t *tf_alpha;            /* TF opacity per entry, UQ0.16 (MIP output) */
     uint64_t *tf_sigma_int;        /* integral of sigma over table positions, UQ36.28 (cell) */
     uint64_t *tf_color_int;        /* integral of c*sigma, 3 per entry, UQ36.28 (cell) */
+    uint32_t *tf_color_sigma;      /* c*sigma, 3 per entry, UQ4.28 (cell) */
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
     uint32_t alpha_step_ds;        /* the step (unit distances, UQ16.16) it was built for */
     uint8_t *strip;                /* strip buffer: width * strip_rows pixels */

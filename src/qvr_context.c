@@ -127,7 +127,7 @@ static qvr_status qvr__config_check(const qvr_render_config *c)
 
 /* Sub-buffer sizes, each rounded up to 8 bytes. */
 typedef struct {
-    size_t minmax, empty, sigma, color, alpha, alpha_step, sigma_int, color_int, prefix, strip, total;
+    size_t minmax, empty, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, strip, total;
 } qvr__layout;
 
 static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
@@ -156,10 +156,11 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     l->alpha_step = c->integration == QVR_INTEGRATE_UNIFORM ? qvr__round8(entries * sizeof(uint32_t)) : 0;
     l->sigma_int = cell ? qvr__round8(entries * sizeof(uint64_t)) : 0;
     l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint64_t)) : 0;
+    l->color_sigma = cell ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
     l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
     l->strip = qvr__round8((size_t)c->width * c->strip_rows * qvr_pixel_bytes(c->format));
     l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
-               l->color_int + l->prefix + l->strip + 8; /* + 8: alignment of mem itself */
+               l->color_int + l->color_sigma + l->prefix + l->strip + 8; /* + 8: alignment of mem itself */
 }
 
 size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
@@ -202,6 +203,7 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->alpha_step_ds = 0;
     ctx->tf_sigma_int = l.sigma_int ? (uint64_t *)(void *)p : NULL; p += l.sigma_int;
     ctx->tf_color_int = l.color_int ? (uint64_t *)(void *)p : NULL; p += l.color_int;
+    ctx->tf_color_sigma = l.color_sigma ? (uint32_t *)(void *)p : NULL; p += l.color_sigma;
     ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;
     ctx->strip = p;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;

@@ -156,8 +156,8 @@ static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int 
         s1 = ctx->tf_sigma[i + 1];
         base = ctx->tf_sigma_int[i];
     } else {
-        s0 = (uint32_t)(qvr__umul64(ctx->tf_sigma[i], ctx->tf_color[3 * i + ch]) >> 15);
-        s1 = (uint32_t)(qvr__umul64(ctx->tf_sigma[i + 1], ctx->tf_color[3 * (i + 1) + ch]) >> 15);
+        s0 = ctx->tf_color_sigma[3 * i + ch];
+        s1 = ctx->tf_color_sigma[3 * (i + 1) + ch];
         base = ctx->tf_color_int[3 * i + ch];
     }
     /* int_0^r (s0 + (s1-s0) x) dx = r s0 + r^2/2 (s1 - s0), r = raw/2048, in UQ4.28 */
@@ -166,12 +166,17 @@ static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int 
     return base + (uint64_t)(part < 0 ? 0 : part);
 }
 
+/* Number of significant bits of x (0 for 0). */
 static inline int qvr__bitlen64(uint64_t x)
 {
+#if defined(__GNUC__)
+    return x ? 64 - __builtin_clzll(x) : 0;
+#else
     int b = 0;
-    while (x >> 32) { b += 32; x >>= 32; }
-    while (x) { b++; x >>= 1; }
-    return b;
+    for (int sh = 32; sh; sh >>= 1)
+        if (x >> sh) { b += sh; x >>= sh; }
+    return b + (int)x;
+#endif
 }
 
 /* num / den in UQ1.15 for num <= den (clamped), from a 32-bit division of 16-bit operands. */
@@ -194,8 +199,8 @@ static inline uint32_t qvr__mean_sigma(uint64_t ds, uint32_t du)
     int b = qvr__bitlen64(ds);
     uint32_t num = b > 32 ? (uint32_t)(ds >> (b - 32)) : (uint32_t)(ds << (32 - b));
     e += b - 32;
-    int sd = 0;
-    while ((du >> sd) >= (1u << 16)) sd++;
+    int sd = qvr__bitlen64(du) - 16;
+    if (sd < 0) sd = 0;
     if (sd > 0) du = (du + (1u << (sd - 1))) >> sd;
     e -= sd;
     uint32_t q = num / du;
@@ -203,9 +208,28 @@ static inline uint32_t qvr__mean_sigma(uint64_t ds, uint32_t du)
     return m > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)m;
 }
 
-static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q16)
+/* The four integrals (sigma and c*sigma) at one table position, remembered so that a segment
+ * starting where the previous one ended does not evaluate them again. */
+typedef struct {
+    uint32_t u;
+    bool valid;
+    uint64_t v[4];
+} qvr__integrals;
+
+static inline void qvr__integrals_at(const qvr_context *ctx, uint32_t u, qvr__integrals *I)
 {
-    s->st->samples++;
+    if (I->valid && I->u == u) return;
+    I->u = u;
+    I->valid = true;
+    I->v[0] = qvr__integral_at(ctx, u, -1);
+    for (int ch = 0; ch < 3; ch++) I->v[ch + 1] = qvr__integral_at(ctx, u, ch);
+}
+
+/* One cell segment from value f0 to f1 (Q.11). prev holds the integrals at the segment's start
+ * (or nothing) and is left holding those at its end. */
+static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q16,
+                              qvr__integrals *prev)
+{
     if (s->ctx->cfg.method == QVR_METHOD_MIP) {
         if (f0 > s->mip) s->mip = f0;
         if (f1 > s->mip) s->mip = f1;
@@ -213,21 +237,25 @@ static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q
     }
     const qvr_context *ctx = s->ctx;
     uint32_t u0 = (uint32_t)f0 >> ctx->value_shift, u1 = (uint32_t)f1 >> ctx->value_shift;
-    if (u0 > u1) { uint32_t t = u0; u0 = u1; u1 = t; }
-    uint32_t du = u1 - u0, sigma, c[3];
+    uint32_t lo = u0 < u1 ? u0 : u1, du = u0 < u1 ? u1 - u0 : u0 - u1, sigma, c[3];
     if (du < 256) {
-        uint32_t um = u0 + (du >> 1);
+        /* within an eighth of a table interval sigma is linear: the midpoint is exact */
+        uint32_t um = lo + (du >> 1);
         sigma = qvr__sigma_at(ctx, um);
         if (sigma == 0) return;
         for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, um, ch);
     } else {
-        uint64_t dS = qvr__integral_at(ctx, u1, -1) - qvr__integral_at(ctx, u0, -1);
-        if (dS == 0) return;
+        qvr__integrals end;
+        qvr__integrals_at(ctx, u0, prev);
+        end.valid = false;
+        qvr__integrals_at(ctx, u1, &end);
+        /* S and K are non-decreasing in u, so every difference has the sign of u1 - u0 */
+        const qvr__integrals *a = u0 < u1 ? prev : &end, *b = u0 < u1 ? &end : prev;
+        uint64_t dS = b->v[0] - a->v[0];
         sigma = qvr__mean_sigma(dS, du);
-        for (int ch = 0; ch < 3; ch++) {
-            uint64_t dK = qvr__integral_at(ctx, u1, ch) - qvr__integral_at(ctx, u0, ch);
-            c[ch] = qvr__ratio_uq15(dK, dS);
-        }
+        for (int ch = 0; ch < 3; ch++) c[ch] = qvr__ratio_uq15(b->v[ch + 1] - a->v[ch + 1], dS);
+        *prev = end;
+        if (dS == 0) return;
     }
     qvr__composite(s, qvr__alpha(sigma, ds_q16), c);
 }
@@ -396,7 +424,9 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
     int32_t blk[3] = {-1, -1, -1};
     int32_t f_prev = 0;
     bool have_prev = false;
-    uint64_t cells = 0, leapt = 0;
+    qvr__integrals integrals;
+    integrals.valid = false;
+    uint64_t cells = 0, leapt = 0, segments = 0;
     while (!d.done && !s->stopped) {
         if (leap && ((d.cell[0] >> QVR_BLOCK_LOG2) != blk[0] || (d.cell[1] >> QVR_BLOCK_LOG2) != blk[1] ||
                      (d.cell[2] >> QVR_BLOCK_LOG2) != blk[2])) {
@@ -434,7 +464,8 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
             f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
                                 qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
             uint64_t ds = qvr__umul64((uint32_t)(t1 - t0), ray->k_q16) >> 16;
-            qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds);
+            segments++;
+            qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds, &integrals);
             f_prev = f1;
             have_prev = true;
         }
@@ -443,6 +474,7 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
         d.cell[a] = next_cell;
         d.t_next[a] += d.t_delta[a];
     }
+    s->st->samples += segments;
     s->st->cells_visited += cells;
     s->st->blocks_leapt += leapt;
     if (s->stopped) s->st->rays_terminated_early++;

@@ -48,6 +48,8 @@ static void qvr__tf_eval(const qvr_tf_point *p, size_t n, uint32_t v, uint32_t o
 static void qvr__build_integrals(qvr_context *ctx, uint32_t entries)
 {
     if (!ctx->tf_sigma_int) return;
+    for (uint32_t i = 0; i < 3 * entries; i++)
+        ctx->tf_color_sigma[i] = (uint32_t)(qvr__umul64(ctx->tf_sigma[i / 3], ctx->tf_color[i]) >> 15);
     uint64_t s = 0, k[3] = {0, 0, 0}; /* twice the trapezoid sums, UQ36.28 */
     for (uint32_t i = 0; i < entries; i++) {
         ctx->tf_sigma_int[i] = (s + 1u) >> 1;
@@ -55,8 +57,7 @@ static void qvr__build_integrals(qvr_context *ctx, uint32_t entries)
         if (i + 1 < entries) {
             s += (uint64_t)ctx->tf_sigma[i] + ctx->tf_sigma[i + 1];
             for (int c = 0; c < 3; c++)
-                k[c] += ((qvr__umul64(ctx->tf_sigma[i], ctx->tf_color[3 * i + c]) +
-                          qvr__umul64(ctx->tf_sigma[i + 1], ctx->tf_color[3 * (i + 1) + c])) >> 15);
+                k[c] += (uint64_t)ctx->tf_color_sigma[3 * i + c] + ctx->tf_color_sigma[3 * (i + 1) + c];
         }
     }
 }

@@ -325,8 +325,11 @@ static void stress_arith(const stress_scene *s, const stress_bounds *b, const st
     /* T: exp error 4 + 1 (alpha = 1 - e) + 1 (w = T alpha floor) LSB of 2^-31 per step; colour
      * products floored (1 per channel per step) and colour in UQ1.15 (2^-16) */
     double comp = n * 6.0 / 2147483648.0;
-    *ea = dtau + rel / M_E + comp + 0.5 / 65535;
-    *ec = 4 * dtau + 2 * rel + n * 8.0 / 2147483648.0 + 1.0 / 32768 + 0.5 / 65535;
+    /* a relative error eps of every step's optical depth moves alpha by at most
+     * max_tau |e^-tau - e^-(1-eps)tau| <= eps / (e (1 - eps)), and colour by twice that */
+    double relout = rel >= 0.5 ? 1.0 : rel / (M_E * (1 - rel));
+    *ea = dtau + relout + comp + 0.5 / 65535;
+    *ec = 4 * dtau + 2 * relout + n * 8.0 / 2147483648.0 + 1.0 / 32768 + 0.5 / 65535;
     if (s->cfg.method == QVR_METHOD_MIP) {
         /* alpha lerp truncation (1 LSB of 2^-16), colour UQ1.15, products */
         *ea = 2.0 / 65536;

@@ -15,14 +15,15 @@
 enum {
     INV_STATUS = 0, INV_PROTOCOL, INV_RANGE_PREMUL, INV_ZERO_TF, INV_MISS_EMPTY, INV_SABELLA_GREY,
     INV_CLOSED_FORM, INV_REFERENCE, INV_STRIPS, INV_ORDER, INV_LEAP, INV_ERT, INV_ERT_MONOTONE,
-    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_COUNT
+    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_PRECISION, INV_COUNT
 };
 
 static const char *const inv_names[INV_COUNT] = {
     "status", "strip-protocol", "premultiplied<=alpha", "zero-tf-black", "miss-is-empty",
     "sabella-grey=alpha/tau", "closed-form", "reference", "strip-height", "f2b=b2f", "leap=noleap",
     "ert-residual", "ert-monotone(transmittance never rises)", "8bit-formats", "stats",
-    "reference-status", "reference-closed-form", "ray-end-points(1/256 voxel)"};
+    "reference-status", "reference-closed-form", "ray-end-points(1/256 voxel)",
+    "step-length precision (relative error of ds or k <= 2^-8)"};
 
 const char *stress_invariant_name(int id) { return id >= 0 && id < INV_COUNT ? inv_names[id] : "?"; }
 
@@ -256,6 +257,17 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         for (int ch = 0; ch < 3; ch++) col_const[ch] = stress_tf_channel(s, f0, ch);
     }
 
+    /* The length of every step enters its optical depth: the uniform scheme's ds = step/unit
+     * (UQ16.16) and the cell scheme's k (UQ16.16 unit distances per index length) must be
+     * precise to 2^-8 relative, or every sample is off by that much (up to 2^-8/e = 94 LSB16,
+     * 0.37 LSB8, whatever the ray length; ds = 0 renders nothing at all). */
+    if (cfg->method != QVR_METHOD_MIP && cfg->integration == QVR_INTEGRATE_UNIFORM && b.ds_rel_err > 1.0 / 256) {
+        uint32_t unit = cfg->unit_distance ? (uint32_t)cfg->unit_distance : 65536u;
+        violation(&c, INV_PRECISION, "ds = step/unit = %u/%u in UQ16.16 = %llu raw: relative error %.3g",
+                  (unsigned)cfg->step, unit, (unsigned long long)(((uint64_t)(uint32_t)cfg->step << 16) / unit),
+                  b.ds_rel_err);
+    }
+    bool k_reported = false;
     for (uint32_t p = 0; p < np; p++) {
         uint32_t px = p % W, py = p / W;
         const uint16_t *q = img + 4 * p;
@@ -287,6 +299,12 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             if (fabs(q[0] - want) > tl)
                 violation(&c, INV_SABELLA_GREY, "pixel (%u,%u) grey %u, min(1, alpha/tau) = %.2f (tol %.2f LSB16)",
                           px, py, q[0], want, tl);
+        }
+        if (!k_reported && cfg->method != QVR_METHOD_MIP && cfg->integration == QVR_INTEGRATE_CELL &&
+            have_crays && cok[p] && crays[p].k_q16 < 256) {
+            violation(&c, INV_PRECISION, "pixel (%u,%u): k = %u raw (UQ16.16 unit distances per index length): relative error up to %.3g",
+                      px, py, crays[p].k_q16, 1.0 / fmax(1.0, crays[p].k_q16));
+            k_reported = true;
         }
         /* the core's ray against the exact one: entry p_in and end p_in + t_len dir within 1/256
          * voxel of the exact entry and exit, where the ray is well conditioned (its chord moves

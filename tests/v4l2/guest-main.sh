@@ -33,7 +33,7 @@ in_root() {
     chroot $H /usr/bin/env -i PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin HOME=/dev/shm \
         TMPDIR=/dev/shm GST_REGISTRY="$GST_REGISTRY" GST_REGISTRY_UPDATE=no "$@"
 }
-status() { echo "$*" >>/results/status; echo "guest: $*"; }
+status() { echo "$*" >>/results/status; echo "guest: [$(cut -d" " -f1 /proc/uptime) s] $*"; }
 
 # wait_format: until v4l2loopback reports a negotiated format (the writer's first frame is in).
 wait_format() {
