@@ -15,6 +15,14 @@
 #define QVR__NOINLINE
 #endif
 
+/* Forces the per-sample helpers into the loops, so that each loop is specialised (voxel type,
+ * model) by constant arguments. */
+#if defined(__GNUC__)
+#define QVR__INLINE static inline __attribute__((always_inline))
+#else
+#define QVR__INLINE static inline
+#endif
+
 #define QVR__MAGIC 0x51565231u  /* "QVR1" */
 #define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */

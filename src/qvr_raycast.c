@@ -27,15 +27,13 @@ typedef struct {
     bool stopped;
 } qvr__acc;
 
-/* Trilinear value at fractions (UQ0.11, 0..2048) inside a cell, Q.11. */
-static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], int32_t fx,
-                                     int32_t fy, int32_t fz)
+/* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
+ * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. */
+QVR__INLINE int32_t qvr__trilinear_at(const void *voxels, size_t i, size_t dy, size_t dz,
+                                      int32_t fx, int32_t fy, int32_t fz, bool u8)
 {
-    const qvr_volume *v = &s->ctx->vol;
-    size_t i = (size_t)cell[0] + s->sy * (size_t)cell[1] + s->sz * (size_t)cell[2];
-    const size_t dy = s->sy, dz = s->sz;
-    if (v->type == QVR_VOXEL_U8) {
-        const uint8_t *p = (const uint8_t *)v->voxels + i;
+    if (u8) {
+        const uint8_t *p = (const uint8_t *)voxels + i;
         int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
         int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
         int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
@@ -44,8 +42,7 @@ static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], i
         int32_t b1 = a01 + (((a11 - a01) * fy) >> 11);
         return b0 + (((b1 - b0) * fz) >> 11);
     }
-#if QVR_ENABLE_U16
-    const uint16_t *p = (const uint16_t *)v->voxels + i;
+    const uint16_t *p = (const uint16_t *)voxels + i;
     int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
     int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
     int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
@@ -53,12 +50,20 @@ static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], i
     int32_t b0 = a00 + (int32_t)(qvr__smul64(a10 - a00, fy) >> 11);
     int32_t b1 = a01 + (int32_t)(qvr__smul64(a11 - a01, fy) >> 11);
     return b0 + (int32_t)(qvr__smul64(b1 - b0, fz) >> 11);
-#else
-    return 0;
-#endif
 }
 
-static inline int32_t qvr__frac11(int64_t pos_q32, int32_t cell)
+static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], int32_t fx,
+                                     int32_t fy, int32_t fz)
+{
+    size_t i = (size_t)cell[0] + s->sy * (size_t)cell[1] + s->sz * (size_t)cell[2];
+#if QVR_ENABLE_U16
+    if (s->ctx->vol.type != QVR_VOXEL_U8)
+        return qvr__trilinear_at(s->ctx->vol.voxels, i, s->sy, s->sz, fx, fy, fz, false);
+#endif
+    return qvr__trilinear_at(s->ctx->vol.voxels, i, s->sy, s->sz, fx, fy, fz, true);
+}
+
+QVR__INLINE int32_t qvr__frac11(int64_t pos_q32, int32_t cell)
 {
     int64_t f = (pos_q32 - ((int64_t)cell << 32)) >> 21;
     return f < 0 ? 0 : f > 2048 ? 2048 : (int32_t)f;
@@ -86,7 +91,7 @@ static inline uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
 }
 
 /* Composites one segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each). */
-static inline void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3])
+QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3])
 {
     if (s->f2b) {
         uint32_t w = qvr__mul_uq31(s->T, alpha);
@@ -112,16 +117,17 @@ static inline uint32_t qvr__alpha(uint32_t sigma, uint32_t ds_q16)
 }
 
 /* ---- uniform scheme: one trilinear sample ---- */
-static inline void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], const int64_t pos[3],
-                                       uint32_t ds_q16)
+QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t cell_index,
+                                     const int64_t pos[3], uint32_t ds_q16, bool u8)
 {
-    int32_t f = qvr__trilinear(s, cell, qvr__frac11(pos[0], cell[0]), qvr__frac11(pos[1], cell[1]),
-                               qvr__frac11(pos[2], cell[2]));
-    if (s->ctx->cfg.method == QVR_METHOD_MIP) {
+    const qvr_context *ctx = s->ctx;
+    int32_t f = qvr__trilinear_at(ctx->vol.voxels, cell_index, s->sy, s->sz,
+                                  qvr__frac11(pos[0], cell[0]), qvr__frac11(pos[1], cell[1]),
+                                  qvr__frac11(pos[2], cell[2]), u8);
+    if (ctx->cfg.method == QVR_METHOD_MIP) {
         if (f > s->mip) s->mip = f;
         return;
     }
-    const qvr_context *ctx = s->ctx;
     uint32_t u = (uint32_t)f >> ctx->value_shift;
     uint32_t i = u >> 11, r = u & 2047u;
     uint32_t alpha;
@@ -299,7 +305,7 @@ static void qvr__leap(qvr_dda *d)
 }
 
 /* Clamped cell of a sample position (Q16.32) on one axis. */
-static inline int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
+QVR__INLINE int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
 {
     int32_t c = (int32_t)(pos_q32 >> 32);
     return c < 0 ? 0 : c > last ? last : c;
@@ -309,14 +315,15 @@ static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int
                                  const int32_t last[3], const int32_t blk[3])
 {
     for (int a = 0; a < 3; a++)
-        if ((qvr__cell_of(pos[a] + qvr_mul_shr_i64(s, inc[a], 0), last[a]) >> QVR_BLOCK_LOG2) != blk[a])
+        if ((qvr__cell_of(pos[a] + s * inc[a], last[a]) >> QVR_BLOCK_LOG2) != blk[a])
             return false;
     return true;
 }
 
 /* How many samples, from the current one, lie in block blk: an estimate from the plane
  * distances, then corrected with the very position arithmetic the samples use, so that a leap
- * skips exactly the samples of the block and no other. Per leap, not per sample. */
+ * skips exactly the samples of the block and no other. Per leap, not per sample. The products
+ * s * inc stay below the ray's length in Q16.32 (< 2^44), so plain 64-bit products are exact. */
 static int64_t QVR__NOINLINE
 qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remaining,
                       const int32_t last[3], const int32_t blk[3])
@@ -353,7 +360,8 @@ static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
  * additions (so after k steps pos is exactly base + k * inc, whichever samples a leap skipped).
  * The last, shorter interval [K h, t_len] is sampled at its midpoint with its own length.
  */
-static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3],
+                                        bool u8)
 {
     const qvr_context *ctx = s->ctx;
     const int64_t h = s->ray->h_q32, t_end = (int64_t)s->ray->t_len << 16;
@@ -381,7 +389,7 @@ static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t 
             if (qvr__block_skippable(s, c)) {
                 int64_t n = qvr__samples_in_block(pos, inc, K - k, last, blk);
                 k += n;
-                for (int a = 0; a < 3; a++) pos[a] += qvr_mul_shr_i64(n, inc[a], 0);
+                for (int a = 0; a < 3; a++) pos[a] += n * inc[a];
                 leapt++;
                 continue;
             }
@@ -389,7 +397,7 @@ static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t 
         size_t cell = (size_t)c[0] + s->sy * (size_t)c[1] + s->sz * (size_t)c[2];
         if (cell != prev_cell) { cells++; prev_cell = cell; }
         samples++;
-        qvr__uniform_sample(s, c, pos, s->ds_q16);
+        qvr__uniform_sample(s, c, cell, pos, s->ds_q16, u8);
         k++;
         pos[0] += inc[0];
         pos[1] += inc[1];
@@ -404,7 +412,8 @@ static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t 
             c[a] = qvr__cell_of(p[a], last[a]);
         }
         uint32_t ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)h);
-        if (ds) { samples++; qvr__uniform_sample(s, c, p, ds); }
+        size_t cell = (size_t)c[0] + s->sy * (size_t)c[1] + s->sz * (size_t)c[2];
+        if (ds) { samples++; qvr__uniform_sample(s, c, cell, p, ds, u8); }
     }
     s->st->samples += samples;
     s->st->cells_visited += cells;
@@ -481,6 +490,26 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
 #else
     (void)s; (void)p_in; (void)dir;
 #endif
+}
+
+static void qvr__walk_uniform_u8(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    qvr__walk_uniform_body(s, p_in, dir, true);
+}
+
+#if QVR_ENABLE_U16
+static void qvr__walk_uniform_u16(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    qvr__walk_uniform_body(s, p_in, dir, false);
+}
+#endif
+
+static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+#if QVR_ENABLE_U16
+    if (s->ctx->vol.type != QVR_VOXEL_U8) { qvr__walk_uniform_u16(s, p_in, dir); return; }
+#endif
+    qvr__walk_uniform_u8(s, p_in, dir);
 }
 
 static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])

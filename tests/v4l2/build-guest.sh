@@ -2,7 +2,7 @@
 # build-guest.sh OUT - builds what the QEMU guest of the V4L2 test boots, into directory OUT:
 #   OUT/vmlinuz          Debian's stock kernel, the ABI that linux-headers-amd64 depends on
 #   OUT/v4l2loopback.ko  built from Debian's v4l2loopback-dkms source against those headers
-#   OUT/initramfs.cpio.gz  busybox-static + videodev, mc, v4l2loopback, virtio/9p modules and
+#   OUT/initramfs.cpio.gz  busybox-static + videodev, mc, v4l2loopback, vivid, virtio/9p modules and
 #                        their modinfo dependencies, modules.dep made by busybox depmod, and init
 #   OUT/kv               the kernel version string
 # Nothing is installed: the packages are fetched with `apt-get download` and unpacked with
@@ -100,7 +100,9 @@ add_module() {
     cp "$f" "$ROOT/lib/modules/$KV/$rel"
     for dep in $(modinfo -F depends "$f" | tr ',' ' '); do add_module "$dep"; done
 }
-for m in virtio_pci 9pnet_virtio 9p videodev mc; do add_module "$m"; done
+# vivid (the kernel's virtual video test driver) gives a second, independent V4L2 output for the
+# error paths v4l2loopback cannot show: a device unbound mid-stream, a busy vb2 queue.
+for m in virtio_pci 9pnet_virtio 9p videodev mc vivid; do add_module "$m"; done
 for dep in $(modinfo -F depends "$OUT/v4l2loopback.ko" | tr ',' ' '); do add_module "$dep"; done
 /bin/busybox depmod -b "$ROOT" "$KV"
 [ -s "$ROOT/lib/modules/$KV/modules.dep" ] || { echo "build-guest: depmod wrote no modules.dep" >&2; exit 1; }

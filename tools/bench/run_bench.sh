@@ -99,32 +99,52 @@ for s in $SCENES; do
     done
 done
 
-# ---- qvr -----------------------------------------------------------------------------------------
+# ---- the renderers, interleaved per scene and size ------------------------------------------------
+# The machine is shared and its load drifts: every renderer measures a (scene, size) right after
+# the others, so the ratios compare frames taken seconds apart, not minutes.
 SETTINGS="" MIP_SETTINGS="mip/uniform/0.5/1/1,mip/uniform/1/1/1,mip/uniform/2/1/1"
+# VolPack: exact (max ray opacity 1, every voxel kept), its suggested early termination (0.95),
+# that plus its suggested minimum voxel opacity (0.05), and the unclassified volume with a min-max
+# octree (classification per frame). ert = VP_MAX_RAY_OPACITY, minop = VP_MIN_VOXEL_OPACITY.
+VP_SETTINGS="classified:1:0 classified:0.95:0 classified:0.95:0.05 octree:1:0"
+VTK_STEPS="0.5 1 2" VTK_MIP_STEPS="0.5 1 2"
 if [ "$MODE" = smoke ]; then
     SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1" MIP_SETTINGS="mip/uniform/1/1/1"
+    VP_SETTINGS="classified:1:0" VTK_STEPS="1" VTK_MIP_STEPS="1"
 fi
+
+# One VTK process for the whole run (its start and each scene's first render are paid once), fed
+# one job at a time.
+if [ $HAVE_VTK = 1 ]; then
+    coproc VTKP { exec xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" - \
+        2> "$OUT/vtk-err.txt"; }
+    VTK_PID=$VTKP_PID
+    # Own copies of its pipes: bash unsets VTKP when the process ends, and a message naming the
+    # failure beats an "ambiguous redirect".
+    exec {VTK_IN}>&"${VTKP[1]}" {VTK_OUT}<&"${VTKP[0]}"
+fi
+vtk_job() { # job line (see vtk_bench.py); prints the reply line
+    local reply
+    if ! echo "$1" >&"$VTK_IN" 2>/dev/null || ! read -r -t 900 reply <&"$VTK_OUT"; then
+        log "FAIL: the VTK harness stopped: $(tail -1 "$OUT/vtk-err.txt" 2>/dev/null)"
+        exit 1
+    fi
+    echo "$reply"
+}
+score() { # ref image size -> "max_lsb rmse psnr"
+    "$QB" score --ref "$1" --img "$2" --size "$3" | sed 's/[a-z_]*=//g'
+}
+
 for s in $SCENES; do
     for z in $SIZES; do
-        log "qvr $s $z"
+        log "$s $z"
+        # qvr: emission-absorption against the reference, MIP against the MIP reference.
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
             --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" $SETTINGS
-        # MIP against the MIP reference (VolPack has no MIP; VTK's is below).
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
             --ref "$(ref_of "$s" "$z" mip)" --reps $REPS --csv "$CSV" --stats "$STATS" \
             --settings "$MIP_SETTINGS"
-    done
-done
-
-# ---- VolPack --------------------------------------------------------------------------------------
-# Settings: exact (max ray opacity 1, every voxel kept), VolPack's suggested early termination
-# (0.95), that plus its suggested minimum voxel opacity (0.05), and the unclassified volume with a
-# min-max octree (per-frame classification). ert = VP_MAX_RAY_OPACITY, minop = VP_MIN_VOXEL_OPACITY.
-VP_SETTINGS="classified:1:0 classified:0.95:0 classified:0.95:0.05 octree:1:0"
-[ "$MODE" = smoke ] && VP_SETTINGS="classified:1:0"
-if [ $HAVE_VOLPACK = 1 ]; then
-    for s in $SCENES; do
-        for z in $SIZES; do
+        if [ $HAVE_VOLPACK = 1 ]; then # no MIP in VolPack
             for st in $VP_SETTINGS; do
                 IFS=: read -r mode ert minop <<< "$st"
                 tag="mode=$mode;ert=$ert;minop=$minop"
@@ -133,47 +153,30 @@ if [ $HAVE_VOLPACK = 1 ]; then
                     --mode "$mode" --max-ray-opacity "$ert" --min-voxel-opacity "$minop" -o "$img")
                 t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$line")
                 p=$(sed -n 's/.*prep_ms=\([0-9.]*\).*/\1/p' <<< "$line")
-                e=$("$QB" score --ref "$(ref_of "$s" "$z")" --img "$img" --size "$z")
-                read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
+                read -r ml rm ps <<< "$(score "$(ref_of "$s" "$z")" "$img" "$z")"
                 echo "$s,${z%x*},${z#*x},volpack,$tag,$t,$ml,$rm,$ps" >> "$CSV"
                 if [ "$mode" = classified ]; then what=classify; else what=octree; fi
                 echo "$s,volpack,$tag,$what,$p" >> "$PREP"
             done
-        done
-    done
-fi
-
-# ---- VTK --------------------------------------------------------------------------------------------
-VTK_STEPS="0.5 1 2" VTK_MIP_STEPS="0.5 1 2"
-if [ "$MODE" = smoke ]; then VTK_STEPS="1" VTK_MIP_STEPS="1"; fi
-if [ $HAVE_VTK = 1 ]; then
-    jobs=$OUT/vtk-jobs.txt; : > "$jobs"
-    for s in $SCENES; do
-        for z in $SIZES; do
-            for step in $VTK_STEPS; do
-                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-$step.f32 $s:$z:$step:ea ea" >> "$jobs"
-            done
-            for step in $VTK_MIP_STEPS; do
-                echo "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $IMG/$s-$z-vtk-mip-$step.f32 $s:$z:$step:mip mip" >> "$jobs"
-            done
-        done
-    done
-    log "VTK ($(wc -l < "$jobs") jobs)"
-    timeout 1200 xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" "$jobs" > "$OUT/vtk-out.txt"
-    while read -r tag first med; do
-        IFS=: read -r s z step blend <<< "$tag"
-        t=${med#time_ms_median=}; f=${first#first_ms=}
-        if [ "$blend" = mip ]; then
-            img=$IMG/$s-$z-vtk-mip-$step.f32 ref=$(ref_of "$s" "$z" mip) tag="mip;step=$step"
-        else
-            img=$IMG/$s-$z-vtk-$step.f32 ref=$(ref_of "$s" "$z") tag="step=$step"
         fi
-        e=$("$QB" score --ref "$ref" --img "$img" --size "$z")
-        read -r ml rm ps <<< "$(sed 's/[a-z_]*=//g' <<< "$e")"
-        echo "$s,${z%x*},${z#*x},vtk-fp,$tag,$t,$ml,$rm,$ps" >> "$CSV"
-        if [ "$f" != "-1.000" ]; then echo "$s,vtk-fp,$tag,first-render,$f" >> "$PREP"; fi
-    done < "$OUT/vtk-out.txt"
-fi
+        if [ $HAVE_VTK = 1 ]; then
+            for job in $(for st in $VTK_STEPS; do echo "ea:$st"; done; for st in $VTK_MIP_STEPS; do echo "mip:$st"; done); do
+                blend=${job%%:*} step=${job#*:}
+                if [ "$blend" = mip ]; then
+                    img=$IMG/$s-$z-vtk-mip-$step.f32 ref=$(ref_of "$s" "$z" mip) tag="mip;step=$step"
+                else
+                    img=$IMG/$s-$z-vtk-$step.f32 ref=$(ref_of "$s" "$z") tag="step=$step"
+                fi
+                reply=$(vtk_job "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $img $s:$z:$step:$blend $blend")
+                read -r _ first med <<< "$reply"
+                t=${med#time_ms_median=} f=${first#first_ms=}
+                read -r ml rm ps <<< "$(score "$ref" "$img" "$z")"
+                echo "$s,${z%x*},${z#*x},vtk-fp,$tag,$t,$ml,$rm,$ps" >> "$CSV"
+                if [ "$f" != "-1.000" ]; then echo "$s,vtk-fp,$tag,first-render,$f" >> "$PREP"; fi
+            done
+        fi
+    done
+done
 
 # ---- peer alignment (smoke): a camera or TF mismatch must not pass unnoticed ----------------------
 if [ "$MODE" = smoke ]; then
@@ -213,38 +216,42 @@ if [ "$MODE" = full ]; then
         t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$line")
         echo "$1,$2,${3%x*},${3#*x},volpack,mode=classified;ert=1;minop=0,$t" >> "$SC"
     }
+    add_vtk() { # kind volume size scene view-height-r
+        [ $HAVE_VTK = 1 ] || return 0
+        local reply med
+        reply=$(vtk_job "$4 ${3%x*} ${3#*x} $AZ $EL $5 1 $REPS $IMG/scale-$1-$2-$3.f32 $1:$2:$3 ea")
+        read -r _ _ med <<< "$reply"
+        echo "$1,$2,${3%x*},${3#*x},vtk-fp,step=1,${med#time_ms_median=}" >> "$SC"
+    }
     QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1"
-    vjobs=$OUT/vtk-scaling-jobs.txt; : > "$vjobs"
     # Time against image size: ml128, square images 64..512.
     for z in 64x64 128x128 256x256 512x512; do
+        log "scaling: image $z"
         add_qvr image ml128 $z "$VOL/ml128.scene" 0 "$QS"
         add_vp image ml128 $z "$VOL/ml128.scene" 0
-        echo "$VOL/ml128.scene ${z%x*} ${z#*x} $AZ $EL 0 1 $REPS $IMG/scale-image-$z.f32 image:ml128:$z ea" >> "$vjobs"
+        add_vtk image ml128 $z "$VOL/ml128.scene" 0
     done
     # Time against volume size at fixed visible content: a 64^3 Marschner-Lobb block in the
     # centre of an empty N^3 volume, the camera framing the block (view height 1.2 x its
     # diagonal), 256x256: what is visible stays the same, only the empty space grows.
     for n in 64 128 256 512; do
+        log "scaling: volume $n^3"
         v=$VOL/embed$n.raw
         [ -f "$v" ] || "$VC" embed $n 64 "$v"
         scene_file embed$n embed$n.raw "$n $n $n" "1 1 1" vtk-ramp
         vh=$(awk -v n=$n 'BEGIN { printf "%.6f", 1.2 * 63 * sqrt(3) / (0.5 * sqrt(3) * (n - 1)) }')
         add_qvr volume embed$n 256x256 "$VOL/embed$n.scene" "$vh" "$QS"
         add_vp volume embed$n 256x256 "$VOL/embed$n.scene" "$vh"
-        echo "$VOL/embed$n.scene 256 256 $AZ $EL $vh 1 $REPS $IMG/scale-volume-$n.f32 volume:embed$n:256x256 ea" >> "$vjobs"
+        add_vtk volume embed$n 256x256 "$VOL/embed$n.scene" "$vh"
     done
-    if [ $HAVE_VTK = 1 ]; then
-        log "VTK scaling ($(wc -l < "$vjobs") jobs)"
-        timeout 1200 xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 "$HERE/vtk_bench.py" "$vjobs" > "$OUT/vtk-scaling-out.txt"
-        while read -r tag first med; do
-            IFS=: read -r k v z <<< "$tag"
-            echo "$k,$v,${z%x*},${z#*x},vtk-fp,step=1,${med#time_ms_median=}" >> "$SC"
-        done < "$OUT/vtk-scaling-out.txt"
-    fi
     mv "$SC" "$OUT/scaling.csv"
     rm -f "$VOL"/embed*.raw # up to 128 MB each; regenerated in seconds
 fi
 
+if [ $HAVE_VTK = 1 ]; then # end the VTK process: close its input, wait for it
+    exec {VTK_IN}>&- {VTKP[1]}>&-
+    wait "$VTK_PID" || { log "FAIL: the VTK harness failed: $(tail -1 "$OUT/vtk-err.txt")"; exit 1; }
+fi
 mv "$CSV" "$OUT/results.csv"
 mv "$STATS" "$OUT/stats.csv"
 mv "$PREP" "$OUT/prep.csv"

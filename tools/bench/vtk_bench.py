@@ -4,7 +4,7 @@ qvr's conventions, times them and writes their exact images.
 
 Run with /usr/bin/python3 (Debian's python3-vtk9) under Xvfb (this VTK build has only an X
 window class):  xvfb-run -a /usr/bin/python3 vtk_bench.py JOBS
-JOBS: one job per line, "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND]"
+JOBS (a file, or - for stdin): one job per line, "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND]"
 (VIEW_HEIGHT_R 0 = qvr's default 2, the bounding sphere's diameter; BLEND ea, the default,
 for emission-absorption compositing, or mip for maximum intensity projection). For every job one line on
 stdout: "TAG first_ms=<first render of this scene, which builds gradients and the min-max
@@ -181,9 +181,14 @@ def main():
     vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(1)
     vtk.vtkObject.GlobalWarningDisplayOff()
     scenes = {}
-    with open(sys.argv[1]) as f:
-        jobs = [l.split() for l in f if l.strip() and not l.startswith('#')]
-    for job in jobs:
+    # JOBS "-": read jobs from stdin one line at a time and answer each at once (run_bench.sh
+    # keeps one VTK process as a coprocess and interleaves its jobs with qvr's and VolPack's, so
+    # that the machine's load drifts as little as possible between the renderers compared).
+    job_src = sys.stdin if sys.argv[1] == '-' else open(sys.argv[1])
+    for line in iter(job_src.readline, ''):
+        job = line.split()
+        if not job or job[0].startswith('#'):
+            continue
         if len(job) == 10:
             job.append('ea')
         if len(job) != 11 or job[10] not in ('ea', 'mip'):
