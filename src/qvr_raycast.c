@@ -361,7 +361,7 @@ static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
  * The last, shorter interval [K h, t_len] is sampled at its midpoint with its own length.
  */
 QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3],
-                                        bool u8)
+                                        bool u8, bool fast)
 {
     const qvr_context *ctx = s->ctx;
     const int64_t h = s->ray->h_q32, t_end = (int64_t)s->ray->t_len << 16;
@@ -378,6 +378,14 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     size_t prev_cell = (size_t)-1;
     uint64_t samples = 0, cells = 0, leapt = 0;
     int64_t k = 0;
+    /* The fast path (front to back, emission-absorption or Sabella) keeps the accumulation in
+     * locals; it computes exactly what qvr__uniform_sample and qvr__composite do. */
+    uint32_t T = s->T, C0 = s->c[0], C1 = s->c[1], C2 = s->c[2];
+    const uint32_t *astep = ctx->tf_alpha_step;
+    const uint16_t *col = ctx->tf_color;
+    const void *vox = ctx->vol.voxels;
+    const size_t sy = s->sy, sz = s->sz;
+    const uint32_t vshift = ctx->value_shift, t_stop = s->t_stop;
     while (k < K && !s->stopped) {
         int32_t c[3] = {qvr__cell_of(pos[0], last[0]), qvr__cell_of(pos[1], last[1]),
                         qvr__cell_of(pos[2], last[2])};
@@ -394,14 +402,37 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
                 continue;
             }
         }
-        size_t cell = (size_t)c[0] + s->sy * (size_t)c[1] + s->sz * (size_t)c[2];
+        size_t cell = (size_t)c[0] + sy * (size_t)c[1] + sz * (size_t)c[2];
         if (cell != prev_cell) { cells++; prev_cell = cell; }
         samples++;
-        qvr__uniform_sample(s, c, cell, pos, s->ds_q16, u8);
+        if (fast) {
+            int32_t f = qvr__trilinear_at(vox, cell, sy, sz, qvr__frac11(pos[0], c[0]),
+                                          qvr__frac11(pos[1], c[1]), qvr__frac11(pos[2], c[2]), u8);
+            uint32_t u = (uint32_t)f >> vshift, i = u >> 11, r = u & 2047u;
+            uint32_t a0 = astep[i], a1 = astep[i + 1];
+            if (a0 | a1) {
+                uint32_t alpha = (uint32_t)((int64_t)a0 + (qvr__smul64((int32_t)(a1 - a0), (int32_t)r) >> 11));
+                uint32_t w = qvr__mul_uq31(T, alpha);
+                const uint16_t *ct = col + 3 * i;
+                T -= w;
+                C0 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[0] + ((((int32_t)ct[3] - (int32_t)ct[0]) * (int32_t)r) >> 11)));
+                C1 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[1] + ((((int32_t)ct[4] - (int32_t)ct[1]) * (int32_t)r) >> 11)));
+                C2 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[2] + ((((int32_t)ct[5] - (int32_t)ct[2]) * (int32_t)r) >> 11)));
+                if (T <= t_stop) s->stopped = true;
+            }
+        } else {
+            qvr__uniform_sample(s, c, cell, pos, s->ds_q16, u8);
+        }
         k++;
         pos[0] += inc[0];
         pos[1] += inc[1];
         pos[2] += inc[2];
+    }
+    if (fast) {
+        s->T = T;
+        s->c[0] = C0;
+        s->c[1] = C1;
+        s->c[2] = C2;
     }
     const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
     if (!s->stopped && full_end < t_end) {
@@ -494,22 +525,38 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
 
 static void qvr__walk_uniform_u8(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
 {
-    qvr__walk_uniform_body(s, p_in, dir, true);
+    qvr__walk_uniform_body(s, p_in, dir, true, false);
+}
+
+static void qvr__walk_uniform_u8_fast(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    qvr__walk_uniform_body(s, p_in, dir, true, true);
 }
 
 #if QVR_ENABLE_U16
 static void qvr__walk_uniform_u16(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
 {
-    qvr__walk_uniform_body(s, p_in, dir, false);
+    qvr__walk_uniform_body(s, p_in, dir, false, false);
+}
+
+static void qvr__walk_uniform_u16_fast(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+{
+    qvr__walk_uniform_body(s, p_in, dir, false, true);
 }
 #endif
 
 static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
 {
+    const bool fast = s->f2b && s->ctx->cfg.method != QVR_METHOD_MIP;
 #if QVR_ENABLE_U16
-    if (s->ctx->vol.type != QVR_VOXEL_U8) { qvr__walk_uniform_u16(s, p_in, dir); return; }
+    if (s->ctx->vol.type != QVR_VOXEL_U8) {
+        if (fast) qvr__walk_uniform_u16_fast(s, p_in, dir);
+        else qvr__walk_uniform_u16(s, p_in, dir);
+        return;
+    }
 #endif
-    qvr__walk_uniform_u8(s, p_in, dir);
+    if (fast) qvr__walk_uniform_u8_fast(s, p_in, dir);
+    else qvr__walk_uniform_u8(s, p_in, dir);
 }
 
 static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
