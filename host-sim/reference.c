@@ -66,12 +66,16 @@
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define REF_DEFAULT_TOLERANCE 1e-5
 #define REF_MIN_TOLERANCE 1e-12
 #define REF_MAX_DEPTH 48
+/* Field evaluations one ray may spend on refinement (typical rays need 10..2000; 256x256 rays
+ * at the budget would take minutes, not hours). */
+#define REF_RAY_BUDGET 200000ull
 /* The TF opacity clamp of qvr.h: 1 - 2^-16, as raw UQ16.16. */
 #define REF_ALPHA_MAX_RAW 65535u
 #define REF_PI 3.14159265358979323846
@@ -153,7 +157,7 @@ typedef struct {
     /* error control */
     double tol_q, t_term;
     ref_rule rule;
-    unsigned long long evals;
+    unsigned long long evals, budget_rays;
 } ref_ctx;
 
 /* Per-ray state. */
@@ -163,7 +167,8 @@ typedef struct {
     double dist_per_t;     /* unit distances per unit t */
     /* accumulation */
     double c[3], tau, T, g_total, mip;
-    int done, mip_seen;
+    int done, mip_seen, over_budget;
+    unsigned long long evals_start;
 } ref_ray;
 
 /* One cell segment: the cubic of the field in s in [0,1] and its length. */
@@ -228,6 +233,20 @@ static inline double lin_colour(const tf_lin *L, int ch, double f)
 
 /* ---- emission-absorption ----------------------------------------------------------------- */
 
+/* Whether bisection must stop without meeting the tolerance: at the depth limit, when the leaf
+ * is at the resolution of double, or when the ray has used its evaluation budget (a safeguard
+ * against an integrand whose error estimate never converges; it is counted in budget_rays). */
+static int refine_stop(ref_ctx *c, ref_ray *r, int depth, double half, double mid)
+{
+    if (depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) return 1;
+    if (c->evals - r->evals_start > REF_RAY_BUDGET) {
+        if (!r->over_budget) c->budget_rays++;
+        r->over_budget = 1;
+        return 1;
+    }
+    return 0;
+}
+
 static void ea_accumulate(const ref_ctx *c, ref_ray *r, const double E[3], double dtau)
 {
     for (int ch = 0; ch < 3; ch++) r->c[ch] += r->T * E[ch];
@@ -285,7 +304,12 @@ static void ea_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, const tf_lin *L, 
     }
     double err = r->T * (de + diff);
     double allowed = c->tol_q * (sb - sa) * g->t_share;
-    if (err <= allowed || depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) {
+    /* the two rules cannot agree better than their rounding: accept differences at that level */
+    double noise = 0.0;
+    for (int ch = 0; ch < 3; ch++)
+        noise = fmax(noise, fabs(lin_colour(L, ch, f[8]) * p9) + fabs(L->dc[ch] * k9));
+    noise = 64.0 * DBL_EPSILON * r->T * (noise + p9 + dt9);
+    if (err <= allowed || err <= noise || refine_stop(c, r, depth, half, mid)) {
         ea_accumulate(c, r, E9, dt9);
         return;
     }
@@ -423,7 +447,8 @@ static void sab_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, double sa, doubl
     g5 *= g->length * half;
     double err = r->T * fmax(1.0, c->tau_s) * fabs(g9 - g5);
     double allowed = c->tol_q * (sb - sa) * g->t_share;
-    if (err <= allowed || depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) {
+    double noise = 64.0 * DBL_EPSILON * r->T * fmax(1.0, c->tau_s) * fabs(g9);
+    if (err <= allowed || err <= noise || refine_stop(c, r, depth, half, mid)) {
         sab_accumulate(c, r, g9 > 0.0 ? g9 : 0.0);
         return;
     }
@@ -604,6 +629,7 @@ static int ray_setup(const ref_ctx *c, const double o[3], const double d[3], ref
     r->t_len = t1 - t0;
     r->dist_per_t = len / c->unit_world;
     r->T = 1.0;
+    r->evals_start = c->evals;
     return 1;
 }
 
@@ -859,6 +885,9 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
         }
     }
     if (opts) opts->evaluations = c->evals;
+    if (c->budget_rays)
+        fprintf(stderr, "qvr reference: %llu rays used up the refinement budget; their error may "
+                        "exceed the tolerance %g\n", c->budget_rays, tol);
     free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c);
     return QVR_OK;
 }

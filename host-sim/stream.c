@@ -100,6 +100,7 @@ typedef struct {
     bool stretch;
     int timeout_ms;
     bool quiet;
+    v4l2o_io io;
 } stream_opts;
 
 static int parse_u64(const char *s, uint64_t *out)
@@ -121,7 +122,7 @@ static int parse_stream_option(stream_opts *so, int argc, char **argv, int *i)
 {
     static const char *const names[] = {"--device", "--dump-dir", "--fps",   "--frames",
                                         "--period", "--animate",  "--pix",   "--late",
-                                        "--timeout"};
+                                        "--timeout", "--io"};
     const char *arg = argv[*i];
     if (!strcmp(arg, "--quiet")) {
         so->quiet = true;
@@ -190,6 +191,11 @@ static int parse_stream_option(stream_opts *so, int argc, char **argv, int *i)
             so->stretch = true;
         else {
             fprintf(stderr, "qvr stream: --late '%s': choose drop or stretch\n", val);
+            return -1;
+        }
+    } else if (!strcmp(name, "--io")) {
+        if (v4l2o_io_parse(val, &so->io) != 0) {
+            fprintf(stderr, "qvr stream: --io '%s': choose auto, write or mmap\n", val);
             return -1;
         }
     } else if (!strcmp(name, "--timeout")) {
@@ -301,7 +307,7 @@ int qvr_cmd_stream(int argc, char **argv)
     }
 
     if (so.device) {
-        v4l2o_error e = v4l2o_open(&dev, so.device, yuv_pix_fourcc(so.pix), w, h, bpl, so.fps,
+        v4l2o_error e = v4l2o_open(&dev, so.device, so.io, yuv_pix_fourcc(so.pix), w, h, bpl, so.fps,
                                    so.timeout_ms, err, sizeof err);
         if (e != V4L2O_OK) {
             fprintf(stderr, "qvr stream: %s\n", err);
@@ -319,7 +325,7 @@ int qvr_cmd_stream(int argc, char **argv)
     const bool progress = so.device && !so.quiet && isatty(STDERR_FILENO);
     const double period_ns = 1e9 / so.fps;
     int64_t t0 = now_ns(), shift_ns = 0, last_progress = t0;
-    uint64_t k = 0, written = 0, dropped = 0, late = 0;
+    uint64_t k = 0, written = 0, dropped = 0, late = 0, rendered_n = 0;
     double render_sum_ms = 0, render_max_ms = 0;
     while (!stop_signal && (so.frames == 0 || written < so.frames)) {
         /* frame k is due at t0 + k/F (+ the accumulated stretch in --late stretch) */
@@ -338,6 +344,7 @@ int qvr_cmd_stream(int argc, char **argv)
         int64_t rendered = now_ns();
         double ms = (double)(rendered - start) / 1e6;
         render_sum_ms += ms;
+        rendered_n++;
         if (ms > render_max_ms)
             render_max_ms = ms;
         if (st != QVR_OK) {
@@ -392,7 +399,7 @@ int qvr_cmd_stream(int argc, char **argv)
                    "render mean %.2f ms, worst %.2f ms\n",
                    (unsigned long long)written, yuv_pix_name(so.pix), w, h, anim_name(so.anim),
                    so.period, so.dump_dir, why,
-                   written ? render_sum_ms / (double)written : 0.0, render_max_ms);
+                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms);
         } else {
             printf("qvr stream: %llu frames written to %s (%s %ux%u, %llu bytes each) in %.2f s "
                    "(%.2f fps, target %.2f)%s; %llu dropped, %llu late%s; render mean %.2f ms, "
@@ -401,7 +408,7 @@ int qvr_cmd_stream(int argc, char **argv)
                    (unsigned long long)dev.frame_bytes, el, el > 0 ? (double)written / el : 0.0,
                    so.fps, why, (unsigned long long)dropped, (unsigned long long)late,
                    so.stretch ? " (--late stretch: schedule shifted)" : " (--late drop)",
-                   written ? render_sum_ms / (double)written : 0.0, render_max_ms);
+                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms);
         }
         fflush(stdout);
     }

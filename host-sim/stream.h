@@ -4,7 +4,8 @@
  *
  *   qvr stream (--device /dev/videoN | --dump-dir DIR) [render options as for qvr render]
  *              [--fps F] [--frames N] [--period P] [--animate orbit|tf-sweep|slice|none]
- *              [--pix yuyv|rgb24|grey|rgb565] [--late drop|stretch] [--timeout MS] [--quiet]
+ *              [--pix yuyv|rgb24|grey|rgb565] [--late drop|stretch] [--timeout MS]
+ *              [--io auto|write|mmap] [--quiet]
  *
  *  --fps F       target rate (default 30). Frame k is due at t0 + k/F on CLOCK_MONOTONIC: the
  *                schedule is computed from k, never accumulated, so it does not drift.
@@ -20,6 +21,8 @@
  *                stretch renders every frame and shifts the schedule, so the animation slows
  *                down. The summary says how many frames were dropped or late.
  *  --timeout MS  longest wait for the device to accept one frame (default 2000).
+ *  --io          write() (one call per frame) or mmap streaming; auto (default) = write() when
+ *                the driver offers it (v4l2_out.h).
  *  --dump-dir D  no device: writes frames 0..N-1 as D/frame-%04u.<pix> (exactly the bytes
  *                --device would write for those frame indices; no pacing). Each file is written to
  *                a temporary name and renamed.

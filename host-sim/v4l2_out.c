@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -62,9 +63,74 @@ static v4l2o_error fail(v4l2o_device *d, v4l2o_error kind, char *err, size_t err
 }
 
 
-v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, uint32_t fourcc, uint32_t width,
-                       uint32_t height, uint32_t packed_bpl, double fps, int timeout_ms,
-                       char *err, size_t errlen)
+int v4l2o_io_parse(const char *name, v4l2o_io *out)
+{
+    if (!strcmp(name, "auto"))
+        *out = V4L2O_IO_AUTO;
+    else if (!strcmp(name, "write"))
+        *out = V4L2O_IO_WRITE;
+    else if (!strcmp(name, "mmap"))
+        *out = V4L2O_IO_MMAP;
+    else
+        return -1;
+    return 0;
+}
+
+static v4l2o_error errno_kind(int e)
+{
+    return (e == ENODEV || e == EIO || e == ENXIO) ? V4L2O_ERR_GONE : V4L2O_ERR_IO;
+}
+
+/* mmap streaming: REQBUFS, QUERYBUF and mmap of each buffer. */
+static v4l2o_error setup_mmap(v4l2o_device *d, char *err, size_t errlen)
+{
+    struct v4l2_requestbuffers req;
+    memset(&req, 0, sizeof req);
+    req.count = V4L2O_MAX_BUFFERS;
+    req.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    req.memory = V4L2_MEMORY_MMAP;
+    if (xioctl(d->fd, VIDIOC_REQBUFS, &req) != 0) {
+        int e = errno;
+        return fail(d, e == EBUSY ? V4L2O_ERR_OPEN : errno_kind(e), err, errlen,
+                    "VIDIOC_REQBUFS (mmap buffers) failed: %s", v4l2o_strerror(e));
+    }
+    if (req.count < 1)
+        return fail(d, V4L2O_ERR_IO, err, errlen, "the driver granted no mmap buffers%s", NULL);
+    d->nbuf = req.count < V4L2O_MAX_BUFFERS ? req.count : V4L2O_MAX_BUFFERS;
+    for (unsigned i = 0; i < d->nbuf; i++) {
+        struct v4l2_buffer b;
+        memset(&b, 0, sizeof b);
+        b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        b.memory = V4L2_MEMORY_MMAP;
+        b.index = i;
+        if (xioctl(d->fd, VIDIOC_QUERYBUF, &b) != 0) {
+            int e = errno;
+            d->nbuf = i;
+            return fail(d, errno_kind(e), err, errlen, "VIDIOC_QUERYBUF failed: %s",
+                        v4l2o_strerror(e));
+        }
+        if (b.length < d->frame_bytes) {
+            d->nbuf = i;
+            return fail(d, V4L2O_ERR_FORMAT, err, errlen,
+                        "the driver's mmap buffer is smaller than a frame%s", NULL);
+        }
+        void *p = mmap(NULL, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, d->fd, b.m.offset);
+        if (p == MAP_FAILED) {
+            int e = errno;
+            d->nbuf = i;
+            return fail(d, errno_kind(e), err, errlen, "mmap of a buffer failed: %s",
+                        v4l2o_strerror(e));
+        }
+        d->buf[i].start = p;
+        d->buf[i].length = b.length;
+    }
+    d->nfresh = d->nbuf;
+    return V4L2O_OK;
+}
+
+v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, v4l2o_io io, uint32_t fourcc,
+                       uint32_t width, uint32_t height, uint32_t packed_bpl, double fps,
+                       int timeout_ms, char *err, size_t errlen)
 {
     memset(d, 0, sizeof *d);
     d->fd = -1;
@@ -107,10 +173,15 @@ v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, uint32_t fourcc, uint3
         return fail(d, V4L2O_ERR_NOT_OUTPUT, err, errlen,
                     "not a video output device (driver '%s' offers no VIDEO_OUTPUT)", d->driver);
     }
-    if (!(caps & V4L2_CAP_READWRITE))
+    if (io == V4L2O_IO_AUTO)
+        io = (caps & V4L2_CAP_READWRITE) ? V4L2O_IO_WRITE : V4L2O_IO_MMAP;
+    if (io == V4L2O_IO_WRITE && !(caps & V4L2_CAP_READWRITE))
         return fail(d, V4L2O_ERR_NOT_OUTPUT, err, errlen,
-                    "driver '%s' has no write() I/O (only streaming), which qvr does not use",
-                    d->driver);
+                    "driver '%s' has no write() I/O (use --io mmap)", d->driver);
+    if (io == V4L2O_IO_MMAP && !(caps & V4L2_CAP_STREAMING))
+        return fail(d, V4L2O_ERR_NOT_OUTPUT, err, errlen,
+                    "driver '%s' has no streaming I/O (use --io write)", d->driver);
+    d->io = io;
 
     /* A v4l2loopback device that already has a negotiated format is being written by another
      * program (or keeps the format of an earlier one); say so rather than mixing two streams. */
@@ -165,13 +236,17 @@ v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, uint32_t fourcc, uint3
     d->height = height;
     d->bytesperline = bpl;
     d->frame_bytes = (size_t)bpl * height;
-    if (bpl != packed_bpl) {
+    if (bpl != packed_bpl && io == V4L2O_IO_WRITE) {
         d->padded = calloc(1, d->frame_bytes);
         if (!d->padded)
             return fail(d, V4L2O_ERR_IO, err, errlen, "out of memory%s", NULL);
     }
 
-    if (loopback) {
+    if (io == V4L2O_IO_MMAP) {
+        v4l2o_error e = setup_mmap(d, err, errlen);
+        if (e != V4L2O_OK)
+            return e;
+    } else if (loopback) {
         /* v4l2loopback 0.12.7 counts an opener as its writer only after VIDIOC_STREAMON on the
          * output queue, even on the write() path; without it, an exclusive_caps=1 device stays
          * neither output nor capture after we close, until the module is reloaded. Its
@@ -202,6 +277,81 @@ static long ms_since(const struct timespec *t0)
     return (long)(t.tv_sec - t0->tv_sec) * 1000 + (t.tv_nsec - t0->tv_nsec) / 1000000;
 }
 
+/* Copies a packed frame into a buffer of bytesperline rows (padding zeroed). */
+static void pack_rows(const v4l2o_device *d, uint8_t *dst, const uint8_t *frame,
+                      uint32_t packed_bpl)
+{
+    if (d->bytesperline == packed_bpl) {
+        memcpy(dst, frame, d->frame_bytes);
+        return;
+    }
+    for (uint32_t y = 0; y < d->height; y++) {
+        memcpy(dst + (size_t)y * d->bytesperline, frame + (size_t)y * packed_bpl, packed_bpl);
+        memset(dst + (size_t)y * d->bytesperline + packed_bpl, 0, d->bytesperline - packed_bpl);
+    }
+}
+
+/* mmap streaming: take a never-used buffer or DQBUF one the driver is done with (waiting with
+ * poll at most timeout_ms), fill it, QBUF it; STREAMON after the first. */
+static v4l2o_error write_frame_mmap(v4l2o_device *d, const uint8_t *frame, uint32_t packed_bpl,
+                                    char *err, size_t errlen)
+{
+    struct v4l2_buffer b;
+    memset(&b, 0, sizeof b);
+    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    b.memory = V4L2_MEMORY_MMAP;
+    if (d->nfresh > 0) {
+        b.index = d->nbuf - d->nfresh;
+        d->nfresh--;
+    } else {
+        struct timespec t0;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        for (;;) {
+            if (xioctl(d->fd, VIDIOC_DQBUF, &b) == 0)
+                break;
+            int e = errno;
+            if (e != EAGAIN) {
+                snprintf(err, errlen, "%s: VIDIOC_DQBUF failed: %s", d->path, v4l2o_strerror(e));
+                return errno_kind(e);
+            }
+            long left = d->timeout_ms - ms_since(&t0);
+            if (left <= 0) {
+                snprintf(err, errlen, "%s: the device returned no buffer for %d ms; giving up",
+                         d->path, d->timeout_ms);
+                return V4L2O_ERR_TIMEOUT;
+            }
+            struct pollfd p = {.fd = d->fd, .events = POLLOUT};
+            int pr = poll(&p, 1, (int)(left < 50 ? left : 50));
+            if (pr > 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL)) && !(p.revents & POLLOUT)) {
+                snprintf(err, errlen, "%s: %s", d->path, v4l2o_strerror(ENODEV));
+                return V4L2O_ERR_GONE;
+            }
+        }
+        if (b.index >= d->nbuf) {
+            snprintf(err, errlen, "%s: the driver returned an unknown buffer", d->path);
+            return V4L2O_ERR_IO;
+        }
+    }
+    pack_rows(d, d->buf[b.index].start, frame, packed_bpl);
+    b.bytesused = (uint32_t)d->frame_bytes;
+    b.field = V4L2_FIELD_NONE;
+    if (xioctl(d->fd, VIDIOC_QBUF, &b) != 0) {
+        int e = errno;
+        snprintf(err, errlen, "%s: VIDIOC_QBUF failed: %s", d->path, v4l2o_strerror(e));
+        return errno_kind(e);
+    }
+    if (!d->streaming) {
+        int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        if (xioctl(d->fd, VIDIOC_STREAMON, &type) != 0) {
+            int e = errno;
+            snprintf(err, errlen, "%s: VIDIOC_STREAMON failed: %s", d->path, v4l2o_strerror(e));
+            return errno_kind(e);
+        }
+        d->streaming = 1;
+    }
+    return V4L2O_OK;
+}
+
 v4l2o_error v4l2o_write_frame(v4l2o_device *d, const uint8_t *frame, uint32_t packed_bpl,
                               char *err, size_t errlen)
 {
@@ -209,6 +359,8 @@ v4l2o_error v4l2o_write_frame(v4l2o_device *d, const uint8_t *frame, uint32_t pa
         snprintf(err, errlen, "%s: device is not open", d->path);
         return V4L2O_ERR_IO;
     }
+    if (d->io == V4L2O_IO_MMAP)
+        return write_frame_mmap(d, frame, packed_bpl, err, errlen);
     const uint8_t *buf = frame;
     if (d->padded) {
         for (uint32_t y = 0; y < d->height; y++)
@@ -247,12 +399,21 @@ v4l2o_error v4l2o_write_frame(v4l2o_device *d, const uint8_t *frame, uint32_t pa
             continue;
         }
         snprintf(err, errlen, "%s: write failed: %s", d->path, v4l2o_strerror(e));
-        return (e == ENODEV || e == EIO || e == ENXIO) ? V4L2O_ERR_GONE : V4L2O_ERR_IO;
+        return errno_kind(e);
     }
 }
 
 void v4l2o_close(v4l2o_device *d)
 {
+    if (d->fd >= 0 && d->streaming) {
+        int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        (void)xioctl(d->fd, VIDIOC_STREAMOFF, &type);
+    }
+    for (unsigned i = 0; i < d->nbuf; i++)
+        if (d->buf[i].start)
+            munmap(d->buf[i].start, d->buf[i].length);
+    d->nbuf = 0;
+    d->streaming = 0;
     if (d->fd >= 0)
         close(d->fd);
     d->fd = -1;

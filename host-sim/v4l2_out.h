@@ -1,5 +1,7 @@
 /*
- * v4l2_out.h - a V4L2 video output device written with write(), through linux/videodev2.h.
+ * v4l2_out.h - a V4L2 video output device, through linux/videodev2.h: the write() path, or mmap
+ * streaming (REQBUFS/QBUF/DQBUF) for drivers whose write() is missing or broken (vivid on Linux
+ * 6.1: its vb2 write emulation queues buffers with a payload of 0, which vivid rejects).
  *
  * v4l2o_open: open (non-blocking), VIDIOC_QUERYCAP (the device must offer VIDEO_OUTPUT and the
  * read/write I/O method now), VIDIOC_S_FMT, then checks what the driver really accepted:
@@ -26,8 +28,21 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/** I/O method: auto = write() when the driver offers it, else mmap streaming. */
+typedef enum { V4L2O_IO_AUTO = 0, V4L2O_IO_WRITE, V4L2O_IO_MMAP } v4l2o_io;
+
+#define V4L2O_MAX_BUFFERS 4
+
 typedef struct {
     int fd;
+    v4l2o_io io;            /* the method in use (WRITE or MMAP) */
+    struct {
+        void *start;
+        size_t length;
+    } buf[V4L2O_MAX_BUFFERS]; /* mmap: the driver's buffers */
+    unsigned nbuf;          /* mmap: buffers mapped */
+    unsigned nfresh;        /* mmap: buffers never queued yet (used before any DQBUF) */
+    int streaming;          /* mmap: STREAMON done */
     char path[256];
     char driver[32];        /* VIDIOC_QUERYCAP driver name, e.g. "v4l2 loopback" */
     char card[64];          /* card label */
@@ -55,11 +70,15 @@ typedef enum {
  * packed_bpl (what the caller's frames use), sets the frame interval to 1/fps when fps > 0
  * (informational; ignored if the driver does not support it).
  */
-v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, uint32_t fourcc, uint32_t width,
-                       uint32_t height, uint32_t packed_bpl, double fps, int timeout_ms,
-                       char *err, size_t errlen);
+v4l2o_error v4l2o_open(v4l2o_device *d, const char *path, v4l2o_io io, uint32_t fourcc,
+                       uint32_t width, uint32_t height, uint32_t packed_bpl, double fps,
+                       int timeout_ms, char *err, size_t errlen);
 
-/** Writes one packed frame (height rows of packed_bpl bytes) as exactly frame_bytes bytes. */
+/** Parses an --io name (auto, write, mmap); 0, or -1. */
+int v4l2o_io_parse(const char *name, v4l2o_io *out);
+
+/** Writes one packed frame (height rows of packed_bpl bytes) as exactly frame_bytes bytes
+ *  (write(): one call of that length; mmap: a buffer with bytesused = frame_bytes). */
 v4l2o_error v4l2o_write_frame(v4l2o_device *d, const uint8_t *frame, uint32_t packed_bpl,
                               char *err, size_t errlen);
 

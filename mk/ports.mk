@@ -33,6 +33,8 @@ TCC_cortex-m3  := arm-none-eabi-gcc
 TCC_cortex-m0  := arm-none-eabi-gcc
 TCC_rv32imc    := riscv64-unknown-elf-gcc
 
+# The x86-64 build is the host's: under SAN=1 it runs with ASan and UBSan like the rest of the suite.
+TARCH_x86-64     := $(SANFLAGS)
 TARCH_cortex-m4f := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 TARCH_cortex-m3  := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 TARCH_cortex-m0  := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft
@@ -95,7 +97,12 @@ CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
-ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS)
+# u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
+# than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
+CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
+ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS) tf16-8
+# The runs of make test-targets, CONFIG:VOLUME each.
+TARGET_RUNS := $(foreach v,$(VOLSETS),default:$(v)) tf16-8:ml41u16
 TOPT_DEFAULT := -O2
 # Target builds are quiet (there are hundreds of them); V=1 shows the commands.
 PORT_Q := $(if $(filter 1,$(V)),,@)
@@ -195,8 +202,13 @@ endif
 port_run_env = $(foreach t,$(PORT_TARGETS),TRUN_$(subst -,_,$(t))='$(TRUN_$(t))' TKIND_$(subst -,_,$(t))=$(TKIND_$(t)))
 
 # ---- make test-targets ----------------------------------------------------------------------
-test-targets: targets $(TGT_TOOLS)/framecmp
-	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/run.sh $(TGT) default $(TGT_TOOLS)/framecmp "$(PORT_TARGETS)" "$(VOLSETS)"
+TARGET_RUN_IMAGES := $(foreach t,$(PORT_TARGETS),$(foreach r,$(TARGET_RUNS),$(TGT)/$(t)/$(firstword $(subst :, ,$(r)))/qvr_test_$(lastword $(subst :, ,$(r))).elf))
+test-targets: $(TARGET_RUN_IMAGES) $(TGT_TOOLS)/framecmp $(TGT)/port_template.o
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/run.sh $(TGT) "$(TARGET_RUNS)" $(TGT_TOOLS)/framecmp "$(PORT_TARGETS)"
+# The copyable template port must keep compiling against port.h.
+$(TGT)/port_template.o: port/port_template.c port/port.h
+	@mkdir -p $(@D)
+	arm-none-eabi-gcc -std=c11 -mcpu=cortex-m4 -mthumb -Wall -Wextra -Werror -Iport -c $< -o $@
 TEST_TARGETS += test-targets
 
 # ---- make test-integer-only -----------------------------------------------------------------
@@ -225,6 +237,10 @@ MATRIX_FW_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(MATRIX_CONFIGS),
 test-matrix: $(MATRIX_LIBS) $(MATRIX_HOST_IMAGES) $(MATRIX_FW_IMAGES)
 	@sh tests/targets/matrix.sh $(TGT) "$(MATRIX_CONFIGS)" "$(VOLSETS)" "$(PORT_TARGETS)"
 TEST_TARGETS += test-matrix
+
+# CI builds everything with -j2 before the (serial) test run: add the port builds to test-build.
+test-build: targets $(TARGET_RUN_IMAGES) $(TGT)/port_template.o $(TGT_TOOLS)/framecmp $(MATRIX_LIBS) $(MATRIX_HOST_IMAGES) $(MATRIX_FW_IMAGES) \
+            $(TCORE_OBJS_cortex-m0_os-full) $(INTONLY_X86_OBJS) $(INTONLY_A64_OBJS)
 
 # ---- make size ------------------------------------------------------------------------------
 SIZE_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(SIZE_CONFIGS),$(TIMAGES_$(t)_$(c))))

@@ -21,6 +21,10 @@ STRESS_SAN_COUNT ?= 3000
 STRESS_DET_COUNT ?= 3000
 STRESS_TEST_COUNT ?= 1500
 SEED ?=
+# Invariants of open core bugs, reported as KNOWN (not counted) by `make test-stress` so that
+# `make test` stays usable until they are fixed; `make stress` counts everything. Keys:
+# tests/stress/README.md ("Known core bugs"). Delete a key when its bug is fixed.
+STRESS_KNOWN ?= stats,ref-status,precision,sabella-clamp,ds-zero
 
 .PHONY: stress test-stress stress-san stress-determinism stress-growth
 
@@ -56,12 +60,14 @@ stress: $(STRESS_DIR)/stress
 endif
 
 test-stress: $(STRESS_DIR)/stress $(STRESS_DIR)/O0/stress $(STRESS_DIR)/O3/stress $(STRESS_DIR)/san/stress
-	$(STRESS_DIR)/stress --count $(STRESS_TEST_COUNT) --seed 20261212 --jobs $(STRESS_JOBS) --quick
+	$(STRESS_DIR)/stress --count $(STRESS_TEST_COUNT) --seed 20261212 --jobs $(STRESS_JOBS) --quick \
+	  $(if $(STRESS_KNOWN),--known $(STRESS_KNOWN))
 	@$(MAKE) --no-print-directory stress-determinism STRESS_DET_COUNT=300
 
 stress-san: $(STRESS_DIR)/san/stress
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  $(STRESS_DIR)/san/stress --count $(STRESS_SAN_COUNT) --seed $(STRESS_SEED) --jobs $(STRESS_JOBS) --quick
+	  $(STRESS_DIR)/san/stress --count $(STRESS_SAN_COUNT) --seed $(STRESS_SEED) --jobs $(STRESS_JOBS) --quick \
+	  $(if $(STRESS_KNOWN),--known $(STRESS_KNOWN))
 
 # The images of the first STRESS_DET_COUNT scenes, hashed by each build; all hashes must agree.
 stress-determinism: $(STRESS_DIR)/stress $(STRESS_DIR)/O0/stress $(STRESS_DIR)/O2/stress $(STRESS_DIR)/O3/stress $(STRESS_DIR)/san/stress

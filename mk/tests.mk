@@ -11,7 +11,7 @@
 TEST_DIR    := $(BUILD)/tests
 TEST_CFLAGS := $(HOST_CFLAGS) -Itests
 TEST_LIBS   := -lcmocka -lm
-TEST_HDRS   := tests/test_common.h $(wildcard src/*.h) $(wildcard host-sim/*.h)
+TEST_HDRS   := mk/tests.mk tests/test_common.h $(wildcard src/*.h) $(wildcard host-sim/*.h)
 # Real data (never committed): fetched by tests/data/fetch-brainsmall.sh, shared by build and
 # build-san (it is data, not a build product).
 TEST_DATA   := build/data
@@ -31,7 +31,7 @@ TEST_UNIT_DEPS :=
 # m0_* wrappers, and the core is built a second time the same way with its qvr_* symbols renamed
 # m0_qvr_* (and ASan's __odr_asan.qvr_* markers alike), so one program can require bit-identical results from both paths.
 # Known core bugs, shown as SKIPPED with a message until the lead fixes them (then delete).
-FIXED_CORE_DEFS := -DQVR_TEST_KNOWN_BUG_Q16_ROUND -DQVR_TEST_KNOWN_BUG_EXP_MONOTONIC
+FIXED_CORE_DEFS :=
 ifneq ($(strip $(CORE_SRCS)),)
 FIXED_CORE_DEFS += -DQVR_TEST_HAVE_CORE -DQVR_TEST_HAVE_M0_CORE
 FIXED_CORE_LIBS := $(CORE_LIB) $(TEST_DIR)/libqvr_m0.a
@@ -66,7 +66,7 @@ HAVE_QVR_RENDER := $(shell grep -l '^qvr_status qvr_render.qvr_context' $(CORE_S
 ifneq ($(strip $(HAVE_QVR_RENDER)),)
 # Known core bugs (reported to the lead), shown as "KNOWN CORE BUG" without failing; delete a
 # define once its bug is fixed, and the test enforces its tolerance again.
-COMPOSITE_KNOWN_BUGS := -DQVR_TEST_KNOWN_BUG_SABELLA_RHO -DQVR_TEST_KNOWN_BUG_CELL_LOW_DENSITY
+COMPOSITE_KNOWN_BUGS :=
 $(TEST_DIR)/test_composite: tests/test_composite.c tests/test_render_util.h $(CORE_LIB) $(TEST_HDRS) | $(TEST_DIR)
 	$(CC) $(TEST_CFLAGS) $(COMPOSITE_KNOWN_BUGS) $< $(CORE_LIB) $(HOST_LDFLAGS) $(TEST_LIBS) -o $@
 TEST_UNIT_BINS += $(TEST_DIR)/test_composite
@@ -130,3 +130,8 @@ test-unit: $(TEST_UNIT_BINS) $(TEST_UNIT_DEPS)
 	@echo "test-unit: passed ($(notdir $(TEST_UNIT_BINS)) $(TEST_UNIT_DEPS))"
 
 TEST_TARGETS += test-unit
+
+# The list of test targets (for .ci/run, which runs and times them one by one).
+.PHONY: print-test-targets
+print-test-targets:
+	@echo $(TEST_TARGETS)

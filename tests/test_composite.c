@@ -337,14 +337,16 @@ static void ramp_closed_form(const void *sp, const double o[3], const double d[3
  *    0.4, sigma'' = (alpha' / (1 - alpha))^2 <= (0.38/255/0.6)^2 = 6.2e-6 per value^2, so
  *    linear interpolation between integer values is off by at most sigma''/8 = 7.7e-7 per unit
  *    distance: over 32 units tau moves by 2.5e-5, 1.6 LSB16.
- *  - step discretisation (uniform scheme, midpoint rule on sigma(f(s))): error L h^2/24
- *    max|d^2 sigma/ds^2| with f changing by 7 per unit distance: sigma_ss = 49 sigma'' =
- *    3e-4, h = 1: 32/24 * 3e-4 = 4e-4 in tau... bounded by 4e-4 * 65535 = 26 LSB16 at most,
- *    in practice the curvature is smaller at low alpha. The cell scheme integrates the linear
- *    interpolant analytically (error only from its tables).
- * Measured figures are printed; the bounds below are the estimates above with margin. */
+ *  - step discretisation (uniform scheme, midpoint rule on sigma(f(s))): the local error is
+ *    h^2/24 * d^2 sigma/ds^2 per unit length, with f changing by 7 per unit distance:
+ *    sigma_ss = 49 sigma'' <= 49 * (0.38/255)^2 / (1 - alpha)^2, 1.1e-4 where the light comes
+ *    from (alpha ~ 0.02-0.1 near the entry, T ~ 1) and 3e-4 at the far end (T small there).
+ *    Weighted by the transmittance (int T ds < 8 unit distances on these rays), h = 1 gives
+ *    < 8 * 1.1e-4 / 24 = 3.7e-5 in tau, 2.4 LSB16.
+ * The cell scheme integrates the linear interpolant analytically (error only from its tables).
+ * Bounds: the estimates above plus the 3 LSB16 of the box, rounded up. */
+#define RAMP_TOL_UNIFORM_LSB16 8.0
 #define RAMP_TOL_CELL_LSB16 8.0
-#define RAMP_TOL_UNIFORM_LSB16 30.0
 
 static void test_linear_ramp(void **state)
 {
@@ -478,11 +480,9 @@ static void test_gaussian_blob(void **state)
                      schemes[si].name);
             double tol = schemes[si].integ == QVR_INTEGRATE_CELL || schemes[si].step == 1.0
                              ? BLOB_TOL_CELL_LSB16 : 100.0;
-            /* Found failing (reported): the cell scheme loses relative precision at low
-             * density (its integral tables hold 2^-(28 - log2 entries) per entry, so dS and the
-             * colour ratio dK/dS have few significant bits for faint segments): pixel (21,11)
-             * green 35 LSB16 off, mirror pixels differ (px 20: alpha 50, px 44: 66; 58.3
-             * expected). */
+            /* History: this found the cell scheme losing relative precision at low density
+             * (32-bit integral tables: faint segments off by 35 LSB16, mirror pixels
+             * differing); fixed in the core with 64-bit pre-integration tables. */
             expect_within_known(what, r, tol,
                                 KNOWN_BUG_CELL_LOW_DENSITY && schemes[si].integ == QVR_INTEGRATE_CELL);
             free(img);
@@ -536,9 +536,8 @@ static void test_sabella_box(void **state)
             /* Tolerance: as for the box (constant field), plus rho^gamma: computed by the core
              * from a table per voxel value, UQ1.15 or finer: 2^-16 relative error of g moves
              * B by < 2^-16 * B: 1 LSB16.
-             * Found failing (reported): src/qvr_tf.c qvr__build_sabella takes rho = i / 256
-             * for u8 (n = entries - 1 = 256) instead of f / f_max = i / 255 (qvr.h), so g is
-             * 0.4% low (gamma 1) and e.g. B is 190 LSB16 off for gamma 2, tau 0.2. */
+             * History: this found qvr__build_sabella taking rho = i / 256 for u8 instead of
+             * f / f_max = i / 255 (g 0.4% low; B 190 LSB16 off at gamma 2, tau 0.2); fixed. */
             expect_within_known(what, r, BOX_TOL_LSB16 + 1, KNOWN_BUG_SABELLA_RHO);
             free(img);
         }

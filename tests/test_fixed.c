@@ -306,11 +306,10 @@ static void test_q16_conversions(void **state)
     }
 }
 
-/* q16_round(INT32_MIN) = -32768 exactly. Found failing: qvr_fixed.h's qvr__q16_round computes
- * (int64_t)-x, and -x overflows int32 for x = INT32_MIN (signed overflow: UB, UBSan reports it;
- * in practice it returns +32768). The fix is -(int64_t)x. Until the core is fixed, the Makefile
- * defines QVR_TEST_KNOWN_BUG_Q16_ROUND and the test reports itself SKIPPED (visible in every
- * run) so that `make test` stays usable for everyone; remove the define once fixed. */
+/* q16_round(INT32_MIN) = -32768 exactly. History: this found qvr__q16_round computing
+ * (int64_t)-x, where -x overflows int32 for x = INT32_MIN (UB; in practice +32768); fixed in
+ * the core (-(int64_t)x). QVR_TEST_KNOWN_BUG_Q16_ROUND (a define in mk/tests.mk) would turn it
+ * into a visible SKIP again, should a regression need reporting without blocking `make test`. */
 static void test_q16_round_int32_min(void **state)
 {
     (void)state;
@@ -407,9 +406,9 @@ static void test_exp_neg_uq26(void **state)
     printf("    exp_neg_uq26: max error %.3f LSB of 2^-31 at x = %#x (documented bound %g)\n",
            max_err, worst, (double)QVR_EXP_MAX_ERR_LSB);
     /* Monotonic (documented: non-increasing). Transmittance that grows with depth would make
-     * a thicker slab look more transparent. Found failing at the table knots (the polynomial
-     * from knot k-1 truncates below the rounded entry k); QVR_TEST_KNOWN_BUG_EXP_MONOTONIC
-     * reports it without failing until the core is fixed (then delete the define). */
+     * a thicker slab look more transparent. History: this found 1-LSB rises at 154 table knots
+     * (the polynomial from knot k-1 truncated below the rounded entry k); fixed in the core.
+     * QVR_TEST_KNOWN_BUG_EXP_MONOTONIC would report it without failing. */
     if (n_increase) {
         printf("    %s: exp_neg_uq26 increases at %lu of the inputs tried\n",
 #ifdef QVR_TEST_KNOWN_BUG_EXP_MONOTONIC

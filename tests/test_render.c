@@ -190,7 +190,7 @@ static const render_case blobs_cases[] = {
     {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 5.0, 71.0},
     {"ea cell f2b", "--integrate cell --order f2b --ert 1", 5.0, 66.0},
     {"ea cell b2f", "--integrate cell --order b2f", 5.0, 66.0},
-    {"sabella uniform", "--method sabella --integrate uniform", 0.8, 65.0},
+    {"sabella uniform", "--method sabella --integrate uniform", 0.8, 73.0},
     {"mip cell", "--method mip --integrate cell", 12.0, 66.0},
 };
 

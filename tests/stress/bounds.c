@@ -15,7 +15,8 @@
  *          lin_dev of the field. Optical-depth error delta <= L * omega_sigma(df); colour error
  *          <= omega_c(df) + 4 delta.
  *   table  the core's TF tables (knots 1 value apart for u8, 16 for u16, linear between) against
- *          the exact TF of qvr.h: L * sigma error and the colour error, measured on the data range.
+ *          the exact TF of qvr.h: L * sigma error and the colour error, measured on the data range;
+ *          plus the per-step opacity table's interpolation (uniform scheme).
  *   geom   the ray's chord length can change by dlen when the ray moves by the core's
  *          position error (stress_pixel_ray): sigma_max * dlen.
  */
@@ -148,6 +149,7 @@ static void table_errors(stress_bounds *b, const stress_scene *s)
     double mg_alp = stress_omega(b, b->alp, knot / 16) + step_alp / 16;
     double mg_col = step_col / 16;
     for (int c = 0; c < 3; c++) mg_col = fmax(mg_col, stress_omega(b, b->col[c], knot / 16) + step_col / 16);
+    b->knot_sigma_step = step_sig;
     b->table_sigma_err = e_sig + mg_sig;
     b->table_col_err = e_col + mg_col;
     b->table_alp_err = e_alp + mg_alp;
@@ -254,6 +256,12 @@ void stress_bounds_init(stress_bounds *b, const stress_scene *s)
     uint64_t num = (uint64_t)(uint32_t)s->cfg.step << 16;
     uint64_t ds_raw = num / unit;
     b->ds_rel_err = (num % unit) ? 1.0 / (double)(ds_raw ? ds_raw : 1) : 0.0;
+    /* full uniform steps take their opacity from a per-step table alpha_k = 1 - exp(-sigma_k h),
+     * linear between knots (qvr_render.c, qvr_raycast.c): 1 - e^-x is concave with |g''| <= 1,
+     * so the lerp is within (h dsigma)^2 / 8 of 1 - exp(-h lerp(sigma)) per step, n = L/h steps:
+     * L h dsigma^2 / 8 */
+    b->alpha_lerp_err = s->cfg.integration == QVR_INTEGRATE_UNIFORM && s->cfg.method != QVR_METHOD_MIP
+                      ? h_ud * b->knot_sigma_step * b->knot_sigma_step / 8 : 0.0;
 }
 
 void stress_bounds_free(stress_bounds *b)
@@ -310,9 +318,8 @@ static void stress_arith(const stress_scene *s, const stress_bounds *b, const st
         dtau = n * (1.0 / 67108864) + n * b->sigma_max / 65536.0;
         /* the integral tables (qvr_tf.c) hold int sigma in UQ(4+Lg).(28-Lg), Lg = log2 of the
          * table intervals (8 for u8, 12 for u16); two lookups are off by <= 1.5 LSB each, and
-         * the mean dS/du divides by du >= 1/8 table interval: sigma off by <= 3 * 8 LSB */
-        double lg = s->vol.type == QVR_VOXEL_U8 ? 8 : QVR_TF16_LOG2;
-        dtau += L * 24.0 * pow(2.0, lg - 28);
+         * the mean dS/du divides by du >= 1/8 table interval: sigma off by <= 3 * 8 LSB (of 2^-28) */
+        dtau += L * 24.0 / 268435456.0;   /* integrals UQ36.28 */
     } else {
         double smin = fmin(s->vol.spacing[0], fmin(s->vol.spacing[1], s->vol.spacing[2])) / 65536.0;
         double h_ud = (s->cfg.step / 65536.0) * smin / stress_unit_world(&s->vol, &s->cfg);
@@ -362,7 +369,7 @@ stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
         }
         ta = tc = t.disc + t.table + t.geom;
     } else {
-        double delta = L * b->om_sig_disc, dtab = L * b->table_sigma_err;
+        double delta = L * b->om_sig_disc, dtab = L * (b->table_sigma_err + b->alpha_lerp_err);
         double dg = b->sigma_max * ray->dlen_ud;
         ta = delta + dtab + dg;
         if (s->cfg.method == QVR_METHOD_SABELLA) {

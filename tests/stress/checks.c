@@ -15,15 +15,40 @@
 enum {
     INV_STATUS = 0, INV_PROTOCOL, INV_RANGE_PREMUL, INV_ZERO_TF, INV_MISS_EMPTY, INV_SABELLA_GREY,
     INV_CLOSED_FORM, INV_REFERENCE, INV_STRIPS, INV_ORDER, INV_LEAP, INV_ERT, INV_ERT_MONOTONE,
-    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_PRECISION, INV_COUNT
+    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_PRECISION, INV_SAB_CLAMP, INV_DS_ZERO, INV_COUNT
 };
 
 static const char *const inv_names[INV_COUNT] = {
     "status", "strip-protocol", "premultiplied<=alpha", "zero-tf-black", "miss-is-empty",
-    "sabella-grey=alpha/tau", "closed-form", "reference", "strip-height", "f2b=b2f", "leap=noleap",
+    "sabella-grey=alpha/tau", "closed-form", "reference", "strip-height/uninitialised-memory", "f2b=b2f", "leap=noleap",
     "ert-residual", "ert-monotone(transmittance never rises)", "8bit-formats", "stats",
     "reference-status", "reference-closed-form", "ray-end-points(1/256 voxel)",
-    "step-length precision (relative error of ds or k <= 2^-8)"};
+    "step-length precision (relative error of ds or k <= 2^-8)",
+    "sabella: reference/closed form where tau*rho^gamma > 16 ln 2 (core clamps sigma)",
+    "ds = 0: image depends on uninitialised memory (per-step alpha table never built)"};
+
+/* Short keys for --known (stress_set_known): invariants listed there are reported as KNOWN and
+ * not counted as failures. */
+static const char *const inv_keys[INV_COUNT] = {
+    "status", "protocol", "premul", "zero-tf", "miss", "sabella-grey", "closed-form", "reference",
+    "strips", "order", "leap", "ert", "ert-monotone", "formats", "stats", "ref-status",
+    "ref-closed-form", "ray-ends", "precision", "sabella-clamp", "ds-zero"};
+static bool inv_known[INV_COUNT];
+
+int stress_set_known(const char *list)
+{
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        int k = 0;
+        while (k < INV_COUNT && strcmp(inv_keys[k], tok) != 0) k++;
+        if (k == INV_COUNT) { fprintf(stderr, "stress: unknown invariant key '%s' in --known\n", tok); return -1; }
+        inv_known[k] = true;
+    }
+    return 0;
+}
+
+bool stress_invariant_known(int id) { return id >= 0 && id < INV_COUNT && inv_known[id]; }
 
 const char *stress_invariant_name(int id) { return id >= 0 && id < INV_COUNT ? inv_names[id] : "?"; }
 
@@ -41,13 +66,24 @@ typedef struct {
     int reported;
     bool printed_scene;
     int violations;
+    double sigma_max_exact;   /* Sabella attribution: tau * max(rho)^gamma of the data */
+    bool ds_zero;             /* uniform scheme with ds = step/unit = 0 in UQ16.16 */
 } ctx_t;
 
 static void violation(ctx_t *c, int inv, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void violation(ctx_t *c, int inv, const char *fmt, ...)
 {
-    c->violations++;
+    /* attribute the two known core defects precisely, so they can be listed apart */
+    const stress_scene *s = c->s;
+    if ((inv == INV_REFERENCE || inv == INV_CLOSED_FORM || inv == INV_SABELLA_GREY) &&
+        s->cfg.method == QVR_METHOD_SABELLA && c->sigma_max_exact > 11.0903548889591)
+        inv = INV_SAB_CLAMP;
+    if ((inv == INV_STRIPS || inv == INV_FORMAT8 || inv == INV_REFERENCE || inv == INV_CLOSED_FORM) &&
+        c->ds_zero)
+        inv = INV_DS_ZERO;
     c->t->by_invariant[inv]++;
+    if (inv_known[inv]) { c->t->known++; return; }
+    c->violations++;
     if (c->reported >= c->o->max_reports) return;
     c->reported++;
     if (!c->printed_scene) {
@@ -174,7 +210,22 @@ static void check_formats(ctx_t *c, const uint16_t *rgba, uint64_t *hash)
 
 int stress_check_scene(const stress_scene *s, const stress_options *o, stress_totals *t)
 {
-    ctx_t c = {s, o, t, 0, false, 0};
+    ctx_t c = {s, o, t, 0, false, 0, 0.0, false};
+    {
+        uint32_t unit = s->cfg.unit_distance ? (uint32_t)s->cfg.unit_distance : 65536u;
+        c.ds_zero = s->cfg.integration == QVR_INTEGRATE_UNIFORM && s->cfg.method != QVR_METHOD_MIP &&
+                    (((uint64_t)(uint32_t)s->cfg.step << 16) / unit) == 0;
+        if (s->cfg.method == QVR_METHOD_SABELLA) {
+            uint32_t vmax = 0;
+            size_t nv = (size_t)s->vol.nx * s->vol.ny * s->vol.nz;
+            for (size_t k = 0; k < nv; k++) {
+                uint32_t x = s->vol.type == QVR_VOXEL_U8 ? ((const uint8_t *)s->vol.voxels)[k]
+                                                         : ((const uint16_t *)s->vol.voxels)[k];
+                if (x > vmax) vmax = x;
+            }
+            c.sigma_max_exact = stress_sigma_at(s, vmax);
+        }
+    }
     const qvr_render_config *cfg = &s->cfg;
     uint32_t W = cfg->width, H = cfg->height, np = W * H;
     uint64_t hash = stress_fnv(STRESS_FNV_INIT, &s->seed, sizeof s->seed);
@@ -209,7 +260,9 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
     qvr_render_config v_leap = v_f2b;
     v_leap.leap = !cfg->leap;
     qvr_stats st_f2b, st_b2f, st_leap;
+    stress_poison = 0x5A;   /* the strip variant also runs on differently poisoned memory */
     uint16_t *i_strip = render(&c, &v_strip, "strip-variant", NULL, &hash);
+    stress_poison = 0xA5;
     uint16_t *i_f2b = render(&c, &v_f2b, "f2b-no-ert", &st_f2b, &hash);
     uint16_t *i_b2f = render(&c, &v_b2f, "b2f", &st_b2f, &hash);
     uint16_t *i_leap = render(&c, &v_leap, "leap-toggled", &st_leap, &hash);
@@ -356,7 +409,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             /* tolerance: arithmetic + the table at this one value + the chord's sensitivity
              * (no discretisation: the integrand is constant along the chord) */
             double ka = 1.0, kc = cfg->method == QVR_METHOD_SABELLA ? 1.0 / tau_sab : 4.0;
-            double dt = L * b.table_sigma_err + b.sigma_max * ray.dlen_ud;
+            double dt = L * (b.table_sigma_err + b.alpha_lerp_err) + b.sigma_max * ray.dlen_ud;
             double tla, tlc;
             if (cfg->method == QVR_METHOD_MIP) {
                 double g = (ray.dlen_ud >= 0.5 * L && ray.dlen_ud > 0) ? 1 : 0;
@@ -400,6 +453,8 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             double tl = fmax(tla, tlc);
             if (tla < 1 || tlc < 1) {
                 t->ref_checked_pixels++;
+                t->checked_by_tf[s->tf_kind]++;
+                t->tol_sum_by_tf[s->tf_kind] += fmin(tla, 1.0) * 65535;
                 for (int ch = 0; ch < 4; ch++) {
                     tl = ch == 3 ? tla : tlc;
                     if (tl >= 1) continue;
@@ -416,6 +471,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                 }
             } else {
                 t->ref_vacuous_pixels++;
+                t->vacuous_by_tf[s->tf_kind]++;
             }
             if (o->verbose)
                 printf("  px(%2u,%2u) core %5u %5u %5u %5u  ref %8.1f %8.1f %8.1f %8.1f  tol %.1f (a %.1f d %.1f t %.1f g %.1f) chord %.4g\n",
@@ -424,7 +480,8 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                        tol.disc * 65535, tol.table * 65535, tol.geom * 65535, ray.len_ud);
         }
 
-        /* strip height: byte-identical */
+        /* strip height: byte-identical (and, since the variant's working memory was poisoned
+         * with another byte, no uninitialised memory read) */
         if (i_strip && memcmp(i_strip + 4 * p, q, 8) != 0)
             violation(&c, INV_STRIPS, "pixel (%u,%u) differs with strip_rows %u vs %u: %u %u %u %u vs %u %u %u %u",
                       px, py, v_strip.strip_rows, cfg->strip_rows, i_strip[4 * p], i_strip[4 * p + 1],

@@ -97,7 +97,9 @@ int stress_growth(const char *dir, bool quick)
     FILE *md = fopen(path, "w");
     if (!dat || !md) { fprintf(stderr, "stress: cannot write into %s\n", dir); return 2; }
     static const uint32_t cells[] = {1, 4, 16, 64, 256, 1024, 2047};
-    static const qvr_q16 steps[] = {64, 1024, 8192, 65536, 262144};
+    /* 97 and 3001 raw: steps whose per-sample optical depth is not a whole number of UQ6.26
+     * LSB, so the floor in qvr__alpha shows its full bias (64, 1024, 8192: powers of two, exact) */
+    static const qvr_q16 steps[] = {64, 97, 1024, 3001, 8192, 65536, 262144};
     static const uint32_t alphas[] = {7, 66, 655, 6554, 32768, 58982, 65535};
     int nc = quick ? 4 : 7;
     fprintf(dat, "# scheme cells step samples alpha_per_unit tau_total max_err_lsb16 rms_err_lsb16 bound_lsb16\n");

@@ -69,6 +69,7 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--replay") && v) { if (!parse_u64(v, &replay)) return usage("--replay needs a seed"); have_replay = true; i++; }
         else if (!strcmp(a, "--ref-tol") && v) { o.ref_tolerance = strtod(v, NULL); if (!(o.ref_tolerance > 0)) return usage("--ref-tol needs a positive number"); i++; }
         else if (!strcmp(a, "--growth") && v) { growth_dir = v; i++; }
+        else if (!strcmp(a, "--known") && v) { if (stress_set_known(v)) return 2; i++; }
         else if (!strcmp(a, "--no-ref")) o.with_reference = false;
         else if (!strcmp(a, "--hash")) { o.hash_only = true; o.with_reference = false; }
         else if (!strcmp(a, "--no-special")) special = false;
@@ -141,6 +142,12 @@ int main(int argc, char **argv)
             total.ref_checked_pixels += t.ref_checked_pixels;
             total.ref_vacuous_pixels += t.ref_vacuous_pixels;
             total.violations += t.violations;
+            total.known += t.known;
+            for (int k = 0; k < TF_KIND_COUNT; k++) {
+                total.checked_by_tf[k] += t.checked_by_tf[k];
+                total.vacuous_by_tf[k] += t.vacuous_by_tf[k];
+                total.tol_sum_by_tf[k] += t.tol_sum_by_tf[k];
+            }
             for (int k = 0; k < 32; k++) total.by_invariant[k] += t.by_invariant[k];
             if (t.max_err_over_tol > total.max_err_over_tol) total.max_err_over_tol = t.max_err_over_tol;
             total.image_hash += t.image_hash;
@@ -168,9 +175,17 @@ int main(int argc, char **argv)
                "largest error/tolerance %.3f\n", total.ref_checked_pixels,
                100.0 * total.ref_checked_pixels / (total.pixels ? total.pixels : 1),
                total.ref_vacuous_pixels, total.max_err_over_tol);
+    if (o.with_reference)
+        for (int k = 0; k < TF_KIND_COUNT; k++)
+            if (total.checked_by_tf[k] + total.vacuous_by_tf[k])
+                printf("stress:   TF %-14s %7ld pixels compared (mean alpha tolerance %8.1f LSB16), %6ld vacuous\n",
+                       stress_tf_kind_name((stress_tf_kind)k), total.checked_by_tf[k],
+                       total.checked_by_tf[k] ? total.tol_sum_by_tf[k] / total.checked_by_tf[k] : 0.0,
+                       total.vacuous_by_tf[k]);
     for (int k = 0; k < 32; k++)
         if (total.by_invariant[k])
-            printf("stress:   %ld violation(s) of %s\n", total.by_invariant[k], stress_invariant_name(k));
+            printf("stress:   %ld violation(s) of %s%s\n", total.by_invariant[k], stress_invariant_name(k),
+                   stress_invariant_known(k) ? "  [KNOWN core bug: listed in --known, not counted]" : "");
     printf("stress: image hash %016llx\n", (unsigned long long)total.image_hash);
     long bad = total.violations + special_fail;
     printf("stress: %s: %ld scene violation(s), %d in the fixed tests\n", bad ? "FAIL" : "PASS",

@@ -36,6 +36,8 @@ static bool capture_sink(void *user, uint32_t y0, uint32_t rows, const void *pix
     return true;
 }
 
+unsigned char stress_poison = 0xA5;
+
 stress_core_result stress_render_core(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
                                       const qvr_camera *cam, const qvr_render_config *cfg,
                                       void *out)
@@ -55,6 +57,10 @@ stress_core_result stress_render_core(const qvr_volume *vol, const qvr_tf_point 
     void *mem = malloc(need);
     qvr_context *ctx = (qvr_context *)malloc(qvr_context_size());
     if (!mem || !ctx) { free(mem); free(ctx); res.status = QVR_ERR_MEM; return res; }
+    /* poisoned working memory and context: a core that reads memory it never wrote gives
+     * different images for different poisons (checks.c renders the strip variant with another) */
+    memset(mem, stress_poison, need);
+    memset(ctx, stress_poison ^ 0xFF, qvr_context_size());
     res.status = qvr_init(ctx, mem, need, vol, cfg);
     if (res.status == QVR_OK) res.status = qvr_set_tf(ctx, tf, tf_n);
     if (res.status == QVR_OK) {

@@ -64,6 +64,7 @@ typedef struct {
     char protocol_msg[160];
 } stress_core_result;
 
+extern unsigned char stress_poison;   /* fill byte of the core's working memory */
 stress_core_result stress_render_core(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
                                       const qvr_camera *cam, const qvr_render_config *cfg,
                                       void *out);
@@ -103,6 +104,8 @@ typedef struct {
     double df_disc;         /* value error of the scheme's samples (README: disc) */
     double om_sig_disc, om_col_disc, om_alp_disc; /* the moduli at df_disc */
     double ds_rel_err;      /* uniform: relative error of the per-sample length ds (UQ16.16) */
+    double knot_sigma_step; /* largest sigma difference between neighbouring table knots */
+    double alpha_lerp_err;  /* uniform: per unit length, the per-step opacity table's lerp error */
 } stress_bounds;
 
 void stress_bounds_init(stress_bounds *b, const stress_scene *s);
@@ -122,9 +125,11 @@ stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
 
 /* checks.c */
 typedef struct {
-    long scenes, pixels, ref_checked_pixels, ref_vacuous_pixels, violations;
+    long scenes, pixels, ref_checked_pixels, ref_vacuous_pixels, violations, known;
     long by_invariant[32];
     double max_err_over_tol;   /* largest error/tolerance ratio seen (<= 1 passes) */
+    long checked_by_tf[TF_KIND_COUNT], vacuous_by_tf[TF_KIND_COUNT]; /* reference coverage */
+    double tol_sum_by_tf[TF_KIND_COUNT];                             /* mean tolerance, LSB16 */
     uint64_t image_hash;       /* FNV-1a over all core images, for the determinism check */
     double ref_seconds, core_seconds;
 } stress_totals;
@@ -139,6 +144,8 @@ typedef struct {
 
 int stress_check_scene(const stress_scene *s, const stress_options *o, stress_totals *t);
 const char *stress_invariant_name(int id);
+int stress_set_known(const char *comma_separated_keys);
+bool stress_invariant_known(int id);
 
 /* special.c: the fixed tests (not random scenes). Each returns the number of violations. */
 int stress_test_api(bool verbose);

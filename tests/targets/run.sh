@@ -1,25 +1,29 @@
 #!/bin/sh
-# run.sh TGT CONFIG FRAMECMP "TARGETS" "VOLSETS" - the nine-target bit-exactness test.
+# run.sh TGT "RUNS" FRAMECMP "TARGETS" - the nine-target bit-exactness test.
+# RUNS: CONFIG:VOLUME pairs, e.g. "default:ml41 default:brain64 tf16-8:ml41u16": the test image of
+# that volume, built in that core configuration. Scenes of a non-default configuration are shown
+# as SCENE[CONFIG].
 # Runs the firmware test image of every volume on every target (hosted ones directly or through
 # qemu-user, bare-metal ones in qemu-system), then compares every frame with the x86-64 host's
 # (the native build of the same image). Prints one line per target and scene and a closing
 # "N passed, N failed"; exit status 1 if anything failed. Run commands come from mk/ports.mk in
 # TRUN_<target> (dashes as underscores); every run is wrapped in timeout $PORT_TIMEOUT.
 set -u
-TGT=$1 CFG=$2 FRAMECMP=$3 TARGETS=$4 VOLSETS=$5
+TGT=$1 RUNS=$2 FRAMECMP=$3 TARGETS=$4
 : "${PORT_TIMEOUT:=60}"
 ROOT=$(pwd)
-OUT=$TGT/run-$CFG
+OUT=$TGT/run
 rm -rf "$OUT"
 mkdir -p "$OUT"
 REF=x86-64
 
-# run_image TARGET VOLSET: runs it in $OUT/TARGET/VOLSET; console text in console.log, rc in rc.
+# run_image TARGET CONFIG VOLSET: runs it in $OUT/TARGET/CONFIG-VOLSET; console text in
+# console.log, exit status in rc.
 run_image() {
-    t=$1 v=$2
-    d=$OUT/$t/$v
+    t=$1 c=$2 v=$3
+    d=$OUT/$t/$c-$v
     mkdir -p "$d"
-    elf=$ROOT/$TGT/$t/$CFG/qvr_test_$v.elf
+    elf=$ROOT/$TGT/$t/$c/qvr_test_$v.elf
     var=TRUN_$(echo "$t" | tr - _)
     eval "cmd=\${$var}"
     # Semihosting console text arrives on QEMU's stderr, the RISC-V UART on stdout: merge both.
@@ -28,8 +32,8 @@ run_image() {
 }
 
 for t in $TARGETS; do
-    for v in $VOLSETS; do
-        run_image "$t" "$v"
+    for r in $RUNS; do
+        run_image "$t" "${r%%:*}" "${r#*:}"
     done
 done
 
@@ -39,21 +43,26 @@ report() { # STATUS TARGET SCENE TEXT
     if [ "$1" = PASS ]; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
 }
 
-for v in $VOLSETS; do
-    reflog=$OUT/$REF/$v/console.log
+for r in $RUNS; do
+    c=${r%%:*} v=${r#*:}
+    sfx=
+    [ "$c" = default ] || sfx="[$c]"
+    reflog=$OUT/$REF/$c-$v/console.log
     scenes=$(awk '$1 == "scene" { print $2 }' "$reflog")
     if [ -z "$scenes" ]; then
-        report FAIL "$REF" "$v" "host image printed no scenes (rc $(cat "$OUT/$REF/$v/rc")): $(tail -n 1 "$reflog")"
+        report FAIL "$REF" "$v$sfx" "host image printed no scenes (rc $(cat "$OUT/$REF/$c-$v/rc")): $(tail -n 1 "$reflog")"
         continue
     fi
     for t in $TARGETS; do
-        d=$OUT/$t/$v
+        d=$OUT/$t/$c-$v
         log=$d/console.log
         rc=$(cat "$d/rc")
         endian=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^endian=/) { sub(/endian=/, "", $i); print $i } }' "$log")
-        for s in $scenes; do
-            refline=$(awk -v s="$s" '$1 == "scene" && $2 == s' "$reflog")
-            line=$(awk -v s="$s" '$1 == "scene" && $2 == s' "$log")
+        for s0 in $scenes; do
+            s=$s0
+            refline=$(awk -v s="$s0" '$1 == "scene" && $2 == s' "$reflog")
+            line=$(awk -v s="$s0" '$1 == "scene" && $2 == s' "$log")
+            s=$s0$sfx
             set -- $refline
             w=$3 h=$4 bpp=$5 refstatus=$6
             if [ "$refstatus" != ok ]; then
@@ -83,7 +92,7 @@ for v in $VOLSETS; do
             hash=${7#hash=}
             swap=
             [ "$endian" = big ] && swap=--swap16
-            res=$("$FRAMECMP" --ref "$OUT/$REF/$v/$s.raw" --got "$d/$s.raw" --width "$w" --height "$h" --bpp "$bpp" $swap --hash "$hash")
+            res=$("$FRAMECMP" --ref "$OUT/$REF/$c-$v/$s0.raw" --got "$d/$s0.raw" --width "$w" --height "$h" --bpp "$bpp" $swap --hash "$hash")
             if [ $? -eq 0 ]; then
                 report PASS "$t" "$s" "${w}x${h}x${bpp} identical to x86-64, hash $hash"
             else
@@ -91,7 +100,7 @@ for v in $VOLSETS; do
             fi
         done
         if [ "$rc" != 0 ] && ! grep -q '^done .* errors=0$' "$log"; then
-            report FAIL "$t" "$v-image" "image exit status $rc; last console line: $(tail -n 1 "$log" | tr -d '\r')"
+            report FAIL "$t" "$v-image$sfx" "image exit status $rc; last console line: $(tail -n 1 "$log" | tr -d '\r')"
         fi
     done
 done

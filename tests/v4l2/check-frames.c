@@ -12,9 +12,11 @@
  *  - every captured frame equals, byte for byte, one of the host frames (the index is found by
  *    comparing with all of them; the host frames are checked to be pairwise distinct first, so the
  *    index is unambiguous);
- *  - the indices go forward: each next frame is 1 to PERIOD/2 frames after the previous one
- *    (mod PERIOD). A reader may miss frames when it starts late or is slow (so gaps are allowed;
- *    this is not a timing assertion), but a repeated, reordered or stale frame fails.
+ *  - the indices never go backwards: each next frame is 0 to PERIOD/2 frames after the previous
+ *    one (mod PERIOD). A reader may miss frames when it starts late or is slow, and ffmpeg has
+ *    been seen to deliver one frame twice right after it starts (17, 19, 19, 20, ...), so gaps
+ *    and repeats are allowed and counted (this is not a timing assertion); a frame older than
+ *    its predecessor fails.
  * Prints one line: what was checked, or the first problem. Exit 0 pass, 1 fail, 2 usage.
  */
 #include <stdio.h>
@@ -95,7 +97,7 @@ int main(int argc, char **argv)
         printf("FAIL %s: %ld frames captured, at least %ld expected\n", cap_path, n, min_frames);
         return 1;
     }
-    long prev = -1, first = -1, gaps = 0;
+    long prev = -1, first = -1, gaps = 0, repeats = 0;
     for (long i = 0; i < n; i++) {
         const unsigned char *fr = cap + (size_t)i * (size_t)fb;
         long idx = -1;
@@ -120,19 +122,28 @@ int main(int argc, char **argv)
         }
         if (prev >= 0) {
             long step = (idx - prev + period) % period;
-            if (step < 1 || step > period / 2) {
+            if (step > period / 2) {
                 printf("FAIL %s: captured frame %ld is host frame %ld after host frame %ld "
-                       "(repeated or out of order)\n", cap_path, i, idx, prev);
+                       "(out of order)\n", cap_path, i, idx, prev);
                 return 1;
             }
-            gaps += step - 1;
+            if (step == 0)
+                repeats++;
+            else
+                gaps += step - 1;
         } else {
             first = idx;
         }
         prev = idx;
     }
+    if (n > 1 && repeats == n - 1) {
+        printf("FAIL %s: all %ld captured frames are host frame %ld: the stream did not advance\n",
+               cap_path, n, first);
+        return 1;
+    }
     printf("ok   %s: %ld frames of %ld bytes, each byte-identical to host frames %ld..%ld "
-           "(mod %ld), %ld skipped by the reader\n", cap_path, n, fb, first, prev, period, gaps);
+           "(mod %ld), %ld skipped, %ld repeated by the reader\n", cap_path, n, fb, first, prev,
+           period, gaps, repeats);
     free(cap);
     for (long u = 0; u < period; u++)
         free(ref[u]);

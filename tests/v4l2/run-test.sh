@@ -6,7 +6,9 @@
 #     format: `WRITER --dump-dir DIR --pix FMT --size WxH --frames PERIOD`;
 #  3. boots the guest (run-guest.sh), which runs guest-main.sh: for exclusive_caps=1 and 0 and each
 #     format, `WRITER --device /dev/video0 ...` streams while ffmpeg (-f v4l2), GStreamer
-#     (v4l2src) and v4l2-ctl (--stream-mmap) each capture NREAD frames; plus the error paths;
+#     (v4l2src) and v4l2-ctl (--stream-mmap) each capture NREAD frames; the same with
+#     --io mmap for ERRFMT; plus the error paths (busy, rmmod mid-stream, --frames) and, on the
+#     vivid test driver, not-an-output, EBUSY and a device unbound mid-stream;
 #  4. checks, on the host, every captured frame byte for byte against the host's frames
 #     (check-frames) and every status line against its expectation.
 # WRITER is the writer command without device options, e.g. "build/qvr stream --demo ml41
@@ -114,7 +116,7 @@ FPS='$FPS'
 NREAD='$NREAD'
 ERRFMT='$ERRFMT'
 GST_REGISTRY='$GST_REGISTRY'
-FORCE_RMMOD='${V4L2_FORCE_RMMOD-1}'
+FORCE_RMMOD='${V4L2_FORCE_RMMOD:-}'
 EOF
 echo "test-v4l2: booting the guest (TCG; formats: $FORMATS; exclusive_caps: $MODES; $NREAD frames per reader)"
 TB=$(date +%s)
@@ -167,6 +169,13 @@ for mode in $MODES; do
             out=$("$CHECK" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-after-rmmod-v4l2ctl.raw")
             echo "  after a refused rmmod: $out"
             case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
+            expect "writer-$tag-mmap" 0
+            for reader in v4l2ctl ffmpeg; do
+                expect "read-$tag-mmap-$reader" 0
+                out=$("$CHECK" "$REF/$fmt" "$fmt" "$PERIOD" "$fb" "$NREAD" "$RES/out/$tag-mmap-$reader.raw")
+                echo "  --io mmap: $out"
+                case $out in ok*) checked=$((checked + 1)); frames=$((frames + NREAD));; *) fails=$((fails + 1));; esac
+            done
         fi
     done
     case " $FORMATS " in *" $ERRFMT "*)
@@ -177,7 +186,7 @@ for mode in $MODES; do
     esac
     expect "rmmod-idle-exclusive_caps=$mode" 0
 done
-if [ -n "${V4L2_FORCE_RMMOD-1}" ]; then
+if [ -n "${V4L2_FORCE_RMMOD:-}" ]; then
     expect "rmmod-force" 0
     line=$(grep -e '^writer-after-force-rmmod ' "$RES/status" | tail -n 1)
     case $line in
@@ -188,6 +197,23 @@ if [ -n "${V4L2_FORCE_RMMOD-1}" ]; then
         fail "writer after rmmod -f did not report the device as gone (see $RES/log/writer-force-rmmod.log)"
     echo "  device removed mid-stream (rmmod -f), the writer said: $(tail -n 2 "$RES/log/writer-force-rmmod.log" | tr '\n' ' ')"
 fi
+
+# expect_msg NAME TEXT: NAME must have failed (non-zero) and said TEXT.
+expect_msg() {
+    expect "$1" nz
+    if grep -q "$2" "$RES/log/$1.log" 2>/dev/null; then
+        echo "  $1: $(grep "$2" "$RES/log/$1.log" | head -n 1)"
+    else
+        fail "$1: expected a message containing '$2' (see $RES/log/$1.log)"
+    fi
+}
+expect "modprobe-vivid" 0
+expect_msg vivid-not-output "not a video output device"
+expect_msg vivid-busy "busy"
+expect "vivid-streaming-before-unbind" 0
+expect "vivid-unbind" 0
+expect_msg vivid-gone "gone"
+echo "  vivid-gone summary: $(grep 'frames written' "$RES/log/vivid-gone.log" | head -n 1)"
 
 T=$(( $(date +%s) - T0 ))
 if [ $fails -ne 0 ]; then

@@ -46,6 +46,7 @@ int main(int argc, char **argv)
     const char *dev = NULL, *dump = NULL, *pixname = "yuyv";
     unsigned w = 64, h = 48, frames = 30, period = 30;
     double fps = 15;
+    v4l2o_io io = V4L2O_IO_AUTO;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!v) { fprintf(stderr, "test-writer: %s needs a value\n", a); return 2; }
@@ -56,6 +57,7 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--frames")) frames = (unsigned)strtoul(v, NULL, 10);
         else if (!strcmp(a, "--period")) period = (unsigned)strtoul(v, NULL, 10);
         else if (!strcmp(a, "--fps")) fps = strtod(v, NULL);
+        else if (!strcmp(a, "--io")) { if (v4l2o_io_parse(v, &io) != 0) return 2; }
         else if (!strcmp(a, "--late")) { /* qvr stream option; this writer never renders late */ }
         else { fprintf(stderr, "test-writer: unknown option %s\n", a); return 2; }
         i++;
@@ -94,7 +96,7 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     v4l2o_device d;
-    if (v4l2o_open(&d, dev, yuv_pix_fourcc(pix), w, h, bpl, fps, 2000, err, sizeof err) != V4L2O_OK) {
+    if (v4l2o_open(&d, dev, io, yuv_pix_fourcc(pix), w, h, bpl, fps, 2000, err, sizeof err) != V4L2O_OK) {
         fprintf(stderr, "test-writer: %s\n", err);
         return 1;
     }

@@ -185,17 +185,17 @@ static void v4l2_refuses_non_devices(void **state)
     (void)state;
     v4l2o_device d;
     char err[512];
-    assert_int_equal(v4l2o_open(&d, "/nonexistent/video9", 0, 64, 48, 128, 30, 100, err,
+    assert_int_equal(v4l2o_open(&d, "/nonexistent/video9", V4L2O_IO_AUTO, 0, 64, 48, 128, 30, 100, err,
                                 sizeof err), V4L2O_ERR_OPEN);
     assert_non_null(strstr(err, "no such device"));
-    assert_int_equal(v4l2o_open(&d, "/dev/null", 0, 64, 48, 128, 30, 100, err, sizeof err),
+    assert_int_equal(v4l2o_open(&d, "/dev/null", V4L2O_IO_AUTO, 0, 64, 48, 128, 30, 100, err, sizeof err),
                      V4L2O_ERR_NOT_OUTPUT);
     assert_non_null(strstr(err, "not a V4L2 device"));
     char tmpl[] = "/tmp/qvr-v4l2-test-XXXXXX";
     int fd = mkstemp(tmpl);
     assert_true(fd >= 0);
     close(fd);
-    assert_int_equal(v4l2o_open(&d, tmpl, 0, 64, 48, 128, 30, 100, err, sizeof err),
+    assert_int_equal(v4l2o_open(&d, tmpl, V4L2O_IO_AUTO, 0, 64, 48, 128, 30, 100, err, sizeof err),
                      V4L2O_ERR_NOT_OUTPUT);
     unlink(tmpl);
     assert_non_null(strstr(v4l2o_strerror(ENODEV), "gone"));

@@ -79,12 +79,12 @@ def plots(out, rows):
                 series.append((ren, base))
             panels.append(((w, h), series))
         png = os.path.join(out, 'plot-%s.png' % scene)
-        gp = ['set terminal pngcairo size %d,420 font ",9"' % (400 * len(panels)),
+        gp = ['set terminal pngcairo size %d,480 font ",9"' % (400 * len(panels)),
               "set output '%s.tmp'" % png,
               'set multiplot layout 1,%d title "%s: time per frame against RMSE vs qvr reference '
               '(8-bit LSB), lines: Pareto fronts"' % (len(panels), scene),
               'set logscale xy', 'set grid', 'set xlabel "time per frame (ms, median)"',
-              'set ylabel "RMSE (8-bit LSB)"', 'set key bottom left']
+              'set ylabel "RMSE (8-bit LSB)"', 'set key below horizontal maxrows 2']
         colours = {'qvr-raycast-uniform': '#0060c0', 'qvr-raycast-cell': '#00a060', 'qvr-mip-uniform': '#8040c0',
                    'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080', 'volpack': '#a0a000'}
         for (w, h), series in panels:
@@ -116,9 +116,9 @@ def scaling_plot(out, srows):
     if not srows:
         return None
     pdir = os.path.join(out, 'plot')
-    gp = ['set terminal pngcairo size 900,420 font ",9"', "set output '%s/plot-scaling.png.tmp'" % out,
+    gp = ['set terminal pngcairo size 1000,560 font ",9"', "set output '%s/plot-scaling.png.tmp'" % out,
           'set multiplot layout 1,2 title "scaling (median ms per frame, one thread)"', 'set logscale xy', 'set grid',
-          'set ylabel "time per frame (ms)"', 'set key top left']
+          'set ylabel "time per frame (ms)"', 'set key below vertical']
     for kind, xlabel in (('image', 'image pixels (ml128, square images)'),
                          ('volume', 'voxels (64^3 ML block in an empty N^3 volume, 256x256)')):
         rows = [r for r in srows if r['kind'] == kind]
@@ -156,7 +156,8 @@ def find(rows, scene, w, h, ren, st):
 
 def summary(rows, srows):
     lines = ['Measured by `make bench` (one thread, orthographic, azimuth 30, elevation 20; '
-             'median of 5 frames after a warm-up; errors against `qvr reference` over the four '
+             'median of at least 5 frames, and of at least 0.2 s of frames, after a warm-up; '
+             'renderers interleaved per scene and size; errors against `qvr reference` over the four '
              'premultiplied RGBA channels, in 8-bit LSB; "vs VTK" = VTK\'s time / this time, '
              'measured in the same run). The machine is shared and noisy: the ratios are the '
              'claim, absolute times are context. "qvr best" is the fastest qvr setting whose '
