@@ -198,6 +198,9 @@ typedef struct qvr_context {
     uint32_t nblk[3];              /* min-max blocks per axis */
     uint16_t *block_minmax;        /* min, max voxel value per block (voxels of its cells) */
     uint8_t *block_empty;          /* 1 bit per block: no opacity anywhere in the block */
+    bool content_any;              /* some block is not transparent */
+    uint32_t content_blk_lo[3];    /* inclusive block range of the non-transparent blocks */
+    uint32_t content_blk_hi[3];
     uint32_t tf_log2;              /* log2 of the TF table's intervals: 8 (u8) or QVR_TF16_LOG2 */
     uint32_t value_shift;          /* voxel value >> value_shift = table position */
     uint32_t *tf_sigma;            /* extinction per unit distance, UQ4.28, N+1 entries */

@@ -55,14 +55,32 @@ void qvr__blocks_classify(qvr_context *ctx)
     uint32_t *pre = ctx->nonzero_prefix;
     pre[0] = 0;
     for (uint32_t i = 0; i < entries; i++) pre[i + 1] = pre[i] + (ctx->tf_sigma[i] != 0);
-    size_t blocks = (size_t)ctx->nblk[0] * ctx->nblk[1] * ctx->nblk[2];
     const uint32_t sh = ctx->value_shift;
-    for (size_t b = 0; b < blocks; b++) {
-        uint32_t lo = ctx->block_minmax[2 * b] >> sh;
-        uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
-        if (hi > entries - 1) hi = entries - 1;
-        bool empty = pre[hi + 1] == pre[lo];
-        if (empty) ctx->block_empty[b >> 3] |= (uint8_t)(1u << (b & 7));
-        else ctx->block_empty[b >> 3] &= (uint8_t)~(1u << (b & 7));
+    uint32_t box_lo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, box_hi[3] = {0, 0, 0};
+    size_t b = 0;
+    for (uint32_t bz = 0; bz < ctx->nblk[2]; bz++)
+        for (uint32_t by = 0; by < ctx->nblk[1]; by++)
+            for (uint32_t bx = 0; bx < ctx->nblk[0]; bx++, b++) {
+                uint32_t lo = ctx->block_minmax[2 * b] >> sh;
+                uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
+                if (hi > entries - 1) hi = entries - 1;
+                bool empty = pre[hi + 1] == pre[lo];
+                if (empty) {
+                    ctx->block_empty[b >> 3] |= (uint8_t)(1u << (b & 7));
+                    continue;
+                }
+                ctx->block_empty[b >> 3] &= (uint8_t)~(1u << (b & 7));
+                const uint32_t bb[3] = {bx, by, bz};
+                for (int a = 0; a < 3; a++) {
+                    if (bb[a] < box_lo[a]) box_lo[a] = bb[a];
+                    if (bb[a] > box_hi[a]) box_hi[a] = bb[a];
+                }
+            }
+    /* The box of blocks that can add anything: a ray's samples outside it add nothing, so the
+     * uniform scheme starts and stops its samples at the box (qvr_raycast.c). */
+    ctx->content_any = box_lo[0] != UINT32_MAX;
+    for (int a = 0; a < 3; a++) {
+        ctx->content_blk_lo[a] = ctx->content_any ? box_lo[a] : 0;
+        ctx->content_blk_hi[a] = ctx->content_any ? box_hi[a] : 0;
     }
 }

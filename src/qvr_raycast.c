@@ -348,6 +348,51 @@ qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remain
     return s;
 }
 
+/* Whether sample s (from pos) lies in a block of the content box. */
+static bool qvr__sample_in_box(const qvr_context *ctx, const int64_t pos[3], const int64_t inc[3],
+                               int64_t s, const int32_t last[3])
+{
+    for (int a = 0; a < 3; a++) {
+        uint32_t b = (uint32_t)qvr__cell_of(pos[a] + s * inc[a], last[a]) >> QVR_BLOCK_LOG2;
+        if (b < ctx->content_blk_lo[a] || b > ctx->content_blk_hi[a]) return false;
+    }
+    return true;
+}
+
+/* The range [*first, *end) of sample indices in 0..K that lie in the content box (the box of
+ * non-transparent blocks): estimated from the plane distances, then corrected with the samples'
+ * own position arithmetic. The box is convex, so along a ray its samples are one run, and the
+ * samples outside it lie in transparent blocks: skipping them changes nothing. Per ray. */
+static QVR__NOINLINE void qvr__content_range(const qvr_context *ctx, const int64_t pos[3],
+                                             const int64_t inc[3], int64_t K, const int32_t last[3],
+                                             int64_t *first, int64_t *end)
+{
+    int64_t k0 = 0, k1 = K;
+    for (int a = 0; a < 3; a++) {
+        int64_t lo = (int64_t)ctx->content_blk_lo[a] << (32 + QVR_BLOCK_LOG2);
+        int64_t hi = (int64_t)(ctx->content_blk_hi[a] + 1) << (32 + QVR_BLOCK_LOG2);
+        if (inc[a] > 0) {
+            if (pos[a] < lo) { int64_t e = (lo - pos[a]) / inc[a]; if (e > k0) k0 = e; }
+            int64_t x = hi > pos[a] ? (hi - pos[a]) / inc[a] + 1 : 0;
+            if (x < k1) k1 = x;
+        } else if (inc[a] < 0) {
+            if (pos[a] >= hi) { int64_t e = (pos[a] - hi) / -inc[a]; if (e > k0) k0 = e; }
+            int64_t x = pos[a] >= lo ? (pos[a] - lo) / -inc[a] + 1 : 0;
+            if (x < k1) k1 = x;
+        }
+    }
+    if (k0 > K) k0 = K;
+    if (k1 < k0) k1 = k0;
+    /* exact edges: the first sample in the box, the first one after it that is not */
+    while (k0 > 0 && qvr__sample_in_box(ctx, pos, inc, k0 - 1, last)) k0--;
+    while (k0 < K && !qvr__sample_in_box(ctx, pos, inc, k0, last)) k0++;
+    if (k1 < k0) k1 = k0;
+    while (k1 > k0 && !qvr__sample_in_box(ctx, pos, inc, k1 - 1, last)) k1--;
+    while (k1 < K && qvr__sample_in_box(ctx, pos, inc, k1, last)) k1++;
+    *first = k0;
+    *end = k1;
+}
+
 /* Number of whole steps h in t_end: one 64-bit division per ray, kept out of the sample loop. */
 static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
 {
@@ -377,7 +422,14 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     int32_t blk[3] = {-1, -1, -1};
     size_t prev_cell = (size_t)-1;
     uint64_t samples = 0, cells = 0, leapt = 0;
-    int64_t k = 0;
+    int64_t k = 0, k_end = K;
+    if (leap && ctx->cfg.method != QVR_METHOD_MIP) {
+        /* emission-absorption and Sabella: only the samples inside the content box count */
+        if (!ctx->content_any) return;
+        qvr__content_range(ctx, pos, inc, K, last, &k, &k_end);
+        if (k > 0)
+            for (int a = 0; a < 3; a++) pos[a] += k * inc[a];
+    }
     /* The fast path (front to back, emission-absorption or Sabella) keeps the accumulation in
      * locals; it computes exactly what qvr__uniform_sample and qvr__composite do. */
     uint32_t T = s->T, C0 = s->c[0], C1 = s->c[1], C2 = s->c[2];
@@ -386,7 +438,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     const void *vox = ctx->vol.voxels;
     const size_t sy = s->sy, sz = s->sz;
     const uint32_t vshift = ctx->value_shift, t_stop = s->t_stop;
-    while (k < K && !s->stopped) {
+    while (k < k_end && !s->stopped) {
         int32_t c[3] = {qvr__cell_of(pos[0], last[0]), qvr__cell_of(pos[1], last[1]),
                         qvr__cell_of(pos[2], last[2])};
         if (leap && ((c[0] >> QVR_BLOCK_LOG2) != blk[0] || (c[1] >> QVR_BLOCK_LOG2) != blk[1] ||
@@ -395,7 +447,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
             blk[1] = c[1] >> QVR_BLOCK_LOG2;
             blk[2] = c[2] >> QVR_BLOCK_LOG2;
             if (qvr__block_skippable(s, c)) {
-                int64_t n = qvr__samples_in_block(pos, inc, K - k, last, blk);
+                int64_t n = qvr__samples_in_block(pos, inc, k_end - k, last, blk);
                 k += n;
                 for (int a = 0; a < 3; a++) pos[a] += n * inc[a];
                 leapt++;
