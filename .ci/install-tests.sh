@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Packages the test suite needs (owner: tests helper). Run by .ci/run after apt-get update.
 # cmocka: the unit-test framework; binutils: nm/objcopy for the MUL64=0 core copy in
-# test_fixed; dpkg-dev is not needed (apt-get download + dpkg-deb fetch the MRI volume).
+# test_fixed; libpng/Teem: test_render links the host library; dpkg-dev is not needed
+# (apt-get download + dpkg-deb, from apt and dpkg, fetch the MRI volume).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
-apt-get install -y --no-install-recommends build-essential libcmocka-dev binutils ca-certificates
+apt-get install -y --no-install-recommends build-essential pkg-config libcmocka-dev binutils \
+    ca-certificates libpng-dev libteem-dev

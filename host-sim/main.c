@@ -209,7 +209,7 @@ static int cmd_reference(int argc, char **argv)
         rc = fail(cmd, "out of memory for the image");
         goto done;
     }
-    qvr_ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0};
+    qvr_ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0, 0};
     qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
     if (st != QVR_OK) {
         snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));

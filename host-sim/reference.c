@@ -39,13 +39,17 @@
  *  minimum and maximum, and voxel values are integers, so the test is exact).
  *  Front-to-back accumulation, exact: C += T_start * E, tau_total += dtau, T = exp(-tau_total);
  *  A = -expm1(-tau_total).
- *  Sabella. Emission g = rho^gamma and extinction tau*g are proportional, so
- *  B = int g exp(-tau int g) = (1 - exp(-tau G)) / tau exactly, with G = int g ds: only G, a plain
- *  integral, is computed (closed form for gamma = 1 and for constant cells, else the same adaptive
- *  Clenshaw-Curtis pair).
+ *  Sabella (qvr.h): extinction sigma = min(tau g, 16 ln 2), g = rho^gamma, emission sigma / tau.
+ *  Emission and extinction are proportional, so B = (1 - T) / tau exactly with
+ *  T = exp(-int sigma): only the optical depth, a plain integral, is computed. Segments are split
+ *  where f crosses the clamp value f_c = f_max (16 ln 2 / tau)^(1/gamma) (only when tau > 16 ln 2);
+ *  clamped pieces and constant cells are closed forms, gamma = 1 integrates the cubic exactly,
+ *  other gammas use the same adaptive Clenshaw-Curtis pair.
  *  MIP. The maximum of the cubic on each segment is taken exactly at the segment ends and at the
  *  real roots of f' inside it; cells whose corner maximum cannot beat the current maximum are
- *  skipped.
+ *  skipped. A ray that meets the domain in a single point (a flat nz = 1 volume seen across it,
+ *  a corner) takes the field value there. The output uses the clamped TF alpha, as the core.
+ *  TF steps (repeated values) are right-continuous: at the value itself the later point counts.
  *
  * ERROR CONTROL (tol = opts->tolerance, default 1e-5, absolute, on each output channel)
  *  - A leaf [sa,sb] is accepted when T_start * (max_channel |E9 - E5| + |phi(dtau9) - phi(dtau5)|)
@@ -53,13 +57,26 @@
  *    leaf's own light, the second bounds both the alpha error and the change it makes to all the
  *    light behind it (which is at most T_after <= T_start). Summed over the ray: <= tol/2
  *    (as far as the 5-vs-9 difference over-estimates the 9-node error, which for these smooth
- *    integrands it does by orders of magnitude). Bisection stops at depth 48 (a leaf of 2^-48 of a
- *    cell, whose contribution is negligible) so singular integrands cannot loop.
+ *    integrands it does by orders of magnitude). Bisection also stops at depth 48 (a leaf of
+ *    2^-48 of a cell, whose contribution is negligible).
  *  - A ray stops once T < tol/8 (emission-absorption) or T * max(1, 1/tau) < tol/8 (Sabella):
  *    what is left can change no channel by more than that.
- *  - Sabella leaves use the weight T * max(1, tau) on |G9 - G5| (dB/dG = T, dA/dG = tau T).
+ *  - Sabella leaves use the weight T * max(1, 1/tau) on the optical-depth difference
+ *    (dB/dtau_opt = T / tau, dA/dtau_opt = T).
+ *  - Two rules that agree to 64 ulp of their values are accepted (rounding floor), and a ray that
+ *    spends REF_RAY_BUDGET field evaluations on refinement stops refining (a safeguard that
+ *    should never trigger; if it does, one line on stderr says how many rays were affected).
  *  - MIP, the camera, clipping and the closed forms have rounding error only (~1e-15).
  *  Tolerances below 1e-12 are raised to 1e-12 (double rounding of long rays would dominate).
+ *
+ * VERIFIED by tests/test_reference.c against closed forms (to 1e-9) and an independent
+ *  brute-force integrator: at tolerance 1e-9 the reference agreed with 1.28e6-step brute force to
+ *  1.3e-10 on ML41 rays (vtk-ramp, both projections) and to 2e-12 for Sabella. Speed (one core,
+ *  -O2, tol 1e-5): 256x256 of ML128 with vtk-ramp ~0.9 s, 128x128 of ML41 ~0.15 s.
+ *
+ * ARGUMENTS are checked like the core checks them, in its order (qvr_init: volume, then
+ * configuration; qvr_set_tf; qvr_render: camera), so the same bad input gives the same status.
+ * opts->tolerance: 0 = default; negative, NaN or infinite is QVR_ERR_PARAM.
  */
 #include "reference.h"
 
@@ -154,6 +171,8 @@ typedef struct {
     double unit_world;     /* unit distance in world units */
     double gamma, tau_s;   /* Sabella */
     int gamma_is_one;
+    double sigma_max;      /* 16 ln 2: the extinction clamp (alpha <= 1 - 2^-16) */
+    double f_clamp;        /* Sabella: the value above which tau g > sigma_max (inf if none) */
     /* error control */
     double tol_q, t_term;
     ref_rule rule;
@@ -166,7 +185,7 @@ typedef struct {
     double t_len;          /* clipped ray length in t */
     double dist_per_t;     /* unit distances per unit t */
     /* accumulation */
-    double c[3], tau, T, g_total, mip;
+    double c[3], tau, T, mip;
     int done, mip_seen, over_budget;
     unsigned long long evals_start;
 } ref_ray;
@@ -362,7 +381,31 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static void ea_segment(ref_ctx *c, ref_ray *r, const double v[8], int vlo, int vhi, ref_seg *g)
+/* The points of [0,1] where the cubic crosses any of the values vals[0..nv) (ascending; repeats
+ * are skipped), plus the interior critical points, plus 0 and 1: sorted into split[], count
+ * returned. The cubic is cut into monotone pieces at the roots of f', so each value crosses each
+ * piece at most once and is found by bracketed Newton/bisection. split[] must hold 3 nv + 4. */
+static int cubic_splits(const double *k, const double *vals, int nv, double *split)
+{
+    double crit[2], bnd[4];
+    int nc = cubic_critical(k, crit), nb = 0, ns = 0;
+    split[ns++] = 0.0;
+    bnd[nb++] = 0.0;
+    for (int i = 0; i < nc; i++) bnd[nb++] = split[ns++] = crit[i];
+    bnd[nb++] = 1.0;
+    for (int b = 0; b + 1 < nb; b++) {
+        double fa = cubic(k, bnd[b]), fb = cubic(k, bnd[b + 1]);
+        double lo = fmin(fa, fb), hi = fmax(fa, fb);
+        for (int p = 0; p < nv; p++)
+            if (vals[p] > lo && vals[p] < hi && (p == 0 || vals[p] != vals[p - 1]))
+                split[ns++] = cubic_solve(k, vals[p], bnd[b], bnd[b + 1]);
+    }
+    qsort(split + 1, (size_t)(ns - 1), sizeof split[0], cmp_double);
+    split[ns++] = 1.0;
+    return ns;
+}
+
+static void ea_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
 {
     if (vlo < vhi && c->nz_prefix[vhi] - c->nz_prefix[vlo] == 0) return; /* transparent */
     tf_lin L = tf_piece(c, 0.5 * ((double)vlo + (double)vhi));
@@ -377,30 +420,11 @@ static void ea_segment(ref_ctx *c, ref_ray *r, const double v[8], int vlo, int v
         ea_accumulate(c, r, E, dtau);
         return;
     }
-    (void)v;
     double split[3 * QVR_MAX_TF_POINTS + 4];
-    int ns = 0;
-    split[ns++] = 0.0;
-    if (inner > 0) {
-        double crit[2], bnd[4];
-        int nc = cubic_critical(g->k, crit), nb = 0;
-        bnd[nb++] = 0.0;
-        for (int i = 0; i < nc; i++) bnd[nb++] = crit[i];
-        bnd[nb++] = 1.0;
-        for (int i = 0; i < nc; i++) split[ns++] = crit[i];
-        int first = c->ctrl_le[vlo], last = c->ctrl_lt[vhi];
-        for (int b = 0; b + 1 < nb; b++) {
-            double fa = cubic(g->k, bnd[b]), fb = cubic(g->k, bnd[b + 1]);
-            double lo = fmin(fa, fb), hi = fmax(fa, fb);
-            for (int p = first; p < last; p++) {
-                double val = c->tv[p];
-                if (val > lo && val < hi && (p == first || c->tv[p] != c->tv[p - 1]))
-                    split[ns++] = cubic_solve(g->k, val, bnd[b], bnd[b + 1]);
-            }
-        }
-        qsort(split + 1, (size_t)(ns - 1), sizeof split[0], cmp_double);
-    }
-    split[ns++] = 1.0;
+    int ns = 2;
+    split[0] = 0.0;
+    split[1] = 1.0;
+    if (inner > 0) ns = cubic_splits(g->k, c->tv + c->ctrl_le[vlo], inner, split);
     for (int i = 0; i + 1 < ns && !r->done; i++) {
         double sa = split[i], sb = split[i + 1];
         if (!(sb > sa)) continue;
@@ -420,40 +444,52 @@ static void ea_segment(ref_ctx *c, ref_ray *r, const double v[8], int vlo, int v
 
 /* ---- Sabella ----------------------------------------------------------------------------- */
 
-static void sab_accumulate(const ref_ctx *c, ref_ray *r, double dg)
+/* Optical depth of Sabella's medium: sigma = min(tau g, 16 ln 2) per unit distance. */
+static void sab_accumulate(const ref_ctx *c, ref_ray *r, double dtau)
 {
-    r->g_total += dg;
-    r->T = exp(-c->tau_s * r->g_total);
+    r->tau += dtau;
+    r->T = exp(-r->tau);
     if (r->T * fmax(1.0, 1.0 / c->tau_s) < c->t_term) r->done = 1;
 }
 
-static inline double sab_g(const ref_ctx *c, double f)
+static inline double sab_sigma(const ref_ctx *c, double f)
 {
     double rho = f / c->vmax;
     if (rho <= 0.0) return 0.0;
-    return pow(rho, c->gamma);
+    double s = c->tau_s * (c->gamma_is_one ? rho : pow(rho, c->gamma));
+    return s < c->sigma_max ? s : c->sigma_max;
 }
 
 static void sab_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, double sa, double sb, int depth)
 {
     const ref_rule *R = &c->rule;
     double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb), y[9];
-    for (int j = 0; j < 9; j++) y[j] = sab_g(c, cubic(g->k, mid + half * R->x9[j]));
+    for (int j = 0; j < 9; j++) y[j] = sab_sigma(c, cubic(g->k, mid + half * R->x9[j]));
     c->evals += 9;
-    double g9 = 0.0, g5 = 0.0;
-    for (int j = 0; j < 9; j++) g9 += R->w9[j] * y[j];
-    for (int j = 0; j < 5; j++) g5 += R->w5[j] * y[2 * j];
-    g9 *= g->length * half;
-    g5 *= g->length * half;
-    double err = r->T * fmax(1.0, c->tau_s) * fabs(g9 - g5);
+    double t9 = 0.0, t5 = 0.0;
+    for (int j = 0; j < 9; j++) t9 += R->w9[j] * y[j];
+    for (int j = 0; j < 5; j++) t5 += R->w5[j] * y[2 * j];
+    t9 *= g->length * half;
+    t5 *= g->length * half;
+    /* dB/dtau = T/tau_s, dA/dtau = T */
+    double wgt = r->T * fmax(1.0, 1.0 / c->tau_s);
+    double err = wgt * fabs(t9 - t5);
     double allowed = c->tol_q * (sb - sa) * g->t_share;
-    double noise = 64.0 * DBL_EPSILON * r->T * fmax(1.0, c->tau_s) * fabs(g9);
+    double noise = 64.0 * DBL_EPSILON * wgt * fabs(t9);
     if (err <= allowed || err <= noise || refine_stop(c, r, depth, half, mid)) {
-        sab_accumulate(c, r, g9 > 0.0 ? g9 : 0.0);
+        sab_accumulate(c, r, t9 > 0.0 ? t9 : 0.0);
         return;
     }
     sab_adapt(c, r, g, sa, mid, depth + 1);
     if (!r->done) sab_adapt(c, r, g, mid, sb, depth + 1);
+}
+
+/* int_sa^sb of the cubic, exactly */
+static double cubic_integral(const double *k, double sa, double sb)
+{
+    double pa = sa * (k[0] + sa * (k[1] / 2.0 + sa * (k[2] / 3.0 + sa * k[3] / 4.0)));
+    double pb = sb * (k[0] + sb * (k[1] / 2.0 + sb * (k[2] / 3.0 + sb * k[3] / 4.0)));
+    return pb - pa;
 }
 
 static void sab_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
@@ -461,14 +497,31 @@ static void sab_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg 
     if (vhi == 0) return;
     if (vlo == vhi) {
         c->evals++;
-        sab_accumulate(c, r, sab_g(c, (double)vlo) * g->length);
-    } else if (c->gamma_is_one) {
-        const double *k = g->k;
-        double mean = k[0] + k[1] / 2.0 + k[2] / 3.0 + k[3] / 4.0;
+        sab_accumulate(c, r, sab_sigma(c, (double)vlo) * g->length);
+        return;
+    }
+    /* the clamp at 16 ln 2 applies above f_clamp (only when tau_s > 16 ln 2) */
+    if (vlo >= c->f_clamp) {
+        sab_accumulate(c, r, c->sigma_max * g->length);
+        return;
+    }
+    double split[8];
+    int ns = 2;
+    split[0] = 0.0;
+    split[1] = 1.0;
+    if (vhi > c->f_clamp) ns = cubic_splits(g->k, &c->f_clamp, 1, split);
+    for (int i = 0; i + 1 < ns && !r->done; i++) {
+        double sa = split[i], sb = split[i + 1];
+        if (!(sb > sa)) continue;
         c->evals++;
-        sab_accumulate(c, r, (mean > 0.0 ? mean : 0.0) / c->vmax * g->length);
-    } else {
-        sab_adapt(c, r, g, 0.0, 1.0, 0);
+        if (cubic(g->k, 0.5 * (sa + sb)) >= c->f_clamp) {
+            sab_accumulate(c, r, c->sigma_max * (sb - sa) * g->length);
+        } else if (c->gamma_is_one) {
+            double m = cubic_integral(g->k, sa, sb);
+            sab_accumulate(c, r, (m > 0.0 ? m : 0.0) * c->tau_s / c->vmax * g->length);
+        } else {
+            sab_adapt(c, r, g, sa, sb, 0);
+        }
     }
 }
 
@@ -562,7 +615,7 @@ static void process_segment(ref_ctx *c, ref_ray *r, double ta, double tb)
         g.k[3] = D * p * q * s;
     }
     switch (c->method) {
-    case QVR_METHOD_EMISSION_ABSORPTION: ea_segment(c, r, v, vmin, vmaxc, &g); break;
+    case QVR_METHOD_EMISSION_ABSORPTION: ea_segment(c, r, vmin, vmaxc, &g); break;
     case QVR_METHOD_SABELLA: sab_segment(c, r, vmin, vmaxc, &g); break;
     default: mip_segment(c, r, vmin, vmaxc, &g); break;
     }
@@ -652,7 +705,7 @@ static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4
     }
     if (r.t_len > 0.0) walk(c, &r);
     if (c->method == QVR_METHOD_SABELLA) {
-        double A = phi(c->tau_s * r.g_total), B = A / c->tau_s;
+        double A = phi(r.tau), B = A / c->tau_s;
         out[0] = out[1] = out[2] = B < 1.0 ? B : 1.0;
         out[3] = A;
     } else {
@@ -683,17 +736,26 @@ static void sincos_deg_q16(qvr_q16 deg, double *s, double *co)
 
 /* ---- validation -------------------------------------------------------------------------- */
 
+/* The same checks, in the same order, as the core: qvr_init (volume, then configuration),
+ * qvr_set_tf, qvr_render (camera). */
 static qvr_status check_volume(const qvr_volume *vol)
 {
     if (!vol->voxels) return QVR_ERR_NULL;
+    if (vol->type != QVR_VOXEL_U8 && vol->type != QVR_VOXEL_U16) return QVR_ERR_VOXEL_TYPE;
+    if (vol->type == QVR_VOXEL_U16 && !QVR_ENABLE_U16) return QVR_ERR_VOXEL_TYPE;
     if (vol->nx < 1 || vol->nx > QVR_MAX_DIM || vol->ny < 1 || vol->ny > QVR_MAX_DIM ||
         vol->nz < 1 || vol->nz > QVR_MAX_DIM)
         return QVR_ERR_DIMS;
-    for (int a = 0; a < 3; a++)
-        if (vol->spacing[a] <= 0 || (int64_t)vol->spacing[a] > (int64_t)QVR_MAX_SPACING * 65536)
-            return QVR_ERR_SPACING;
-    if (vol->type != QVR_VOXEL_U8 && vol->type != QVR_VOXEL_U16) return QVR_ERR_VOXEL_TYPE;
-    if (vol->type == QVR_VOXEL_U16 && !QVR_ENABLE_U16) return QVR_ERR_PARAM;
+    int64_t lo = INT64_MAX, hi = 0;
+    for (int a = 0; a < 3; a++) {
+        int64_t sp = vol->spacing[a];
+        if (sp <= 0 || sp > (int64_t)QVR_MAX_SPACING * 65536) return QVR_ERR_SPACING;
+        if (sp < lo) lo = sp;
+        if (sp > hi) hi = sp;
+    }
+#ifdef QVR_MAX_ANISOTROPY
+    if (hi > lo * (int64_t)QVR_MAX_ANISOTROPY) return QVR_ERR_SPACING;
+#endif
     return QVR_OK;
 }
 
@@ -704,25 +766,25 @@ static qvr_status check_config(const qvr_render_config *cfg)
         return QVR_ERR_IMAGE_SIZE;
     if (cfg->strip_rows < 1 || cfg->strip_rows > cfg->height) return QVR_ERR_STRIP;
     if ((unsigned)cfg->format > (unsigned)QVR_PIXEL_RGBA16) return QVR_ERR_FORMAT;
-    if (cfg->dither && !QVR_ENABLE_DITHER) return QVR_ERR_PARAM;
-    switch (cfg->method) {
-    case QVR_METHOD_EMISSION_ABSORPTION: break;
-    case QVR_METHOD_SABELLA: if (!QVR_ENABLE_SABELLA) return QVR_ERR_PARAM; break;
-    case QVR_METHOD_MIP: if (!QVR_ENABLE_MIP) return QVR_ERR_PARAM; break;
-    default: return QVR_ERR_PARAM;
-    }
-    if (cfg->integration != QVR_INTEGRATE_UNIFORM &&
-        !(cfg->integration == QVR_INTEGRATE_CELL && QVR_ENABLE_CELL))
+    if ((unsigned)cfg->method > (unsigned)QVR_METHOD_MIP ||
+        (unsigned)cfg->integration > (unsigned)QVR_INTEGRATE_CELL ||
+        (unsigned)cfg->order > (unsigned)QVR_ORDER_BACK_TO_FRONT)
         return QVR_ERR_PARAM;
-    if (cfg->order != QVR_ORDER_FRONT_TO_BACK &&
-        !(cfg->order == QVR_ORDER_BACK_TO_FRONT && QVR_ENABLE_B2F))
+    if ((cfg->integration == QVR_INTEGRATE_CELL && !QVR_ENABLE_CELL) ||
+        (cfg->method == QVR_METHOD_MIP && !QVR_ENABLE_MIP) ||
+        (cfg->method == QVR_METHOD_SABELLA && !QVR_ENABLE_SABELLA) ||
+        (cfg->order == QVR_ORDER_BACK_TO_FRONT && !QVR_ENABLE_B2F) ||
+        (cfg->dither && !QVR_ENABLE_DITHER))
         return QVR_ERR_PARAM;
-    if (cfg->step < 64 || cfg->step > 262144) return QVR_ERR_PARAM;      /* [1/1024, 4] */
-    if (cfg->unit_distance < 0) return QVR_ERR_PARAM;                     /* 0 = default 1 */
-    if (cfg->ert < 1 || cfg->ert > 65536) return QVR_ERR_PARAM;           /* (0, 1] */
-    if (cfg->sabella_gamma < 6554 || cfg->sabella_gamma > 8 * 65536)      /* [0.1, 8] */
+    if (cfg->step < 64 || cfg->step > 262144) return QVR_ERR_PARAM; /* [1/1024, 4] */
+    /* unit distance: 0 = default 1, else [1/16, 1024] */
+    if (cfg->unit_distance != 0 && (cfg->unit_distance < 4096 || cfg->unit_distance > 1024 * 65536))
         return QVR_ERR_PARAM;
-    if (cfg->sabella_tau < 66 || cfg->sabella_tau > 1000 * 65536)         /* [1e-3, 1e3] */
+    if (cfg->ert < 1 || cfg->ert > 65536) return QVR_ERR_PARAM; /* (0, 1] */
+    /* Sabella gamma in [0.1, 8], tau in [1e-3, 1e3] (raw: the smallest values >= the bounds) */
+    if (cfg->method == QVR_METHOD_SABELLA &&
+        (cfg->sabella_gamma < 6554 || cfg->sabella_gamma > 8 * 65536 || cfg->sabella_tau < 66 ||
+         cfg->sabella_tau > 1000 * 65536))
         return QVR_ERR_PARAM;
     return QVR_OK;
 }
@@ -733,7 +795,8 @@ static qvr_status check_tf(const qvr_tf_point *tf, size_t n)
     for (size_t i = 0; i < n; i++) {
         if (tf[i].r > 65536 || tf[i].g > 65536 || tf[i].b > 65536 || tf[i].a > 65536)
             return QVR_ERR_TF;
-        if (i > 0 && tf[i].value < tf[i - 1].value) return QVR_ERR_TF;
+        if (i > 0 && tf[i].value < tf[i - 1].value) return QVR_ERR_TF; /* equal: a step */
+        if (tf[i].value > (65536u << 8)) return QVR_ERR_TF;
     }
     return QVR_OK;
 }
@@ -743,9 +806,12 @@ static qvr_status check_camera(const qvr_camera *cam)
     if (cam->projection != QVR_ORTHOGRAPHIC && cam->projection != QVR_PERSPECTIVE)
         return QVR_ERR_CAMERA;
     if (cam->projection == QVR_PERSPECTIVE && !QVR_ENABLE_PERSPECTIVE) return QVR_ERR_PARAM;
-    if (cam->fov_deg != 0 && (cam->fov_deg < 65536 || cam->fov_deg > 170 * 65536))
+    if (cam->projection == QVR_PERSPECTIVE && cam->fov_deg != 0 &&
+        (cam->fov_deg < 65536 || cam->fov_deg > 170 * 65536))
         return QVR_ERR_CAMERA;
-    if (cam->view_height_r < 0 || cam->distance_r < 0) return QVR_ERR_CAMERA;
+    if (cam->distance_r < 0) return QVR_ERR_CAMERA;
+    /* view height: 0 = default 2, else (0, 1024] */
+    if (cam->view_height_r < 0 || cam->view_height_r > 1024 * 65536) return QVR_ERR_CAMERA;
     return QVR_OK;
 }
 
@@ -797,11 +863,11 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
                           const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
                           qvr_ref_options *opts)
 {
-    if (!vol || !tf || !cam || !cfg || !rgba) return QVR_ERR_NULL;
+    if (!rgba || !vol || !cfg) return QVR_ERR_NULL;
     qvr_status st = check_volume(vol);
     if (st == QVR_OK) st = check_config(cfg);
-    if (st == QVR_OK) st = check_tf(tf, tf_n);
-    if (st == QVR_OK) st = check_camera(cam);
+    if (st == QVR_OK) st = tf ? check_tf(tf, tf_n) : QVR_ERR_NULL;
+    if (st == QVR_OK) st = cam ? check_camera(cam) : QVR_ERR_NULL;
     if (st != QVR_OK) return st;
     double tol = REF_DEFAULT_TOLERANCE;
     if (opts) {
@@ -810,6 +876,12 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
         if (tol < REF_MIN_TOLERANCE) tol = REF_MIN_TOLERANCE;
     }
 
+    if (vol->nx < 2 || vol->ny < 2 || vol->nz < 2) {
+        /* qvr.h: a volume with a single voxel along an axis has no cells and renders empty */
+        memset(rgba, 0, (size_t)cfg->width * cfg->height * 4 * sizeof *rgba);
+        if (opts) { opts->evaluations = 0; opts->rays_over_budget = 0; }
+        return QVR_OK;
+    }
     ref_ctx *c = calloc(1, sizeof *c);
     if (!c) return QVR_ERR_MEM;
     c->n[0] = (int)vol->nx; c->n[1] = (int)vol->ny; c->n[2] = (int)vol->nz;
@@ -840,6 +912,9 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
     c->gamma = cfg->sabella_gamma / 65536.0;
     c->gamma_is_one = cfg->sabella_gamma == 65536;
     c->tau_s = cfg->sabella_tau / 65536.0;
+    c->sigma_max = 16.0 * log(2.0);
+    c->f_clamp = c->tau_s > c->sigma_max ? c->vmax * pow(c->sigma_max / c->tau_s, 1.0 / c->gamma)
+                                          : INFINITY;
     c->tol_q = tol / 2.0;
     c->t_term = tol / 8.0;
     rule_init(&c->rule);
@@ -884,7 +959,7 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
             trace(c, o, d, rgba + 4 * ((size_t)py * cfg->width + px));
         }
     }
-    if (opts) opts->evaluations = c->evals;
+    if (opts) { opts->evaluations = c->evals; opts->rays_over_budget = c->budget_rays; }
     if (c->budget_rays)
         fprintf(stderr, "qvr reference: %llu rays used up the refinement budget; their error may "
                         "exceed the tolerance %g\n", c->budget_rays, tol);

@@ -15,6 +15,8 @@
 typedef struct {
     double tolerance;      /* target absolute error of each output channel; default 1e-5 */
     unsigned long long evaluations; /* out: field evaluations made */
+    unsigned long long rays_over_budget; /* out: rays whose refinement hit the per-ray work limit,
+                                            so the tolerance is not guaranteed for them */
 } qvr_ref_options;
 
 /*

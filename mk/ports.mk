@@ -101,14 +101,15 @@ CFGOPT_os-raycast := -Os
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
 ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS) tf16-8
-# The runs of make test-targets, CONFIG:VOLUME each.
-TARGET_RUNS := $(foreach v,$(VOLSETS),default:$(v)) tf16-8:ml41u16
+# The runs of make test-targets, CONFIG:VOLUME each. os-full (-Os instead of -O2) checks that the
+# frames do not depend on the optimisation level either.
+TARGET_RUNS = $(foreach v,$(VOLSETS),default:$(v)) tf16-8:ml41u16 os-full:brain64
 TOPT_DEFAULT := -O2
 # Target builds are quiet (there are hundreds of them); V=1 shows the commands.
 PORT_Q := $(if $(filter 1,$(V)),,@)
 
-# The core's sources; until the lead's src/*.c exist, a placeholder lets the plumbing be tested.
-PORT_CORE_SRCS := $(if $(shell grep -l '^qvr_status qvr_render' $(CORE_SRCS) /dev/null),$(CORE_SRCS),$(wildcard tests/targets/placeholder_core.c))
+# The core's sources (mk/core.mk).
+PORT_CORE_SRCS := $(CORE_SRCS)
 PORT_APP_SRCS := tests/targets/target_test.c tests/targets/scenes.c
 PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h $(wildcard src/*.h)
 VOLSETS := ml41 ml41u16 brain64
@@ -160,9 +161,6 @@ TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS)
 $(TGT)/$(1)/$(2)/obj/src/%.o: src/%.c $$(wildcard src/*.h)
 	@mkdir -p $$(@D)
 	$(PORT_Q)$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
-$(TGT)/$(1)/$(2)/obj/tests/targets/placeholder_core.o: tests/targets/placeholder_core.c src/qvr.h
-	@mkdir -p $$(@D)
-	$(PORT_Q)$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
 # Port, test image and volumes.
 $(TGT)/$(1)/$(2)/obj/%.o: %.c $(PORT_APP_HDRS)
 	@mkdir -p $$(@D)

@@ -3,6 +3,7 @@
 #   make stress                 >= 100,000 seeded random scenes + the fixed tests (README:
 #                               tests/stress/README.md); STRESS_COUNT, STRESS_SEED, STRESS_JOBS
 #   make stress SEED=N          replays scene N and prints it, every pixel and every check
+#                               (BOX=N, LEAP=N: the scenes of the box and leap tests)
 #   make test-stress            a short fixed-seed subset (part of `make test`)
 #   make stress-san             the campaign (smaller) built with ASan + UBSan
 #   make stress-determinism     the campaign's images hashed at -O0, -O2, -O3 and under the
@@ -51,9 +52,17 @@ $(eval $(call STRESS_VARIANT,O2,-O2))
 $(eval $(call STRESS_VARIANT,O3,-O3))
 $(eval $(call STRESS_VARIANT,san,-O1 $(STRESS_SANFLAGS)))
 
+BOX ?=
+LEAP ?=
 ifneq ($(SEED),)
 stress: $(STRESS_DIR)/stress
 	$(STRESS_DIR)/stress --replay $(SEED)
+else ifneq ($(BOX),)
+stress: $(STRESS_DIR)/stress
+	$(STRESS_DIR)/stress --replay-box $(BOX)
+else ifneq ($(LEAP),)
+stress: $(STRESS_DIR)/stress
+	$(STRESS_DIR)/stress --replay-leap $(LEAP)
 else
 stress: $(STRESS_DIR)/stress
 	$(STRESS_DIR)/stress --count $(STRESS_COUNT) --seed $(STRESS_SEED) --jobs $(STRESS_JOBS)

@@ -32,6 +32,10 @@
  *  - MIP: m = max of f along the ray inside the domain; output colour c_TF(m)*a_TF(m), alpha
  *    a_TF(m) (no length correction); rays that miss the domain give 0.
  *  - Composited output x = C + bg*(1 - A) per channel; 8-bit output is round(255 x).
+ *  - A volume with a single voxel along an axis has no cells (the domain has no interior):
+ *    every method renders it empty, in the core and the reference alike.
+ *  - TF: a repeated control-point value is a step; at that value the later point counts. The
+ *    alpha clamp (1 - 2^-16) applies to MIP output too.
  */
 #ifndef QVR_H
 #define QVR_H

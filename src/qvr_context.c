@@ -80,7 +80,7 @@ qvr_status qvr_volume_check(const qvr_volume *v)
         return QVR_ERR_DIMS;
     int32_t lo = INT32_MAX, hi = 0;
     for (int a = 0; a < 3; a++) {
-        if (v->spacing[a] <= 0 || v->spacing[a] > (int32_t)QVR_MAX_SPACING * 65536 - 1)
+        if (v->spacing[a] <= 0 || (int64_t)v->spacing[a] > (int64_t)QVR_MAX_SPACING * 65536)
             return QVR_ERR_SPACING;
         if (v->spacing[a] < lo) lo = v->spacing[a];
         if (v->spacing[a] > hi) hi = v->spacing[a];

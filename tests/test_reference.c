@@ -121,10 +121,25 @@ static double *render(const test_vol *v, const qvr_tf_point *tf, size_t n, const
 {
     double *img = malloc(sizeof(double) * 4 * cfg->width * cfg->height);
     assert_non_null(img);
-    qvr_ref_options o = { tol, 0 };
+    qvr_ref_options o = { tol, 0, 0 };
     assert_int_equal(qvr_ref_render(&v->vol, tf, n, cam, cfg, img, &o), QVR_OK);
     assert_true(o.evaluations > 0);
     return img;
+}
+
+/* A volume with a single voxel along an axis renders as all zeros (qvr.h). */
+static void expect_empty_image(const test_vol *v, const qvr_camera *cam, qvr_method method)
+{
+    qvr_render_config cfg = cfg_new(16, 16, method);
+    qvr_tf_point tf[2];
+    tf_const(tf, 1.0, 1.0, 1.0, 0.5, 255);
+    double *img = malloc(sizeof(double) * 4 * 16 * 16);
+    assert_non_null(img);
+    for (size_t i = 0; i < 4 * 16 * 16; i++) img[i] = -1.0;
+    assert_int_equal(qvr_ref_render(&v->vol, tf, 2, cam, &cfg, img, NULL), QVR_OK);
+    for (size_t i = 0; i < 4 * 16 * 16; i++)
+        if (img[i] != 0.0) fail_msg("flat volume: channel %zu is %g, not 0", i, img[i]);
+    free(img);
 }
 
 /* ---- the test's own camera, clipping and field ------------------------------------------- */
@@ -480,11 +495,12 @@ static void test_far_eye(void **state)
 static void test_grazing_and_flat(void **state)
 {
     (void)state;
+    /* A volume one voxel thick has no cells (qvr.h): it renders empty, seen edge-on or not. */
     test_vol flat = vol_constant(1, 20, 15, 1.0, 1.0, 1.0, 100);
-    int hits = 0;
     qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 0, 0, 0);
-    check_constant_box(&flat, &cam, 31, 31, 0.3, &hits);
-    assert_true(hits > 0 && hits < 31);
+    expect_empty_image(&flat, &cam, QVR_METHOD_EMISSION_ABSORPTION);
+    qvr_camera side = cam_new(QVR_ORTHOGRAPHIC, 90, 0, 0);
+    expect_empty_image(&flat, &side, QVR_METHOD_EMISSION_ABSORPTION);
     free(flat.data);
 
     /* ML with an odd grid seen along an axis: the centre rays run along the planes i = 20 and
@@ -613,6 +629,37 @@ static void test_linear_ramp_exact_tf(void **state)
     want3[3] = P;
     hits = 0;
     ramp_expect_pixels(&v, &cam, &cfg, img, want3, TIGHT, &hits);
+    free(img);
+
+    /* (d) the TF is constant beyond its end points: points at 60 (alpha 0.02) and 200 (0.06):
+     * constant 0.02 on [0,60], linear to 0.06 on [60,200], constant 0.06 on [200,252]
+     * (tau ~ 2.8). */
+    memset(tf, 0, sizeof tf);
+    tf[0].value = 60 * 256; tf[0].a = Q16(0.02);
+    tf[1].value = 200 * 256; tf[1].a = Q16(0.06);
+    tf[0].g = tf[1].g = Q16(1.0);
+    img = render(&v, tf, 2, &cam, &cfg, TIGHT);
+    double a0 = tf[0].a / 65536.0, a1 = tf[1].a / 65536.0;
+    tau = tau_linear_alpha(L * 60 / 252, a0, a0) + tau_linear_alpha(L * 140 / 252, a0, a1) +
+          tau_linear_alpha(L * 52 / 252, a1, a1);
+    A = -expm1(-tau);
+    assert_true(A > 0.5 && A < 0.99);
+    double want4[4] = { 0.0, A, 0.0, A };
+    hits = 0;
+    ramp_expect_pixels(&v, &cam, &cfg, img, want4, TIGHT, &hits);
+    free(img);
+
+    /* (e) a step (two points at the same value 130): opacity 0 below 130, 0.03 from there on
+     * (cells [128,132] are split at the step) */
+    memset(tf, 0, sizeof tf);
+    tf[0].value = 0; tf[1].value = 130 * 256; tf[2].value = 130 * 256; tf[3].value = 252 * 256;
+    tf[2].a = tf[3].a = Q16(0.03);
+    for (int i = 0; i < 4; i++) tf[i].b = Q16(1.0);
+    img = render(&v, tf, 4, &cam, &cfg, TIGHT);
+    A = -expm1(-tau_linear_alpha(L * 122 / 252, tf[2].a / 65536.0, tf[2].a / 65536.0));
+    double want5[4] = { 0.0, 0.0, A, A };
+    hits = 0;
+    ramp_expect_pixels(&v, &cam, &cfg, img, want5, TIGHT, &hits);
     free(img);
     free(v.data);
 }
@@ -922,36 +969,104 @@ static void test_sabella_constant(void **state)
     free(v.data);
 }
 
-/* gamma != 1 through the adaptive path against brute force (midpoint rule on G, O(h^2); measured
- * against 1.28e6 steps its error at 4e4 steps is below 3e-9 on these rays: bound 1e-7). */
+/* Sabella's extinction is clamped like the TF's: sigma = min(tau g, 16 ln 2). (a) constant rho
+ * = 0.8, tau = 30: sigma = 16 ln 2 everywhere; (b) the y ramp (rho = f/255 linear in distance,
+ * 0 .. 252/255), tau = 20, gamma = 1: clamped beyond s_c where 20 rho(s_c) = 16 ln 2:
+ * tau_opt = 20 r1 s_c^2 / (2 L) + 16 ln 2 (L - s_c), r1 = 252/255. */
+static void test_sabella_clamp(void **state)
+{
+    (void)state;
+    const double smax = 16 * log(2.0);
+    qvr_tf_point tf[2];
+    tf_const(tf, 1, 1, 1, 0.5, 255);
+    test_vol v = vol_constant(21, 17, 13, 1.0, 0.5, 2.0, 204);
+    qvr_render_config cfg = cfg_new(25, 25, QVR_METHOD_SABELLA);
+    cfg.sabella_tau = Q16(30);
+    cfg.unit_distance = Q16(64); /* short paths in unit distances: A stays well below 1 */
+    qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 40, 25, 0);
+    double *img = render(&v, tf, 2, &cam, &cfg, TIGHT);
+    test_cam tc = tcam(&v, &cam, &cfg);
+    int mid = 0;
+    for (uint32_t p = 0; p < 625; p++) {
+        double o[3], d[3];
+        tray(&tc, p % 25, p / 25, o, d);
+        double L = chord(&v, o, d, NULL, NULL) / (0.5 * 64);
+        double A = -expm1(-smax * L), B = fmin(1.0, A / 30.0);
+        assert_true(fabs(img[4 * p + 3] - A) <= TIGHT);
+        assert_true(fabs(img[4 * p + 0] - B) <= TIGHT);
+        mid += A > 0.2 && A < 0.99;
+    }
+    assert_true(mid > 50);
+    free(img);
+    free(v.data);
+
+    v = vol_ramp_y(QVR_VOXEL_U8, 0.75);
+    cfg = cfg_new(15, 15, QVR_METHOD_SABELLA);
+    cfg.sabella_tau = Q16(20);
+    cfg.unit_distance = Q16(64);
+    cam = cam_new(QVR_ORTHOGRAPHIC, 0, 0, 0);
+    cam.view_height_r = Q16(0.2);
+    img = render(&v, tf, 2, &cam, &cfg, TIGHT);
+    double L = 63.0 / 64.0, r1 = 252.0 / 255.0, sc = L * smax / (20 * r1);
+    assert_true(sc > 0.3 * L && sc < 0.8 * L);
+    double tau = 20 * r1 * sc * sc / (2 * L) + smax * (L - sc), A = -expm1(-tau);
+    double want[4] = { A / 20, A / 20, A / 20, A };
+    int hits = 0;
+    ramp_expect_pixels(&v, &cam, &cfg, img, want, TIGHT, &hits);
+    assert_true(hits >= 9);
+    free(img);
+    free(v.data);
+}
+
+/* gamma = 1 (closed-form cubic integral), 2.5 and 0.5 (adaptive path) on oblique rays against
+ * brute force (midpoint rule on G, O(h^2); measured against 1.28e6 steps its error at 4e4 steps
+ * is below 3e-9 on these rays for all three gammas: bound 1e-7). */
 static void test_sabella_gamma(void **state)
 {
     (void)state;
     test_vol v = vol_ml(41);
     qvr_tf_point tf[2];
     tf_const(tf, 1, 1, 1, 0.5, 255);
-    qvr_render_config cfg = cfg_new(12, 12, QVR_METHOD_SABELLA);
-    cfg.sabella_gamma = Q16(2.5);
-    cfg.sabella_tau = Q16(0.1);
-    double ts = cfg.sabella_tau / 65536.0, g = cfg.sabella_gamma / 65536.0;
-    qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 20, 30, 0);
-    double *img = render(&v, tf, 2, &cam, &cfg, TIGHT);
-    test_cam tc = tcam(&v, &cam, &cfg);
-    for (uint32_t p = 0; p < 144; p++) {
-        double o[3], d[3], t0, t1, G = 0.0;
-        tray(&tc, p % 12, p / 12, o, d);
-        double l = chord(&v, o, d, &t0, &t1);
-        const int ns = 40000;
-        for (int s = 0; s < ns && l > 0.0; s++) {
-            double t = t0 + (t1 - t0) * (s + 0.5) / ns, q[3];
-            for (int a = 0; a < 3; a++) q[a] = o[a] + t * d[a];
-            G += pow(field(&v, q) / 255.0, g) * l / ns;
+    static const double gammas[] = { 1.0, 2.5, 0.5 };
+    for (int gi = 0; gi < 3; gi++) {
+        qvr_render_config cfg = cfg_new(12, 12, QVR_METHOD_SABELLA);
+        cfg.sabella_gamma = Q16(gammas[gi]);
+        cfg.sabella_tau = Q16(0.1);
+        double ts = cfg.sabella_tau / 65536.0, g = cfg.sabella_gamma / 65536.0;
+        qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 20, 30, 0);
+        double *img = render(&v, tf, 2, &cam, &cfg, TIGHT);
+        test_cam tc = tcam(&v, &cam, &cfg);
+        for (uint32_t p = 0; p < 144; p++) {
+            double o[3], d[3], t0, t1, G = 0.0;
+            tray(&tc, p % 12, p / 12, o, d);
+            double l = chord(&v, o, d, &t0, &t1);
+            const int ns = 40000;
+            for (int s = 0; s < ns && l > 0.0; s++) {
+                double t = t0 + (t1 - t0) * (s + 0.5) / ns, q[3];
+                for (int a = 0; a < 3; a++) q[a] = o[a] + t * d[a];
+                G += pow(field(&v, q) / 255.0, g) * l / ns;
+            }
+            double A = -expm1(-ts * G), B = fmin(1.0, A / ts);
+            if (fabs(img[4 * p + 3] - A) > 1e-7 || fabs(img[4 * p + 0] - B) > 1e-7 / ts)
+                fail_msg("gamma %g pixel %u: ref %.10f %.10f brute %.10f %.10f", g, p, img[4 * p],
+                         img[4 * p + 3], B, A);
         }
-        double A = -expm1(-ts * G), B = fmin(1.0, A / ts);
-        assert_true(fabs(img[4 * p + 3] - A) <= 1e-7);
-        assert_true(fabs(img[4 * p + 0] - B) <= 1e-7 / ts);
+        free(img);
     }
-    free(img);
+    free(v.data);
+}
+
+/* MIP of a flat volume (nz = 1) seen face-on: no cells, so an empty image (qvr.h), as in the
+ * core, even though every ray meets the flat domain in one point. */
+static void test_mip_flat(void **state)
+{
+    (void)state;
+    test_vol v = vol_new(7, 5, 1, QVR_VOXEL_U8, 1, 1, 1);
+    test_rng rng = { test_seed(777) };
+    for (int j = 0; j < 5; j++)
+        for (int i = 0; i < 7; i++) vol_set(&v, i, j, 0, rng_u32(&rng) % 256);
+    qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 0, 90, 0);
+    expect_empty_image(&v, &cam, QVR_METHOD_MIP);
     free(v.data);
 }
 
@@ -985,6 +1100,41 @@ static void test_against_brute_force(void **state)
                     fail_msg("proj %d pixel %u ch %d: ref %.10f brute %.10f bound %.3g", pr, p, ch,
                              got, b[ch], bound);
             }
+        }
+        free(img);
+    }
+    free(v.data);
+}
+
+/* Coarse cells (3^3 voxels, spacing 10, unit distance 1): one cell holds up to ~50 unit
+ * distances and optical depths ~10 with steep colour and opacity changes, so a single quadrature
+ * rule per cell is far off (~2e-5 measured) and the result depends on the adaptive refinement.
+ * Brute force with 3.2e5 steps: measured errors at 4e4 steps were below 2e-9 on these rays, so
+ * with h^2 below 2e-9/64; bound TIGHT + 1e-9. */
+static void test_coarse_cells(void **state)
+{
+    (void)state;
+    test_rng rng = { test_seed(12345) };
+    test_vol v = vol_new(3, 3, 3, QVR_VOXEL_U8, 10, 10, 10);
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 3; j++)
+            for (int i = 0; i < 3; i++) vol_set(&v, i, j, k, rng_u32(&rng) % 256);
+    qvr_tf_point tf[8];
+    size_t n = tf_vtk_ramp(tf);
+    qvr_render_config cfg = cfg_new(6, 6, QVR_METHOD_EMISSION_ABSORPTION);
+    cfg.unit_distance = Q16(0.1);
+    double ud = 10 * cfg.unit_distance / 65536.0;
+    for (int pr = 0; pr < 2; pr++) {
+        qvr_camera cam = cam_new(pr ? QVR_PERSPECTIVE : QVR_ORTHOGRAPHIC, 31, 17, 0);
+        double *img = render(&v, tf, n, &cam, &cfg, TIGHT);
+        test_cam tc = tcam(&v, &cam, &cfg);
+        for (uint32_t p = 0; p < 36; p++) {
+            double o[3], d[3], b[4];
+            tray(&tc, p % 6, p / 6, o, d);
+            brute_ea(&v, tf, n, ud, o, d, 320000, b);
+            for (int ch = 0; ch < 4; ch++)
+                if (fabs(img[4 * p + ch] - b[ch]) > TIGHT + 1e-9)
+                    fail_msg("proj %d pixel %u ch %d: ref %.12f brute %.12f", pr, p, ch, img[4 * p + ch], b[ch]);
         }
         free(img);
     }
@@ -1044,8 +1194,21 @@ static void test_validation(void **state)
     EXPECT(QVR_ERR_SPACING, &bad, tf, 2, &cam, &cfg, img, NULL);
     bad = v.vol; bad.spacing[2] = -65536;
     EXPECT(QVR_ERR_SPACING, &bad, tf, 2, &cam, &cfg, img, NULL);
-    bad = v.vol; bad.spacing[0] = QVR_MAX_SPACING * 65536 + 1;
+    bad = v.vol; bad.spacing[0] = QVR_MAX_SPACING * 65536; /* the core's bound: < 10000 */
     EXPECT(QVR_ERR_SPACING, &bad, tf, 2, &cam, &cfg, img, NULL);
+    bad = v.vol; bad.spacing[0] = 65536 * 4096 / 64; bad.spacing[1] = 65536 / 64 - 1;
+    EXPECT(QVR_ERR_SPACING, &bad, tf, 2, &cam, &cfg, img, NULL); /* anisotropy > 4096 */
+    /* checks run in the core's order: type before dims */
+    bad = v.vol; bad.type = (qvr_voxel_type)7; bad.nx = 0;
+    EXPECT(QVR_ERR_VOXEL_TYPE, &bad, tf, 2, &cam, &cfg, img, NULL);
+    /* ... and the volume before the config, the config before the TF and the TF before the
+     * camera (qvr_init, qvr_set_tf, qvr_render) */
+    bad = v.vol; bad.nx = 0;
+    qvr_render_config bad_cfg = cfg;
+    bad_cfg.width = 0;
+    EXPECT(QVR_ERR_DIMS, &bad, NULL, 2, NULL, &bad_cfg, img, NULL);
+    EXPECT(QVR_ERR_IMAGE_SIZE, &v.vol, NULL, 2, NULL, &bad_cfg, img, NULL);
+    EXPECT(QVR_ERR_TF, &v.vol, tf, 0, NULL, &cfg, img, NULL);
     bad = v.vol; bad.type = (qvr_voxel_type)7;
     EXPECT(QVR_ERR_VOXEL_TYPE, &bad, tf, 2, &cam, &cfg, img, NULL);
 
@@ -1070,16 +1233,30 @@ static void test_validation(void **state)
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
     bc = cfg; bc.ert = 65537;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
-    bc = cfg; bc.sabella_gamma = Q16(0.09);
+    /* Sabella's parameters are checked (like the core does) only for the Sabella method */
+    bc = cfg; bc.sabella_gamma = 0; bc.sabella_tau = 0;
+    EXPECT(QVR_OK, &v.vol, tf, 2, &cam, &bc, img, NULL);
+    qvr_render_config sab = cfg;
+    sab.method = QVR_METHOD_SABELLA;
+    EXPECT(QVR_OK, &v.vol, tf, 2, &cam, &sab, img, NULL);
+    bc = sab; bc.sabella_gamma = 6553; /* < 0.1 */
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
-    bc = cfg; bc.sabella_gamma = Q16(8.01);
+    bc = sab; bc.sabella_gamma = 6554;
+    EXPECT(QVR_OK, &v.vol, tf, 2, &cam, &bc, img, NULL);
+    bc = sab; bc.sabella_gamma = 8 * 65536 + 1;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
-    bc = cfg; bc.sabella_tau = 0;
+    bc = sab; bc.sabella_tau = 65; /* < 1e-3 */
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
-    bc = cfg; bc.sabella_tau = Q16(1001);
+    bc = sab; bc.sabella_tau = 1000 * 65536 + 1;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
     bc = cfg; bc.unit_distance = -1;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
+    bc = cfg; bc.unit_distance = 4095; /* < 1/16 */
+    EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
+    bc = cfg; bc.unit_distance = 1024 * 65536 + 1;
+    EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
+    bc = cfg; bc.unit_distance = 4096;
+    EXPECT(QVR_OK, &v.vol, tf, 2, &cam, &bc, img, NULL);
     bc = cfg; bc.order = (qvr_order)2;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &bc, img, NULL);
     bc = cfg; bc.integration = (qvr_integration)2;
@@ -1093,6 +1270,11 @@ static void test_validation(void **state)
     bt[0] = tf[0];
     bt[1].g = 65537;
     EXPECT(QVR_ERR_TF, &v.vol, bt, 2, &cam, &cfg, img, NULL);
+    bt[1] = tf[1];
+    bt[1].value = (65536u << 8) + 1;
+    EXPECT(QVR_ERR_TF, &v.vol, bt, 2, &cam, &cfg, img, NULL);
+    bt[1].value = bt[0].value; /* equal values (a step) are allowed */
+    EXPECT(QVR_OK, &v.vol, bt, 2, &cam, &cfg, img, NULL);
 
     qvr_camera bcam = cam;
     bcam.projection = QVR_PERSPECTIVE;
@@ -1100,14 +1282,18 @@ static void test_validation(void **state)
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
     bcam.fov_deg = Q16(170.5);
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
+    bcam = cam; bcam.fov_deg = Q16(0.5); /* fov is not checked for orthographic cameras */
+    EXPECT(QVR_OK, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
     bcam = cam; bcam.view_height_r = -1;
+    EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
+    bcam = cam; bcam.view_height_r = 1024 * 65536 + 1;
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
     bcam = cam; bcam.distance_r = -65536;
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
     bcam = cam; bcam.projection = (qvr_projection)5;
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
 
-    qvr_ref_options o = { -1.0, 0 };
+    qvr_ref_options o = { -1.0, 0, 0 };
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);
     o.tolerance = NAN;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);
@@ -1132,9 +1318,12 @@ int main(void)
         cmocka_unit_test(test_gaussian_blob),
         cmocka_unit_test(test_perspective_vs_ortho),
         cmocka_unit_test(test_mip),
+        cmocka_unit_test(test_mip_flat),
         cmocka_unit_test(test_sabella_constant),
         cmocka_unit_test(test_sabella_gamma),
+        cmocka_unit_test(test_sabella_clamp),
         cmocka_unit_test(test_against_brute_force),
+        cmocka_unit_test(test_coarse_cells),
         cmocka_unit_test(test_tolerance_honoured),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -78,8 +78,10 @@ static void violation(ctx_t *c, int inv, const char *fmt, ...)
     if ((inv == INV_REFERENCE || inv == INV_CLOSED_FORM || inv == INV_SABELLA_GREY) &&
         s->cfg.method == QVR_METHOD_SABELLA && c->sigma_max_exact > 11.0903548889591)
         inv = INV_SAB_CLAMP;
-    if ((inv == INV_STRIPS || inv == INV_FORMAT8 || inv == INV_REFERENCE || inv == INV_CLOSED_FORM) &&
-        c->ds_zero)
+    /* with ds = 0 the per-step opacities are whatever the working memory held: every image
+     * check can fail, for that one reason */
+    if (c->ds_zero && inv != INV_STATUS && inv != INV_PROTOCOL && inv != INV_RAY_ENDS &&
+        inv != INV_PRECISION && inv != INV_STATS && inv != INV_REF_STATUS && inv != INV_REF_CLOSED_FORM)
         inv = INV_DS_ZERO;
     c->t->by_invariant[inv]++;
     if (inv_known[inv]) { c->t->known++; return; }
@@ -87,8 +89,9 @@ static void violation(ctx_t *c, int inv, const char *fmt, ...)
     if (c->reported >= c->o->max_reports) return;
     c->reported++;
     if (!c->printed_scene) {
-        printf("VIOLATION in scene seed=%llu (replay: make stress SEED=%llu)\n",
-               (unsigned long long)c->s->seed, (unsigned long long)c->s->seed);
+        static const char *const fam[3] = {"SEED", "BOX", "LEAP"};
+        printf("VIOLATION in scene seed=%llu (replay: make stress %s=%llu)\n",
+               (unsigned long long)c->s->seed, fam[c->s->family], (unsigned long long)c->s->seed);
         stress_scene_print(c->s, stdout);
         c->printed_scene = true;
     }
@@ -269,6 +272,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
     bool do_formats = (s->seed % 4) == 0;
     if (do_formats) check_formats(&c, img, &hash);
     t->image_hash += hash;   /* order-independent over scenes (workers split them) */
+    if (st_main.blocks_leapt) t->leap_scenes++;
 
     if (o->hash_only) goto done;
 
@@ -288,7 +292,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
     double *ref = NULL;
     if (o->with_reference) {
         ref = malloc(sizeof(double) * 4 * np);
-        qvr_ref_options ro = {o->ref_tolerance, 0};
+        qvr_ref_options ro = {o->ref_tolerance, 0, 0};
         double t0 = now_s();
         qvr_status rs = qvr_ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, ref, &ro);
         t->ref_seconds += now_s() - t0;
@@ -377,10 +381,16 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                     ein = fmax(ein, fabs(pin - xin));
                     eout = fmax(eout, fabs(pout - xout));
                 }
-                if (ein > 1.0 / 256 || eout > 1.0 / 256)
-                    violation(&c, INV_RAY_ENDS, "pixel (%u,%u): core ray entry %.3g / end %.3g voxel from the exact ones "
+                /* allowance for far cameras: the camera's fixed-point formats (Q2.30 basis
+                 * from 3-LSB sin/cos, G_a = R/s_a, IX = Q40.24 origins) place the ray to about
+                 * 2^-25.5 of the eye's distance (measured worst case); allowed: 2^-24 of the
+                 * index-space distance from the ray's origin to its entry, on top of 1/256 */
+                double dR = fabs(ray.t0);
+                double lim = 1.0 / 256 + dR / 16777216.0;
+                if (ein > lim || eout > lim)
+                    violation(&c, INV_RAY_ENDS, "pixel (%u,%u): core ray entry %.3g / end %.3g voxel from the exact ones (limit %.3g, origin %.4g voxels away) "
                               "(core p_in %d,%d,%d dir %d,%d,%d t_len %d; exact entry %.5f,%.5f,%.5f exit %.5f,%.5f,%.5f)",
-                              px, py, ein, eout, cr->p_in[0], cr->p_in[1], cr->p_in[2], cr->dir[0], cr->dir[1],
+                              px, py, ein, eout, lim, dR, cr->p_in[0], cr->p_in[1], cr->p_in[2], cr->dir[0], cr->dir[1],
                               cr->dir[2], cr->t_len, ray.o[0] + ray.t0 * ray.d[0], ray.o[1] + ray.t0 * ray.d[1],
                               ray.o[2] + ray.t0 * ray.d[2], ray.o[0] + ray.t1 * ray.d[0],
                               ray.o[1] + ray.t1 * ray.d[1], ray.o[2] + ray.t1 * ray.d[2]);
@@ -454,7 +464,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
             if (tla < 1 || tlc < 1) {
                 t->ref_checked_pixels++;
                 t->checked_by_tf[s->tf_kind]++;
-                t->tol_sum_by_tf[s->tf_kind] += fmin(tla, 1.0) * 65535;
+                if (tla < 257.0 / 65535) t->tight_by_tf[s->tf_kind]++;
                 for (int ch = 0; ch < 4; ch++) {
                     tl = ch == 3 ? tla : tlc;
                     if (tl >= 1) continue;

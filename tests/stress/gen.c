@@ -92,7 +92,6 @@ static void gen_voxels(stress_rng *r, stress_scene *s)
     uint32_t vmax = v->type == QVR_VOXEL_U8 ? 255u : 65535u;
     s->voxels = malloc(count * (v->type == QVR_VOXEL_U8 ? 1 : 2));
     v->voxels = s->voxels;
-    s->vox_kind = (stress_vox_kind)rng_range(r, 0, VOX_KIND_COUNT - 1);
     uint32_t cval = rng_chance(r, 0.3) ? (rng_chance(r, 0.5) ? 0 : vmax)
                                        : (uint32_t)rng_range(r, 0, vmax);
     /* smooth field: a few Gaussian blobs in index space */
@@ -232,6 +231,8 @@ static void gen_tf(stress_rng *r, stress_scene *s)
                    : rng_chance(r, 0.3) ? (uint32_t)rng_range(r, 0, 2000) : ch(r);
         }
         if (n == 0) { n = 1; t[0].value = 0; t[0].r = t[0].g = t[0].b = 65536; t[0].a = 0; }
+        /* transparent low values (empty space, transparent blocks to leap) */
+        if (kind == TF_RANDOM && n > 1 && rng_chance(r, 0.4)) t[0].a = 0;
         break;
     }
     case TF_SPIKE:
@@ -363,7 +364,12 @@ void stress_generate(stress_scene *s, uint64_t seed)
     stress_rng rr = {seed * 0xD1B54A32D192ED03ull + 0x2545F4914F6CDD1Dull}, *r = &rr;
     qvr_volume *v = &s->vol;
     uint32_t n[3];
+    s->vox_kind = (stress_vox_kind)rng_range(r, 0, VOX_KIND_COUNT - 1);
     gen_dims(r, n);
+    if ((s->vox_kind == VOX_BLOCK || s->vox_kind == VOX_SPARSE) && rng_chance(r, 0.5)) {
+        /* several 8^3 min-max blocks per axis, so that rays leap transparent ones */
+        for (int a = 0; a < 3; a++) n[a] = (uint32_t)rng_range(r, 9, 40);
+    }
     v->nx = n[0]; v->ny = n[1]; v->nz = n[2];
     v->type = rng_chance(r, 0.5) ? QVR_VOXEL_U8 : QVR_VOXEL_U16;
     gen_spacing(r, s);
@@ -425,6 +431,9 @@ void stress_generate(stress_scene *s, uint64_t seed)
         if (cfg->strip_rows > cfg->height) cfg->strip_rows = cfg->height;
     }
 
+    /* empty space that is transparent: whole min-max blocks to leap */
+    if ((s->vox_kind == VOX_BLOCK || s->vox_kind == VOX_SPARSE) && s->tf_n > 1 && rng_chance(r, 0.7))
+        s->tf[0].a = 0;
     bool const_field = s->vox_kind == VOX_CONSTANT;
     bool const_tf = s->tf_n == 1;
     s->constant_box = cfg->method == QVR_METHOD_SABELLA ? const_field : (const_field || const_tf);

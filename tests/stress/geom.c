@@ -165,14 +165,21 @@ void stress_pixel_ray(const qvr_volume *v, const qvr_camera *cam, const qvr_rend
     double dd = 1.0 / (1 << 20);
     double dp = 4.0 / 65536 + dd * dist_idx * 2;
     double dmax = 0;
-    for (int k = 0; k < 12; k++) {
+    /* all 26 origin shifts (-dp, 0, +dp per axis: a ray along an edge or a corner needs two or
+     * three axes moved at once) and 6 direction tilts */
+    for (int k = 0; k < 33; k++) {
         double o[3], d[3];
         memcpy(o, ray->o, sizeof o);
         memcpy(d, ray->d, sizeof d);
-        double sgn = (k & 1) ? 1 : -1;
-        if (k < 6) o[k / 2] += sgn * dp;
-        else d[(k - 6) / 2] += sgn * dd;
-        if (k >= 6) normalize(d);
+        if (k < 27) {
+            if (k == 13) continue;                       /* (0, 0, 0): the ray itself */
+            o[0] += (k % 3 - 1) * dp;
+            o[1] += ((k / 3) % 3 - 1) * dp;
+            o[2] += (k / 9 - 1) * dp;
+        } else {
+            d[(k - 27) / 2] += ((k - 27) & 1 ? 1 : -1) * dd;
+            normalize(d);
+        }
         double l = chord_ud(v, o, d, ipw, unit_world, NULL, NULL);
         double dl = fabs(l - ray->len_ud);
         if (dl > dmax) dmax = dl;

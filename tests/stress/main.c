@@ -4,6 +4,7 @@
  *   stress [--count N] [--seed S] [--jobs J] [--no-ref] [--hash] [--ref-tol X] [--no-special]
  *          [--quick]                 a campaign of N scenes with seeds S .. S+N-1
  *   stress --replay SEED             one scene, printed, with every pixel and check
+ *   stress --replay-box SEED | --replay-leap SEED   the same for the fixed tests' scenes
  *   stress --growth DIR [--quick]    the error-growth measurement (table, data for gnuplot)
  *
  * Exit status: 0 when every invariant held, 1 on any violation, 2 on a usage error.
@@ -58,6 +59,7 @@ int main(int argc, char **argv)
 {
     uint64_t count = 1000, seed = 1, replay = 0, jobs = 2;
     bool have_replay = false, special = true, quick = false;
+    int family = 0;
     const char *growth_dir = NULL;
     stress_options o = {true, false, false, 1e-5, 3};
     for (int i = 1; i < argc; i++) {
@@ -67,6 +69,8 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--seed") && v) { if (!parse_u64(v, &seed)) return usage("--seed needs a number"); i++; }
         else if (!strcmp(a, "--jobs") && v) { if (!parse_u64(v, &jobs) || jobs < 1 || jobs > 64) return usage("--jobs needs 1..64"); i++; }
         else if (!strcmp(a, "--replay") && v) { if (!parse_u64(v, &replay)) return usage("--replay needs a seed"); have_replay = true; i++; }
+        else if (!strcmp(a, "--replay-box") && v) { if (!parse_u64(v, &replay)) return usage("--replay-box needs a seed"); have_replay = true; family = 1; i++; }
+        else if (!strcmp(a, "--replay-leap") && v) { if (!parse_u64(v, &replay)) return usage("--replay-leap needs a seed"); have_replay = true; family = 2; i++; }
         else if (!strcmp(a, "--ref-tol") && v) { o.ref_tolerance = strtod(v, NULL); if (!(o.ref_tolerance > 0)) return usage("--ref-tol needs a positive number"); i++; }
         else if (!strcmp(a, "--growth") && v) { growth_dir = v; i++; }
         else if (!strcmp(a, "--known") && v) { if (stress_set_known(v)) return 2; i++; }
@@ -81,7 +85,9 @@ int main(int argc, char **argv)
 
     if (have_replay) {
         stress_scene s;
-        stress_generate(&s, replay);
+        if (family == 1) stress_box_scene(&s, replay);
+        else if (family == 2) stress_leap_scene(&s, replay);
+        else stress_generate(&s, replay);
         stress_totals t;
         memset(&t, 0, sizeof t);
         o.verbose = true;
@@ -101,6 +107,7 @@ int main(int argc, char **argv)
         special_fail += stress_test_dda_long(false);
         special_fail += stress_test_dda_random(seed, quick ? 2000 : 20000, false);
         special_fail += stress_test_boxes(seed, quick ? 200 : 2000, false);
+        special_fail += stress_test_leap(seed, quick ? 100 : 1000, false);
         fflush(stdout);
     }
 
@@ -143,10 +150,11 @@ int main(int argc, char **argv)
             total.ref_vacuous_pixels += t.ref_vacuous_pixels;
             total.violations += t.violations;
             total.known += t.known;
+            total.leap_scenes += t.leap_scenes;
             for (int k = 0; k < TF_KIND_COUNT; k++) {
                 total.checked_by_tf[k] += t.checked_by_tf[k];
                 total.vacuous_by_tf[k] += t.vacuous_by_tf[k];
-                total.tol_sum_by_tf[k] += t.tol_sum_by_tf[k];
+                total.tight_by_tf[k] += t.tight_by_tf[k];
             }
             for (int k = 0; k < 32; k++) total.by_invariant[k] += t.by_invariant[k];
             if (t.max_err_over_tol > total.max_err_over_tol) total.max_err_over_tol = t.max_err_over_tol;
@@ -178,14 +186,15 @@ int main(int argc, char **argv)
     if (o.with_reference)
         for (int k = 0; k < TF_KIND_COUNT; k++)
             if (total.checked_by_tf[k] + total.vacuous_by_tf[k])
-                printf("stress:   TF %-14s %7ld pixels compared (mean alpha tolerance %8.1f LSB16), %6ld vacuous\n",
+                printf("stress:   TF %-14s %7ld pixels compared (%5.1f%% with an alpha tolerance < 1 LSB8), %6ld vacuous\n",
                        stress_tf_kind_name((stress_tf_kind)k), total.checked_by_tf[k],
-                       total.checked_by_tf[k] ? total.tol_sum_by_tf[k] / total.checked_by_tf[k] : 0.0,
+                       total.checked_by_tf[k] ? 100.0 * total.tight_by_tf[k] / total.checked_by_tf[k] : 0.0,
                        total.vacuous_by_tf[k]);
     for (int k = 0; k < 32; k++)
         if (total.by_invariant[k])
             printf("stress:   %ld violation(s) of %s%s\n", total.by_invariant[k], stress_invariant_name(k),
                    stress_invariant_known(k) ? "  [KNOWN core bug: listed in --known, not counted]" : "");
+    printf("stress: %ld scenes leapt transparent blocks in their main render\n", total.leap_scenes);
     printf("stress: image hash %016llx\n", (unsigned long long)total.image_hash);
     long bad = total.violations + special_fail;
     printf("stress: %s: %ld scene violation(s), %d in the fixed tests\n", bad ? "FAIL" : "PASS",

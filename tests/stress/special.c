@@ -495,6 +495,21 @@ int stress_test_dda_random(uint64_t seed, int count, bool verbose)
 /* No holes: random scenes with the field made constant, so every pixel has the closed form
  * A = 1 - exp(-sigma chord); checked without the reference. */
 
+/* The constant-density variant of scene `seed` (replay: make stress BOX=seed). */
+void stress_box_scene(stress_scene *s, uint64_t seed)
+{
+    stress_generate(s, seed);
+    size_t nv = (size_t)s->vol.nx * s->vol.ny * s->vol.nz;
+    uint32_t v0 = stress_voxel(&s->vol, 0, 0, 0);
+    for (size_t k = 0; k < nv; k++) {
+        if (s->vol.type == QVR_VOXEL_U8) ((uint8_t *)s->voxels)[k] = (uint8_t)v0;
+        else ((uint16_t *)s->voxels)[k] = (uint16_t)v0;
+    }
+    s->vox_kind = VOX_CONSTANT;
+    s->constant_box = true;
+    s->family = 1;
+}
+
 int stress_test_boxes(uint64_t seed, int count, bool verbose)
 {
     stress_totals t;
@@ -502,19 +517,79 @@ int stress_test_boxes(uint64_t seed, int count, bool verbose)
     stress_options o = {false, verbose, false, 1e-5, 2};
     for (int i = 0; i < count; i++) {
         stress_scene s;
-        stress_generate(&s, seed * 1000003u + 0xB0Bu + (uint64_t)i);
-        size_t nv = (size_t)s.vol.nx * s.vol.ny * s.vol.nz;
-        uint32_t v0 = stress_voxel(&s.vol, 0, 0, 0);
-        for (size_t k = 0; k < nv; k++) {
-            if (s.vol.type == QVR_VOXEL_U8) ((uint8_t *)s.voxels)[k] = (uint8_t)v0;
-            else ((uint16_t *)s.voxels)[k] = (uint16_t)v0;
-        }
-        s.vox_kind = VOX_CONSTANT;
-        s.constant_box = true;
+        stress_box_scene(&s, seed * 1000003u + 0xB0Bu + (uint64_t)i);
         stress_check_scene(&s, &o, &t);
         stress_scene_free(&s);
     }
     printf("stress-boxes: %s: %ld constant-density scenes, %ld pixels, %ld violation(s)\n",
            t.violations ? "FAIL" : "ok", t.scenes, t.pixels, t.violations);
+    return (int)t.violations;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The leaping variant of scene `seed` (replay: make stress LEAP=seed). */
+void stress_leap_scene(stress_scene *sp, uint64_t seed)
+{
+    stress_scene *const s = sp;
+    stress_generate(s, seed);
+    uint64_t i = seed * 0x9E3779B97F4A7C15ull >> 40;   /* the variant's own choices */
+    free(s->voxels);
+    qvr_volume *v = &s->vol;
+    v->nx = v->ny = v->nz = 40;
+    size_t nv = 40 * 40 * 40;
+    uint32_t vmax = v->type == QVR_VOXEL_U8 ? 255u : 65535u;
+    s->voxels = calloc(nv, v->type == QVR_VOXEL_U8 ? 1 : 2);
+    v->voxels = s->voxels;
+    for (uint32_t k = 0; k < 40; k++)
+        for (uint32_t j = 0; j < 40; j++)
+            for (uint32_t x = 0; x < 40; x++) {
+                uint32_t val = 0;
+                /* slabs ending right at block faces (x = 8, 24): steep values next to empty blocks */
+                if ((x >= 5 && x <= 7) || (x >= 20 && x <= 23)) val = vmax * 3 / 4;
+                if (x >= 30 && x <= 33 && j >= 30 && j <= 33 && k >= 5 && k <= 8) val = vmax;
+                size_t idx = x + 40u * (j + 40u * k);
+                if (v->type == QVR_VOXEL_U8) ((uint8_t *)s->voxels)[idx] = (uint8_t)val;
+                else ((uint16_t *)s->voxels)[idx] = (uint16_t)val;
+            }
+    s->vox_kind = VOX_BLOCK;
+    s->constant_box = false;
+    s->tf_kind = TF_RANDOM;
+    s->tf_n = 2;
+    s->tf[0] = (qvr_tf_point){(vmax / 4) << 8, 65536, 30000, 0, 0};
+    s->tf[1] = (qvr_tf_point){vmax << 8, 0, 40000, 65536, (uint32_t)(1000 + (i * 7919) % 60000)};
+    s->cfg.leap = true;   /* expect_status stays the generator's (its spacing may be refused) */
+    if (i % 2 == 0) {
+        /* Sabella with a small gamma: extinction rises steeply just above 0, so a wrong value
+         * at the face of an empty block shows */
+        s->cfg.method = QVR_METHOD_SABELLA;
+        s->cfg.integration = (i % 4 == 0) ? QVR_INTEGRATE_CELL : QVR_INTEGRATE_UNIFORM;
+        s->cfg.sabella_gamma = 6554 + (qvr_q16)((i * 2654435761u) % 13107);   /* 0.1 .. 0.3 */
+        s->cfg.sabella_tau = 65536 * (1 + (qvr_q16)(i % 50));
+    }
+    /* the generator sized the image for its own volume: keep this one cheap */
+    if (s->cfg.integration == QVR_INTEGRATE_UNIFORM && s->cfg.step < 16384) s->cfg.step = 16384;
+    if (s->cfg.width > 8) s->cfg.width = 8;
+    if (s->cfg.height > 8) s->cfg.height = 8;
+    if (s->cfg.strip_rows > s->cfg.height) s->cfg.strip_rows = s->cfg.height;
+    s->family = 2;
+}
+
+/* Leaping: a 40^3 volume that is empty (value 0, transparent) except two slabs ending at block
+ * faces and a small cube, so rays cross several transparent 8^3 blocks before, between and
+ * after content. Cameras and configurations from the generator; every invariant of the campaign
+ * applies (leap on = leap off byte for byte, and the reference). */
+int stress_test_leap(uint64_t seed, int count, bool verbose)
+{
+    stress_totals t;
+    memset(&t, 0, sizeof t);
+    stress_options o = {true, verbose, false, 1e-5, 2};
+    for (int i = 0; i < count; i++) {
+        stress_scene s;
+        stress_leap_scene(&s, seed * 7919u + 0x1EAFu + (uint64_t)i);
+        stress_check_scene(&s, &o, &t);
+        stress_scene_free(&s);
+    }
+    printf("stress-leap: %s: %ld scenes over transparent blocks (%ld leapt in the main render), %ld violation(s)\n",
+           t.violations ? "FAIL" : "ok", t.scenes, t.leap_scenes, t.violations);
     return (int)t.violations;
 }

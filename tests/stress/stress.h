@@ -44,6 +44,7 @@ typedef struct {
     stress_cam_kind cam_kind;
     bool constant_box;                     /* constant field, constant TF: closed form known */
     qvr_status expect_status;              /* QVR_OK, or the refusal the scene is made to test */
+    int family;                            /* 0 campaign, 1 constant box, 2 leap (for replay) */
 } stress_scene;
 
 /* gen.c */
@@ -125,11 +126,11 @@ stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
 
 /* checks.c */
 typedef struct {
-    long scenes, pixels, ref_checked_pixels, ref_vacuous_pixels, violations, known;
+    long scenes, pixels, ref_checked_pixels, ref_vacuous_pixels, violations, known, leap_scenes;
     long by_invariant[32];
     double max_err_over_tol;   /* largest error/tolerance ratio seen (<= 1 passes) */
     long checked_by_tf[TF_KIND_COUNT], vacuous_by_tf[TF_KIND_COUNT]; /* reference coverage */
-    double tol_sum_by_tf[TF_KIND_COUNT];                             /* mean tolerance, LSB16 */
+    long tight_by_tf[TF_KIND_COUNT];   /* compared with an alpha tolerance below 1 LSB8 */
     uint64_t image_hash;       /* FNV-1a over all core images, for the determinism check */
     double ref_seconds, core_seconds;
 } stress_totals;
@@ -153,6 +154,9 @@ int stress_test_dda_long(bool verbose);
 int stress_test_dda_random(uint64_t seed, int count, bool verbose);
 int stress_test_exp(bool full, bool verbose);
 int stress_test_boxes(uint64_t seed, int count, bool verbose);
+int stress_test_leap(uint64_t seed, int count, bool verbose);
+void stress_box_scene(stress_scene *s, uint64_t seed);
+void stress_leap_scene(stress_scene *s, uint64_t seed);
 
 /* growth.c */
 int stress_growth(const char *out_dir, bool quick);

@@ -78,6 +78,13 @@ for t in $TARGETS; do
             count "$t" "$v" "$s" 2
             c1=$OUT/$t-$s-1.cnt c2=$OUT/$t-$s-2.cnt
             line=$(grep '^bench ' "$OUT/$t-$s-2.log")
+            case $line in
+            *" nomem "*)
+                set -- $line
+                printf '%-10s %-20s skipped: qvr_mem_required() = %s bytes, the board has %s\n' "$t" "$s" "$4" "$5"
+                echo "| $t | $s | skipped: needs $4 bytes of RAM, the board has $5 | | | | | | |" >>"$md"
+                continue ;;
+            esac
             if [ ! -s "$c1" ] || [ ! -s "$c2" ] || [ -z "$line" ]; then
                 echo "bench-targets: $t $s: no count ($(tail -n 1 "$OUT/$t-$s-2.log"))"
                 status=1
@@ -106,8 +113,89 @@ for t in $TARGETS; do
             printf '%-10s %-20s %10s insns/frame %7s samples %7s insns/sample  mul64 %s div64 %s fps %s other:%s\n' \
                 "$t" "$s" "$per" "$samples" "$ips" "$mul" "$div" "$fps" "${other:- none}"
             echo "| $t | $s | $per | $samples | $ips | $mul | $div |${other:- none} | $fps |" >>"$md"
+            echo "$t $s $ips" >>"$OUT/per-sample.txt"
         done
     done
+done
+# Cortex-M0 next to Cortex-M4F: what the missing 32x32->64 multiply and divide instructions cost.
+if [ -s "$OUT/per-sample.txt" ]; then
+    {
+        echo
+        echo "Instructions per sample, Cortex-M0 next to Cortex-M4F:"
+        echo
+        echo "| scene | cortex-m4f | cortex-m0 | M0 / M4F |"
+        echo "|---|---:|---:|---:|"
+    } >>"$md"
+    echo
+    echo "instructions per sample, Cortex-M0 next to Cortex-M4F:"
+    awk '$1 == "cortex-m4f" { m4[$2] = $3; order[++n] = $2 } $1 == "cortex-m0" { m0[$2] = $3 }
+        END { for (i = 1; i <= n; i++) { s = order[i]; if (s in m0)
+                  printf "%s %s %s %.2f\n", s, m4[s], m0[s], m0[s] / m4[s]
+              else printf "%s %s - -\n", s, m4[s] } }' "$OUT/per-sample.txt" | while read -r s a b r; do
+        printf '  %-22s %8s %8s %6s\n' "$s" "$a" "$b" "$r"
+        echo "| $s | $a | $b | $r |" >>"$md"
+    done
+fi
+
+# Where the helper calls come from: every call site of a 64-bit multiply/divide helper (and, on the
+# M0, of the 32-bit divide helpers: ARMv6-M has no divide instruction) is counted in one scene, and
+# the calls per frame are summed by the calling function.
+: "${BENCH_SITES_SCENE:=ml41-c160-uni}"
+sv=${BENCH_SITES_SCENE%%-*}
+{
+    echo
+    echo "Helper calls per frame by calling function ($BENCH_SITES_SCENE):"
+    echo
+    echo "| target | calling function (call site) | helper | calls per frame |"
+    echo "|---|---|---|---:|"
+} >>"$md"
+echo
+echo "helper calls per frame by calling function ($BENCH_SITES_SCENE):"
+for t in $TARGETS; do
+    case $t in cortex-* | rv32imc) ;; *) continue ;; esac
+    elf=$ROOT/$TGT/$t/default/qvr_test_$sv.elf
+    dump=cross-objdump
+    case $t in rv32imc) dump=riscv64-unknown-elf-objdump ;; *) dump=arm-none-eabi-objdump ;; esac
+    # "ADDR FUNCTION HELPER" for every call instruction to a helper.
+    "$dump" -d "$elf" | awk '
+        /^[0-9a-f]+ <.*>:$/ { fn = $2; gsub(/[<>:]/, "", fn) }
+        /\t(bl|blx|jal|call)\t/ && /<(__aeabi_lmul|__aeabi_u?ldivmod|__aeabi_u?idiv|__aeabi_u?idivmod|__muldi3|__u?divdi3|__u?moddi3)>$/ {
+            a = $1; sub(/:$/, "", a); h = $NF; gsub(/[<>]/, "", h)
+            if (fn !~ /^__/) print a, fn, h
+        }' >"$OUT/$t-sites.raw"
+    # Add the source line of each call site (debug info: the images are built with -g).
+    a2l=${dump%objdump}addr2line
+    awk '{ print "0x" $1 }' "$OUT/$t-sites.raw" | "$a2l" -e "$elf" | sed "s|^$ROOT/||; s| (discriminator [0-9]*)||" >"$OUT/$t-sites.lines"
+    paste -d ' ' "$OUT/$t-sites.raw" "$OUT/$t-sites.lines" >"$OUT/$t-sites.txt"
+    popt1="$PLUGIN,out=$ROOT/$OUT/$t-sites-1.cnt" popt2="$PLUGIN,out=$ROOT/$OUT/$t-sites-2.cnt"
+    while read -r a fn h line; do
+        popt1="$popt1,addr=0x$a" popt2="$popt2,addr=0x$a"
+    done <"$OUT/$t-sites.txt"
+    var=TRUN_$(echo "$t" | tr - _)
+    eval "cmd=\${$var}"
+    for r in 1 2; do
+        eval "popt=\$popt$r"
+        c=$(echo "$cmd" | sed "s/target=native/target=native,arg=bench,arg=$BENCH_SITES_SCENE,arg=$r/")
+        set -- $c
+        q=$1
+        shift
+        timeout "$PORT_TIMEOUT" "$q" -plugin "$popt" "$@" "$elf" >/dev/null 2>&1
+    done
+    awk -v t="$t" '
+        FILENAME ~ /sites.txt$/ { fn["0x" $1] = $2; h["0x" $1] = $3; src["0x" $1] = $4; next }
+        FILENAME ~ /-1.cnt$/ && $1 == "addr" { c1[$2] = $3; next }
+        FILENAME ~ /-2.cnt$/ && $1 == "addr" { d = $3 - c1[$2]; if (d > 0) sum[fn[$2] " " h[$2] " " src[$2]] += d }
+        END { for (k in sum) { split(k, p, " "); printf "%s %s %s %s %d\n", t, p[1], p[2], p[3], sum[k] } }' \
+        "$OUT/$t-sites.txt" "$OUT/$t-sites-1.cnt" "$OUT/$t-sites-2.cnt" | sort -k5,5nr >"$OUT/$t-sites.res"
+    if [ -s "$OUT/$t-sites.res" ]; then
+        while read -r tt fn h src n; do
+            printf '  %-10s %-24s %-16s %-26s %9d\n' "$tt" "$fn" "$h" "$src" "$n"
+            echo "| $tt | $fn ($src) | $h | $n |" >>"$md"
+        done <"$OUT/$t-sites.res"
+    else
+        printf '  %-10s (no helper calls during a frame)\n' "$t"
+        echo "| $t | - | - | 0 |" >>"$md"
+    fi
 done
 echo "bench-targets: table written to $md"
 exit $status

@@ -4,7 +4,7 @@
  * (exact unless a block is left midway by an exception, which the benchmark images never do
  * inside a frame). Optionally it also counts how often given addresses execute, e.g. the entry of
  * __aeabi_lmul, to count helper calls.
- * Arguments: out=FILE (required: where the counts go at exit), addr=0xHEX (up to 8).
+ * Arguments: out=FILE (required: where the counts go at exit), addr=0xHEX (up to 512).
  * Output: "insns N" then "addr 0xHEX N" per address.
  *   qemu-system-arm -plugin libinsn_count.so,out=counts.txt,addr=0x1234 ...
  */
@@ -17,7 +17,7 @@
 
 QEMU_PLUGIN_EXPORT int qemu_plugin_version = QEMU_PLUGIN_VERSION;
 
-#define MAX_ADDRS 8
+#define MAX_ADDRS 512
 static uint64_t insn_total;
 static uint64_t watch_addr[MAX_ADDRS];
 static uint64_t watch_count[MAX_ADDRS];

@@ -11,6 +11,8 @@
 set -u
 TGT=$1 RUNS=$2 FRAMECMP=$3 TARGETS=$4
 : "${PORT_TIMEOUT:=60}"
+# Configurations whose frames must equal the default configuration's (optimisation level only).
+: "${SAME_AS_DEFAULT:=os-full}"
 ROOT=$(pwd)
 OUT=$TGT/run
 rm -rf "$OUT"
@@ -92,9 +94,18 @@ for r in $RUNS; do
             hash=${7#hash=}
             swap=
             [ "$endian" = big ] && swap=--swap16
-            res=$("$FRAMECMP" --ref "$OUT/$REF/$c-$v/$s0.raw" --got "$d/$s0.raw" --width "$w" --height "$h" --bpp "$bpp" $swap --hash "$hash")
+            refraw=$OUT/$REF/$c-$v/$s0.raw
+            what=x86-64
+            # Configurations that only change the optimisation level must not change a byte: the
+            # host's own frames in them are compared with its default (-O2) frames.
+            if [ "$t" = "$REF" ] && [ "$c" != default ] && [ -d "$OUT/$REF/default-$v" ] &&
+                case " $SAME_AS_DEFAULT " in *" $c "*) true ;; *) false ;; esac; then
+                refraw=$OUT/$REF/default-$v/$s0.raw
+                what="the x86-64 default (-O2) build"
+            fi
+            res=$("$FRAMECMP" --ref "$refraw" --got "$d/$s0.raw" --width "$w" --height "$h" --bpp "$bpp" $swap --hash "$hash")
             if [ $? -eq 0 ]; then
-                report PASS "$t" "$s" "${w}x${h}x${bpp} identical to x86-64, hash $hash"
+                report PASS "$t" "$s" "${w}x${h}x${bpp} identical to $what, hash $hash"
             else
                 report FAIL "$t" "$s" "$res"
             fi

@@ -28,7 +28,7 @@
     {vol "-c160-cell", vol, 160, 120, RGB565, EA, CELL, F2B, PERSP, false, tfam, az, el, 0, 0},   \
     {vol "-c160-mip", vol, 160, 120, RGB565, MIP, UNI, F2B, PERSP, false, tfam, az, el, 0, 0},    \
     {vol "-c160-b2f", vol, 160, 120, RGB565, EA, UNI, B2F, ORTHO, false, tfam, az + 60, el, 0, 4}, \
-    {vol "-c160-dither", vol, 160, 120, RGB565, EA, CELL, F2B, ORTHO, true, tfam, az, el + 25, 0, 1}, \
+    {vol "-c160-dither", vol, 160, 120, RGB565, EA, UNI, F2B, ORTHO, true, tfam, az, el + 25, 0, 1},  \
     {vol "-rgb888-half", vol, 48, 40, RGB888, EA, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, Q16(0.5), 3}, \
     {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8},        \
     {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0}

@@ -143,4 +143,39 @@ if [ -n "$verdict" ]; then
     echo "$msg"
     printf '\n%s\n' "$msg" >>"$md"
 fi
+# Where the Cortex-M4F ray caster's flash goes: the largest input sections of the core.
+map=$TGT/cortex-m4f/os-raycast/qvr_test_ml41.elf.map
+if [ -f "$map" ]; then
+    {
+        echo
+        echo "Largest parts of the Cortex-M4F ray caster (-Os, linked):"
+        echo
+        echo "| section | object | bytes |"
+        echo "|---|---|---:|"
+    } >>"$md"
+    echo
+    echo "largest parts of the Cortex-M4F ray caster (-Os, linked):"
+    awk '
+        function hex(h,   i, c, v) {
+            v = 0; h = tolower(h); sub(/^0x/, "", h)
+            for (i = 1; i <= length(h); i++) { c = index("0123456789abcdef", substr(h, i, 1)) - 1; v = v * 16 + c }
+            return v
+        }
+        /^Linker script and memory map/ { on = 1; next }
+        !on { next }
+        NF == 1 && $1 ~ /^\./ { pending = $1; next }
+        {
+            sec = ""
+            if (NF >= 4 && $1 ~ /^\./ && $2 ~ /^0x/ && $3 ~ /^0x/) { sec = $1; sz = $3; file = $4 }
+            else if (NF >= 3 && pending != "" && $1 ~ /^0x/ && $2 ~ /^0x/) { sec = pending; sz = $2; file = $3 }
+            pending = ""
+            if (sec ~ /^\.(text|rodata)/ && file ~ /libqvr\.a\(/ && hex(sz) > 0) {
+                sub(/.*libqvr\.a\(/, "", file); sub(/\)$/, "", file)
+                print hex(sz), sec, file
+            }
+        }' "$map" | sort -k1,1nr | head -n 12 | while read -r n sec obj; do
+        printf '  %-44s %-16s %6d\n' "$sec" "$obj" "$n"
+        echo "| $sec | $obj | $n |" >>"$md"
+    done
+fi
 echo "size: table written to $md"

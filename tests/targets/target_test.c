@@ -16,7 +16,8 @@
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
  *
  * With the argument string "bench SCENE REPEAT" it instead renders SCENE REPEAT times into a sink
- * that drops the strips and prints "bench SCENE repeat=R samples=N rays=N cells=N"; the
+ * that drops the strips and prints "bench SCENE repeat=R samples=N rays=N cells=N" (or
+ * "bench SCENE nomem NEED HAVE" when the board's RAM is too small for it); the
  * instruction count of REPEAT=2 minus that of REPEAT=1 is the cost of one frame (bench.sh).
  */
 #include <stdbool.h>
@@ -291,6 +292,17 @@ static int run_bench(const char *args, const work_area *w)
     scene_setup(s, &cfg, &cam);
     qvr_tf_point tf[8];
     size_t tf_n = target_scene_tf(s->tf, test_volume.type, tf);
+    size_t need = qvr_mem_required(&test_volume, &cfg);
+    if (need > w->mem_size) {
+        put("bench ");
+        put(name);
+        put(" nomem ");
+        put_u64(need);
+        put(" ");
+        put_u64(w->mem_size);
+        put("\n");
+        return 0;
+    }
     qvr_status st = qvr_init(w->ctx, w->mem, w->mem_size, &test_volume, &cfg);
     if (st == QVR_OK)
         st = qvr_set_tf(w->ctx, tf, tf_n);
