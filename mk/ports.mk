@@ -8,7 +8,9 @@
 #                              FP helper or libm; host cores built -mgeneral-regs-only have no FP insns
 #   make test-matrix           every feature configuration built for every target, tested on the host
 #   make size                  flash/RAM table per target and feature set, plus qvr_mem_required
+#                              (printed, and written into port/README.md)
 #   make bench-targets         instructions per frame and per sample on every emulated target
+#                              (printed, and written into port/README.md; about 15 minutes)
 #
 # Everything lands in $(BUILD)/targets/<target>/<config>/. Target builds never use SANFLAGS (the
 # sanitizers exist on the host only); the x86-64 "target" is the host build of the same test image.
@@ -113,7 +115,8 @@ PORT_CORE_SRCS := $(CORE_SRCS)
 PORT_APP_SRCS := tests/targets/target_test.c tests/targets/scenes.c
 PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h $(wildcard src/*.h)
 VOLSETS := ml41 ml41u16 brain64
-# Warnings of the core build, without -Werror-worthy noise from the cross compilers' headers.
+# Warnings of the target builds (mk/core.mk's set without -Wconversion, whose findings the host
+# build already reports once).
 PORT_WARN := -Wall -Wextra -Wshadow
 
 # ---- host tools: demo2raw (the host program's own demo generator) and vol2c ------------------
@@ -151,13 +154,12 @@ $(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(TGT_TOOLS)/vol2c
 # ---- per (target, config) rules ---------------------------------------------------------------
 # $(1) target, $(2) config. Objects: $(TGT)/$(1)/$(2)/obj/<source path>.o
 define PORT_TARGET_RULES
-TD_$(1)_$(2) := $(TGT)/$(1)/$(2)
 TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2))
 TCORE_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$$(PORT_CORE_SRCS))
 TPORT_OBJS_$(1)_$(2) := $$(patsubst %,$(TGT)/$(1)/$(2)/obj/%.o,$$(basename $$(PORT_SRCS_$(TKIND_$(1)))))
 TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS))
 
-# The core: freestanding C99, exactly as the host's mk/core.mk builds it (plus the target's flags).
+# The core: freestanding C99 as mk/core.mk builds it, with the target's flags and configuration.
 $(TGT)/$(1)/$(2)/obj/src/%.o: src/%.c $$(wildcard src/*.h)
 	@mkdir -p $$(@D)
 	$(PORT_Q)$(TCC_$(1)) -std=c99 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) -ffreestanding -fno-builtin -Isrc -c $$< -o $$@
@@ -227,13 +229,16 @@ test-integer-only: $(TCORE_OBJS_cortex-m0_default) $(TCORE_OBJS_cortex-m3_defaul
 TEST_TARGETS += test-integer-only
 
 # ---- make test-matrix -----------------------------------------------------------------------
-MATRIX_LIBS := $(foreach t,$(PORT_TARGETS),$(foreach c,$(MATRIX_CONFIGS),$(TGT)/$(t)/$(c)/libqvr.a))
+# Under SAN=1 the cross builds would only repeat the normal pass's (sanitizers exist on the host
+# alone), so the matrix is then built and run for x86-64 only, with ASan and UBSan.
+MATRIX_TARGETS := $(if $(filter 1,$(SAN)),x86-64,$(PORT_TARGETS))
+MATRIX_LIBS := $(foreach t,$(MATRIX_TARGETS),$(foreach c,$(MATRIX_CONFIGS),$(TGT)/$(t)/$(c)/libqvr.a))
 MATRIX_HOST_IMAGES := $(foreach c,$(MATRIX_CONFIGS),$(TIMAGES_x86-64_$(c)))
 # The bare-metal images link the whole core for every configuration (catches a feature set that
 # does not link); the hosted cross targets build the library.
-MATRIX_FW_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(MATRIX_CONFIGS),$(TIMAGES_$(t)_$(c))))
+MATRIX_FW_IMAGES := $(foreach t,$(filter $(PORT_BAREMETAL),$(MATRIX_TARGETS)),$(foreach c,$(MATRIX_CONFIGS),$(TIMAGES_$(t)_$(c))))
 test-matrix: $(MATRIX_LIBS) $(MATRIX_HOST_IMAGES) $(MATRIX_FW_IMAGES)
-	@sh tests/targets/matrix.sh $(TGT) "$(MATRIX_CONFIGS)" "$(VOLSETS)" "$(PORT_TARGETS)"
+	@sh tests/targets/matrix.sh $(TGT) "$(MATRIX_CONFIGS)" "$(VOLSETS)" "$(MATRIX_TARGETS)"
 TEST_TARGETS += test-matrix
 
 # CI builds everything with -j2 before the (serial) test run: add the port builds to test-build.
@@ -245,7 +250,9 @@ SIZE_IMAGES := $(foreach t,$(PORT_BAREMETAL),$(foreach c,$(SIZE_CONFIGS),$(TIMAG
 SIZE_LIBS := $(foreach t,$(PORT_TARGETS),$(foreach c,$(SIZE_CONFIGS),$(TGT)/$(t)/$(c)/libqvr.a))
 size: $(SIZE_LIBS) $(SIZE_IMAGES) $(TIMAGES_cortex-m4f_default) $(TIMAGES_x86-64_default)
 	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/size.sh $(TGT) "$(PORT_TARGETS)" "$(SIZE_CONFIGS)" "$(VOLSETS)"
+	@sh tests/targets/readme_section.sh port/README.md size $(TGT)/size.md && echo "size: port/README.md updated"
 
 # ---- make bench-targets ---------------------------------------------------------------------
 bench-targets: targets $(INSN_PLUGIN)
 	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/bench.sh $(TGT) $(INSN_PLUGIN) "$(PORT_TARGETS)" "$(VOLSETS)"
+	@sh tests/targets/readme_section.sh port/README.md bench $(TGT)/bench-targets.md && echo "bench-targets: port/README.md updated"

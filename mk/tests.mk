@@ -29,8 +29,11 @@ TEST_UNIT_DEPS :=
 # The inline primitives are tested always; the out-of-line ones once the core's .c files exist.
 # tests/test_fixed.c is compiled a second time with -DQVR_HAVE_MUL64=0 (the Cortex-M0 path) into
 # m0_* wrappers, and the core is built a second time the same way with its qvr_* symbols renamed
-# m0_qvr_* (and ASan's __odr_asan.qvr_* markers alike), so one program can require bit-identical results from both paths.
-# Known core bugs, shown as SKIPPED with a message until the lead fixes them (then delete).
+# m0_qvr_* (and ASan's __odr_asan.qvr_* markers alike), so one program can require
+# bit-identical results from both paths.
+# Known core bugs: a -DQVR_TEST_KNOWN_BUG_* define here (see the test sources) reports that bug
+# as SKIPPED / KNOWN CORE BUG instead of failing, so `make test` stays usable until the core is
+# fixed; none is needed at present.
 FIXED_CORE_DEFS :=
 ifneq ($(strip $(CORE_SRCS)),)
 FIXED_CORE_DEFS += -DQVR_TEST_HAVE_CORE -DQVR_TEST_HAVE_M0_CORE
@@ -64,8 +67,8 @@ endif
 # ---- tests through the public API (once the core defines qvr_render) -----------------------
 HAVE_QVR_RENDER := $(shell grep -l '^qvr_status qvr_render.qvr_context' $(CORE_SRCS) /dev/null 2>/dev/null)
 ifneq ($(strip $(HAVE_QVR_RENDER)),)
-# Known core bugs (reported to the lead), shown as "KNOWN CORE BUG" without failing; delete a
-# define once its bug is fixed, and the test enforces its tolerance again.
+# Known core bugs (as for test_fixed): -DQVR_TEST_KNOWN_BUG_SABELLA_RHO or _CELL_LOW_DENSITY
+# would print "KNOWN CORE BUG" instead of failing; both bugs are fixed, so none is set.
 COMPOSITE_KNOWN_BUGS :=
 $(TEST_DIR)/test_composite: tests/test_composite.c tests/test_render_util.h $(CORE_LIB) $(TEST_HDRS) | $(TEST_DIR)
 	$(CC) $(TEST_CFLAGS) $(COMPOSITE_KNOWN_BUGS) $< $(CORE_LIB) $(HOST_LDFLAGS) $(TEST_LIBS) -o $@
@@ -123,7 +126,8 @@ TEST_UNIT_BINS += $(TEST_DIR)/test_reference
 endif
 
 # Builds every test program without running anything (CI runs it with -j2 first).
-test-build: $(TEST_UNIT_BINS) $(if $(filter test-render,$(TEST_TARGETS)),$(TEST_DIR)/test_render)
+test-build: $(TEST_UNIT_BINS) $(if $(filter test-render,$(TEST_TARGETS)),$(TEST_DIR)/test_render) \
+            $(if $(filter test-tables,$(TEST_UNIT_DEPS)),$(TEST_DIR)/gen_tables)
 
 test-unit: $(TEST_UNIT_BINS) $(TEST_UNIT_DEPS)
 	@set -e; for t in $(TEST_UNIT_BINS); do echo "== $$t"; $$t; done

@@ -50,9 +50,11 @@ void qvr_dda_init(qvr_dda *d, const int32_t p_in[3], const int32_t dir[3], int32
                   const uint32_t n[3]);
 
 /**
- * The next segment with positive length; false when the ray has left the grid or reached
- * t_len. Segments are contiguous (each t0 is the previous t1), the first starts at 0 and the
- * last ends at t_len unless the ray leaves the grid first; their lengths add up exactly.
+ * The next segment with positive length; false after the last one. Segments are contiguous
+ * (each t0 is the previous t1), the first starts at 0 and the last ends exactly at t_len, so
+ * their lengths add up to t_len exactly. The caller passes the ray's chord through the domain
+ * (clipped, as qvr_camera.c does): the cell where the walk would step out of the grid is the
+ * last one and is extended to t_len, absorbing the rounding of the final plane crossing.
  */
 bool qvr_dda_next(qvr_dda *d, qvr_dda_segment *seg);
 

@@ -280,6 +280,7 @@ static bool qvr__block_skippable(const qvr__acc *s, const int32_t cell[3])
     return (ctx->block_empty[b >> 3] >> (b & 7)) & 1u;
 }
 
+#if QVR_ENABLE_CELL
 /* Leaps the DDA over the rest of the current block: the same plane crossings, in the same
  * exact arithmetic, as walking it cell by cell. */
 static void qvr__leap(qvr_dda *d)
@@ -303,6 +304,7 @@ static void qvr__leap(qvr_dda *d)
     }
     d->t_cur = t_exit;
 }
+#endif
 
 /* Clamped cell of a sample position (Q16.32) on one axis. */
 QVR__INLINE int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
@@ -404,6 +406,8 @@ static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
  * [k h, (k+1) h] from the entry point, pos_k = p_in + t_k dir, stepped by exact 64-bit
  * additions (so after k steps pos is exactly base + k * inc, whichever samples a leap skipped).
  * The last, shorter interval [K h, t_len] is sampled at its midpoint with its own length.
+ * Back to front walks the very same samples in the opposite order (the short one first), so the
+ * two orders differ only by the rounding of their compositing.
  */
 QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3],
                                         bool u8, bool fast)
@@ -413,23 +417,50 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     const int32_t last[3] = {(int32_t)s->n[0] - 2, (int32_t)s->n[1] - 2, (int32_t)s->n[2] - 2};
     if (last[0] < 0 || last[1] < 0 || last[2] < 0 || t_end <= 0) return;
     const int64_t K = qvr__full_steps(t_end, h);
-    const bool leap = ctx->cfg.leap;
+    const bool leap = ctx->cfg.leap, backwards = !s->f2b;
     int64_t inc[3], pos[3];
     for (int a = 0; a < 3; a++) {
         inc[a] = qvr_mul_shr_i64(h, dir[a], 30);
         pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(h / 2, dir[a], 30);
     }
-    int32_t blk[3] = {-1, -1, -1};
-    size_t prev_cell = (size_t)-1;
-    uint64_t samples = 0, cells = 0, leapt = 0;
-    int64_t k = 0, k_end = K;
+    int64_t k_lo = 0, k_hi = K;
     if (leap && ctx->cfg.method != QVR_METHOD_MIP) {
         /* emission-absorption and Sabella: only the samples inside the content box count */
         if (!ctx->content_any) return;
-        qvr__content_range(ctx, pos, inc, K, last, &k, &k_end);
-        if (k > 0)
-            for (int a = 0; a < 3; a++) pos[a] += k * inc[a];
+        qvr__content_range(ctx, pos, inc, K, last, &k_lo, &k_hi);
     }
+    uint64_t samples = 0, cells = 0, leapt = 0;
+    /* the shorter last interval, if any */
+    const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
+    bool have_tail = full_end < t_end;
+    int64_t tail_pos[3];
+    int32_t tail_cell[3];
+    uint32_t tail_ds = 0;
+    size_t tail_index = 0;
+    if (have_tail) {
+        int64_t len = t_end - full_end, mid = full_end + len / 2;
+        for (int a = 0; a < 3; a++) {
+            tail_pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);
+            tail_cell[a] = qvr__cell_of(tail_pos[a], last[a]);
+        }
+        tail_ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)h);
+        tail_index = (size_t)tail_cell[0] + s->sy * (size_t)tail_cell[1] + s->sz * (size_t)tail_cell[2];
+        have_tail = tail_ds != 0;
+    }
+    if (backwards && have_tail) {
+        samples++;
+        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, tail_ds, u8);
+    }
+    /* the full samples k_lo..k_hi-1, forwards or backwards */
+    int64_t step[3];
+    int64_t first = backwards ? k_hi - 1 : k_lo;
+    for (int a = 0; a < 3; a++) {
+        step[a] = backwards ? -inc[a] : inc[a];
+        pos[a] += first * inc[a];
+    }
+    int64_t left = k_hi - k_lo;
+    int32_t blk[3] = {-1, -1, -1};
+    size_t prev_cell = (size_t)-1;
     /* The fast path (front to back, emission-absorption or Sabella) keeps the accumulation in
      * locals; it computes exactly what qvr__uniform_sample and qvr__composite do. */
     uint32_t T = s->T, C0 = s->c[0], C1 = s->c[1], C2 = s->c[2];
@@ -438,7 +469,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     const void *vox = ctx->vol.voxels;
     const size_t sy = s->sy, sz = s->sz;
     const uint32_t vshift = ctx->value_shift, t_stop = s->t_stop;
-    while (k < k_end && !s->stopped) {
+    while (left > 0 && !s->stopped) {
         int32_t c[3] = {qvr__cell_of(pos[0], last[0]), qvr__cell_of(pos[1], last[1]),
                         qvr__cell_of(pos[2], last[2])};
         if (leap && ((c[0] >> QVR_BLOCK_LOG2) != blk[0] || (c[1] >> QVR_BLOCK_LOG2) != blk[1] ||
@@ -447,9 +478,9 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
             blk[1] = c[1] >> QVR_BLOCK_LOG2;
             blk[2] = c[2] >> QVR_BLOCK_LOG2;
             if (qvr__block_skippable(s, c)) {
-                int64_t n = qvr__samples_in_block(pos, inc, k_end - k, last, blk);
-                k += n;
-                for (int a = 0; a < 3; a++) pos[a] += n * inc[a];
+                int64_t n = qvr__samples_in_block(pos, step, left, last, blk);
+                left -= n;
+                for (int a = 0; a < 3; a++) pos[a] += n * step[a];
                 leapt++;
                 continue;
             }
@@ -475,10 +506,10 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
         } else {
             qvr__uniform_sample(s, c, cell, pos, s->ds_q16, u8);
         }
-        k++;
-        pos[0] += inc[0];
-        pos[1] += inc[1];
-        pos[2] += inc[2];
+        left--;
+        pos[0] += step[0];
+        pos[1] += step[1];
+        pos[2] += step[2];
     }
     if (fast) {
         s->T = T;
@@ -486,17 +517,9 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
         s->c[1] = C1;
         s->c[2] = C2;
     }
-    const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
-    if (!s->stopped && full_end < t_end) {
-        int64_t start = full_end, len = t_end - start, mid = start + len / 2, p[3];
-        int32_t c[3];
-        for (int a = 0; a < 3; a++) {
-            p[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);
-            c[a] = qvr__cell_of(p[a], last[a]);
-        }
-        uint32_t ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)h);
-        size_t cell = (size_t)c[0] + s->sy * (size_t)c[1] + s->sz * (size_t)c[2];
-        if (ds) { samples++; qvr__uniform_sample(s, c, cell, p, ds, u8); }
+    if (!backwards && have_tail && !s->stopped) {
+        samples++;
+        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, tail_ds, u8);
     }
     s->st->samples += samples;
     s->st->cells_visited += cells;
@@ -643,8 +666,10 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.mip = -1;
     s.stopped = false;
     st->rays_cast++;
-    if (s.f2b) {
+    if (s.f2b || ctx->cfg.integration == QVR_INTEGRATE_UNIFORM) {
+        /* the uniform scheme walks its samples backwards itself (qvr__walk_uniform_body) */
         qvr__walk(&s, ray->p_in, ray->dir);
+        if (!s.f2b) s.T = QVR_UQ31_ONE - s.A;
     } else {
         int32_t p_out[3], back[3];
         for (int a = 0; a < 3; a++) {

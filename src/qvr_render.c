@@ -4,8 +4,10 @@
  */
 #include "qvr_internal.h"
 
+#if QVR_ENABLE_DITHER
 /* 4x4 ordered-dither thresholds (Bayer), in 16ths. */
 static const uint8_t qvr__bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+#endif
 
 /* round(x * scale) for x in UQ1.31 (0..1), with threshold thr (UQ1.31; 2^30 = rounding). */
 static inline uint32_t qvr__quantise(uint32_t x, uint32_t scale, uint32_t thr)

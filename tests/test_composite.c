@@ -727,14 +727,14 @@ static void test_ert_changes_nothing_beyond_tolerance(void **state)
  * values) differ from f2b's by up to ~1 LSB of Q16.16 (~1 Q.11 LSB of the value), and the two
  * accumulate with different truncations (f2b: T and C once per segment in UQ1.31; b2f: C and A
  * once per segment): measured 5 LSB16, tolerance ORDER_TOL_CELL_LSB16 = 8.
- * Uniform scheme: b2f places its samples at (k + 1/2) h from the exit point, f2b from the
- * entry point, so the two sample the field at different phases and differ by up to twice the
- * step-discretisation error (up to 2000 LSB16 = 7.6 8-bit LSB on this scene at step 1). That
- * part must shrink like h^2 (midpoint rule), which is what is asserted: the difference at step
- * 1/4 is below 1/6 of that at step 1 (1/16 for pure h^2 behaviour, margin for the rounding
- * floor), and below ORDER_TOL_UNIFORM_Q_LSB16 in absolute terms. */
+ * Uniform scheme: b2f walks the very same samples as f2b (the same positions, in the opposite
+ * order), so the orders differ only by their compositing truncations: each of the ~60 samples
+ * truncates one UQ1.31 product per channel in either order (< 2^-31 each, 1e-5 LSB16 in all),
+ * and the final rounding to 16 bits can flip by 1 LSB16 where the two land on either side of a
+ * half. Measured 1 LSB16; tolerance ORDER_TOL_UNIFORM_LSB16 = 2 (anything larger means the two
+ * orders no longer sample the same points). */
 #define ORDER_TOL_CELL_LSB16 8
-#define ORDER_TOL_UNIFORM_Q_LSB16 300
+#define ORDER_TOL_UNIFORM_LSB16 2
 
 static unsigned order_diff(const qvr_volume *vol, const qvr_camera *cam, qvr_integration integ,
                            double step, uint32_t W, uint32_t H)
@@ -764,15 +764,15 @@ static void test_f2b_equals_b2f(void **state)
         unsigned dc = order_diff(&tv.vol, &cam, QVR_INTEGRATE_CELL, 1, W, H);
         printf("    f2b vs b2f cell %s: max diff %u LSB16 (tolerance %d)\n", pn, dc, ORDER_TOL_CELL_LSB16);
         if (dc > ORDER_TOL_CELL_LSB16) record_failure("cell f2b and b2f differ by %u LSB16 (%s)", dc, pn);
-        unsigned d1 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 1, W, H);
-        unsigned d2 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 0.5, W, H);
-        unsigned d4 = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, 0.25, W, H);
-        printf("    f2b vs b2f uniform %s: max diff %u / %u / %u LSB16 at step 1 / 0.5 / 0.25 "
-               "(required: step 0.25 < step 1 / 6 and <= %d)\n", pn, d1, d2, d4, ORDER_TOL_UNIFORM_Q_LSB16);
-        if (6 * d4 >= d1 && d4 > 8)
-            record_failure("uniform f2b/b2f difference does not shrink like h^2: %u at step 1, %u at 1/4 (%s)", d1, d4, pn);
-        if (d4 > ORDER_TOL_UNIFORM_Q_LSB16)
-            record_failure("uniform f2b and b2f differ by %u LSB16 at step 1/4 (%s)", d4, pn);
+        const double steps[] = {1, 0.5, 0.25};
+        for (int si = 0; si < 3; si++) {
+            unsigned du = order_diff(&tv.vol, &cam, QVR_INTEGRATE_UNIFORM, steps[si], W, H);
+            printf("    f2b vs b2f uniform %s step %g: max diff %u LSB16 (tolerance %d)\n", pn,
+                   steps[si], du, ORDER_TOL_UNIFORM_LSB16);
+            if (du > ORDER_TOL_UNIFORM_LSB16)
+                record_failure("uniform f2b and b2f differ by %u LSB16 at step %g (%s)", du,
+                               steps[si], pn);
+        }
     }
     free(tv.data);
     check_failures();
@@ -812,6 +812,83 @@ static void test_strip_height_invariance(void **state)
         free(ref);
     }
     free(tv.data);
+}
+
+/* ---- 6b. pixel formats: the 8-bit outputs follow from the premultiplied RGBA ----------------
+ * qvr.h: composited x = C + bg (1 - A) per channel; RGB888 round(255 x); GRAY8 round(255 Y) with
+ * Y the BT.601 luma 0.299 R + 0.587 G + 0.114 B of the composited colour; RGB565 round(31 r),
+ * round(63 g), round(31 b); with dithering each channel is rounded up or down (ordered
+ * thresholds in (0, 1)). The same scene is rendered as RGBA16 and in each format; the expected
+ * value is computed from the RGBA16 image. Tolerance: exact, except one code where the value
+ * lies within the RGBA16 image's own rounding (C and A to 1/65535, so x to +-1/65535) of a
+ * rounding tie; any other error (wrong weights, missing background, no rounding) fails. */
+static void test_pixel_formats(void **state)
+{
+    (void)state;
+    test_volume tv = sparse_volume();
+    const uint32_t W = 40, H = 36;
+    const uint16_t bg16[3] = {13107, 45875, 65535}; /* 0.2, 0.7, 1.0 */
+    qvr_camera cam = camera(QVR_ORTHOGRAPHIC, 35, 25);
+    cam.view_height_r = 65536; /* zoom in: the blobs fill most of the image */
+    qvr_render_config cfg = qvr_config_default(W, H);
+    cfg.format = QVR_PIXEL_RGBA16;
+    for (int c = 0; c < 3; c++) cfg.background[c] = bg16[c];
+    void *ref;
+    assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &cfg, &ref, NULL), QVR_OK);
+    const uint16_t *rgba = ref;
+    const struct {
+        qvr_pixel_format f;
+        bool dither;
+        const char *name;
+    } fmts[] = {{QVR_PIXEL_RGB888, false, "rgb888"}, {QVR_PIXEL_GRAY8, false, "gray8"},
+                {QVR_PIXEL_RGB565, false, "rgb565"}, {QVR_PIXEL_RGB565, true, "rgb565 dither"}};
+    for (size_t f = 0; f < sizeof fmts / sizeof fmts[0]; f++) {
+        cfg.format = fmts[f].f;
+        cfg.dither = fmts[f].dither;
+        void *img;
+        assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &cfg, &img, NULL), QVR_OK);
+        double worst = 0;
+        unsigned long covered = 0, ties = 0;
+        for (uint32_t p = 0; p < W * H; p++) {
+            double x[3], A = rgba[4 * p + 3] / 65535.0;
+            for (int c = 0; c < 3; c++) x[c] = fmin(1.0, rgba[4 * p + c] / 65535.0 + bg16[c] / 65535.0 * (1 - A));
+            covered += A > 0;
+            double want[3], got[3], scale[3] = {255, 255, 255};
+            int nch = 3;
+            if (fmts[f].f == QVR_PIXEL_RGB888) {
+                const uint8_t *q = (const uint8_t *)img + 3 * p;
+                for (int c = 0; c < 3; c++) got[c] = q[c];
+            } else if (fmts[f].f == QVR_PIXEL_GRAY8) {
+                nch = 1;
+                x[0] = 0.299 * x[0] + 0.587 * x[1] + 0.114 * x[2];
+                got[0] = ((const uint8_t *)img)[p];
+            } else {
+                uint16_t v = ((const uint16_t *)img)[p];
+                got[0] = v >> 11, got[1] = (v >> 5) & 63, got[2] = v & 31;
+                scale[0] = 31, scale[1] = 63, scale[2] = 31;
+            }
+            for (int c = 0; c < nch; c++) {
+                want[c] = x[c] * scale[c];
+                /* dithered: floor or ceil of the exact value; otherwise its rounding */
+                double e = fmts[f].dither ? (fabs(got[c] - want[c]) < 1 ? 0 : fabs(got[c] - want[c]))
+                                          : fabs(got[c] - floor(want[c] + 0.5));
+                /* x known to +-1/65535 (C and A rounded to 16 bits): a value that close to a
+                 * rounding tie may go either way */
+                if (e == 1 && fabs(want[c] - floor(want[c]) - 0.5) <= scale[c] / 65535.0) {
+                    ties++;
+                    e = 0;
+                }
+                if (e > worst) worst = e;
+            }
+        }
+        printf("    format %-14s max deviation %.3f codes over %u pixels (%lu covered, %lu ties)\n",
+               fmts[f].name, worst, W * H, covered, ties);
+        if (worst > 0) record_failure("format %s deviates by %.3f codes", fmts[f].name, worst);
+        free(img);
+    }
+    free(ref);
+    free(tv.data);
+    check_failures();
 }
 
 /* ---- 7. bad arguments: the documented status codes -------------------------------------------- */
@@ -971,6 +1048,7 @@ int main(void)
         cmocka_unit_test(test_ert_changes_nothing_beyond_tolerance),
         cmocka_unit_test(test_f2b_equals_b2f),
         cmocka_unit_test(test_strip_height_invariance),
+        cmocka_unit_test(test_pixel_formats),
     };
     return cmocka_run_group_tests_name("test_composite", tests, NULL, NULL);
 }
