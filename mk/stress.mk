@@ -25,7 +25,7 @@ SEED ?=
 # Invariants of open core bugs, reported as KNOWN (not counted) by `make test-stress` so that
 # `make test` stays usable until they are fixed; `make stress` counts everything. Keys:
 # tests/stress/README.md ("Known core bugs"). Delete a key when its bug is fixed.
-STRESS_KNOWN ?= stats,precision,sabella-clamp,ds-zero
+STRESS_KNOWN ?=
 
 .PHONY: stress test-stress stress-san stress-determinism stress-growth
 

@@ -214,7 +214,8 @@ typedef struct qvr_context {
     uint64_t *tf_color_int;        /* integral of c*sigma, 3 per entry, UQ36.28 (cell) */
     uint32_t *tf_color_sigma;      /* c*sigma, 3 per entry, UQ4.28 (cell) */
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
-    uint32_t alpha_step_ds;        /* the step (unit distances, UQ16.16) it was built for */
+    bool alpha_step_valid;         /* tf_alpha_step holds the table for alpha_step_ds_q32 */
+    uint64_t alpha_step_ds_q32;    /* the step (unit distances, UQ32.32) it was built for */
     uint8_t *strip;                /* strip buffer: width * strip_rows pixels */
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
 } qvr_context;

@@ -13,6 +13,35 @@
 
 static int64_t qvr__abs64(int64_t x) { return x < 0 ? -x : x; }
 
+qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits)
+{
+    qvr__len l = {0, 0};
+    if (v == 0) return l;
+    int b = 0;
+    for (uint64_t t = v; t; t >>= 1) b++;
+    if (b > 32) {
+        uint64_t m = (v >> (b - 32)) + ((v >> (b - 33)) & 1u);
+        if (m >> 32) { m >>= 1; b++; }
+        l.m = (uint32_t)m;
+        l.e = frac_bits - (b - 32);
+    } else {
+        l.m = (uint32_t)(v << (32 - b));
+        l.e = frac_bits + (32 - b);
+    }
+    return l;
+}
+
+uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len)
+{
+    /* tau_q26 = sigma_raw 2^-28 * m 2^-e * 2^26 = (sigma_raw * m) >> (e + 2) */
+    uint64_t p = qvr__umul64(sigma_q28, len.m);
+    int32_t sh = len.e + 2;
+    if (sh >= 64) return 0;
+    if (sh <= 0) return p ? 0xFFFFFFFFu : 0;
+    uint64_t t = (p >> sh) + ((p >> (sh - 1)) & 1u);
+    return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
+}
+
 static int qvr__bits64(uint64_t x)
 {
     int b = 0;
@@ -37,7 +66,7 @@ static uint64_t qvr__scaled_ratio(uint64_t a, uint64_t b, int e, uint64_t c)
  * the uniform step in index length. False for a zero direction.
  */
 static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q16, int32_t dir[3],
-                           uint32_t *k_q16, int64_t *h_q32)
+                           qvr__len *k, int64_t *h_q32)
 {
     uint64_t m = 0;
     for (int a = 0; a < 3; a++) if ((uint64_t)qvr__abs64(e[a]) > m) m = (uint64_t)qvr__abs64(e[a]);
@@ -54,10 +83,10 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
     uint32_t ls = qvr_isqrt64(sum);
     if (ls == 0) return false;
     for (int a = 0; a < 3; a++) dir[a] = (int32_t)(((int64_t)es[a] * ((int64_t)1 << 30)) / (int64_t)ls);
-    /* k = |d| G_min / (L ud), L = ls * 2^(sh-32): k_q16 = D16 * G20 * 2^(28-sh) / (ls * U16) */
-    uint64_t k = qvr__scaled_ratio(d_q16, (uint64_t)fr->g_min_q20, 28 - sh,
-                                   (uint64_t)ls * fr->unit_q16);
-    *k_q16 = k > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)k;
+    /* k = |d| G_min / (L ud), L = ls * 2^(sh-32): k_q32 = D16 * G20 * 2^(44-sh) / (ls * U16) */
+    uint64_t kq = qvr__scaled_ratio(d_q16, (uint64_t)fr->g_min_q20, 44 - sh,
+                                    (uint64_t)ls * fr->unit_q16);
+    *k = qvr__len_from_u64(kq, 32);
     /* h = step L / (|d| G_min): h_q32 = S16 * ls * 2^(sh+20) / (D16 * G20) */
     uint64_t den = (uint64_t)d_q16;
     uint64_t g = (uint64_t)fr->g_min_q20;
@@ -163,7 +192,7 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
             fr->origin_a[a] = qvr_mul_shr_i64(qvr__smul64(hv, right[a]), G[a], 34) / (2 * (int64_t)H);
             fr->origin_b[a] = qvr_mul_shr_i64(qvr__smul64(hv, up[a]), G[a], 34) / (2 * (int64_t)H);
         }
-        fr->dir_cached = qvr__direction(fr, fr->dir0, 65536u, fr->cached_dir, &fr->cached_k_q16,
+        fr->dir_cached = qvr__direction(fr, fr->dir0, 65536u, fr->cached_dir, &fr->cached_k,
                                         &fr->cached_h_q32);
         if (!fr->dir_cached) return QVR_ERR_CAMERA;
     } else {
@@ -240,7 +269,7 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
             O[a] = fr->origin0[a] + qvr_mul_shr_i64(ca, fr->origin_a[a], 8) +
                    qvr_mul_shr_i64(cb, fr->origin_b[a], 8);
         for (int a = 0; a < 3; a++) ray->dir[a] = fr->cached_dir[a];
-        ray->k_q16 = fr->cached_k_q16;
+        ray->k = fr->cached_k;
         ray->h_q32 = fr->cached_h_q32;
     } else {
         int64_t e[3];
@@ -254,7 +283,7 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
         if (ua > INT32_MAX) ua = INT32_MAX;
         if (vb > INT32_MAX) vb = INT32_MAX;
         uint64_t d2 = ((uint64_t)1 << 32) + (uint64_t)(ua * ua) + (uint64_t)(vb * vb);
-        if (!qvr__direction(fr, e, qvr_isqrt64(d2), ray->dir, &ray->k_q16, &ray->h_q32))
+        if (!qvr__direction(fr, e, qvr_isqrt64(d2), ray->dir, &ray->k, &ray->h_q32))
             return false;
     }
     /* Re-centre on the closest approach to the centre, then clip to the domain. */

@@ -200,7 +200,7 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->tf_color = (uint16_t *)(void *)p; p += l.color;
     ctx->tf_alpha = (uint16_t *)(void *)p; p += l.alpha;
     ctx->tf_alpha_step = l.alpha_step ? (uint32_t *)(void *)p : NULL; p += l.alpha_step;
-    ctx->alpha_step_ds = 0;
+    ctx->alpha_step_valid = false;
     ctx->tf_sigma_int = l.sigma_int ? (uint64_t *)(void *)p : NULL; p += l.sigma_int;
     ctx->tf_color_int = l.color_int ? (uint64_t *)(void *)p : NULL; p += l.color_int;
     ctx->tf_color_sigma = l.color_sigma ? (uint32_t *)(void *)p : NULL; p += l.color_sigma;

@@ -27,6 +27,36 @@
 #define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */
 
+/* A positive length (in unit distances) or scale factor as m * 2^-e, m normalised to
+ * [2^31, 2^32) (or 0): full 32-bit relative precision at any size, so neither a tiny step nor a
+ * huge unit distance loses the optical depth. */
+typedef struct {
+    uint32_t m;
+    int32_t e;
+} qvr__len;
+
+/* v * 2^-frac_bits as a qvr__len (rounded to 32 significant bits). */
+qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits);
+
+/* Optical depth sigma * len in UQ6.26, rounded to nearest, saturating. sigma: UQ4.28. */
+uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len);
+
+/* Opacity 1 - exp(-sigma ds) of a segment (UQ1.31): sigma UQ4.28. A thin segment
+ * (tau < 2^-10) takes 1 - e^-tau = tau - tau^2/2 (+ tau^3/6 < 2^-31) straight from the
+ * product sigma*ds at 2^-31 resolution, so that millions of faint steps do not add up the
+ * UQ6.26 rounding of tau; a thicker one goes through the exponential table. */
+static inline uint32_t qvr__alpha(uint32_t sigma, qvr__len ds)
+{
+    uint64_t p = qvr__umul64(sigma, ds.m);
+    int32_t sh = ds.e - 3;             /* tau_q31 = sigma_raw 2^-28 m 2^-e 2^31 */
+    if (sh >= 64) return 0;
+    if (sh >= 1) {
+        uint64_t t31 = (p >> sh) + ((p >> (sh - 1)) & 1u);
+        if (t31 < (1u << 21)) return (uint32_t)t31 - (uint32_t)((t31 * t31) >> 32);
+    }
+    return QVR_UQ31_ONE - qvr_exp_neg_uq26(qvr__tau(sigma, ds));
+}
+
 /* Per-frame camera geometry in index space. IX = Q40.24 (int64) index units; "Q.32" likewise. */
 typedef struct {
     bool perspective;
@@ -41,7 +71,7 @@ typedef struct {
     int64_t tan_per_row_q32; /* perspective: tan(fov/2)/H, Q31.32 */
     bool dir_cached;        /* orthographic: every ray has the direction below */
     int32_t cached_dir[3];
-    uint32_t cached_k_q16;
+    qvr__len cached_k;
     int64_t cached_h_q32;
     int64_t g_min_q20;      /* index units per R along the finest axis (R / smallest spacing) */
     uint32_t step_q16;      /* uniform step in smallest spacings */
@@ -54,7 +84,7 @@ typedef struct {
     int32_t p_in[3];        /* Q16.16 entry point (index space) */
     int32_t dir[3];         /* Q2.30 unit direction (index space) */
     int32_t t_len;          /* Q16.16 index-space length inside the domain */
-    uint32_t k_q16;         /* UQ16.16 unit distances per index-space length (saturating) */
+    qvr__len k;             /* unit distances per index-space length */
     int64_t h_q32;          /* Q16.32 uniform step in index-space length */
 } qvr_ray;
 
@@ -75,8 +105,8 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
 
 /* qvr_raycast.c */
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st);
-/* Unit distances per full uniform step (cfg.step / cfg.unit_distance), UQ16.16. */
-uint32_t qvr__uniform_ds(const qvr_render_config *cfg);
+/* Unit distances per full uniform step, cfg.step / cfg.unit_distance, in UQ32.32. */
+uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg);
 
 /* qvr_tf.c */
 uint32_t qvr__tf_entries(const qvr_volume *vol);

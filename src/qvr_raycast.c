@@ -17,9 +17,10 @@ typedef struct {
     qvr_stats *st;
     size_t sy, sz;             /* voxel strides */
     uint32_t n[3];
-    uint32_t ds_q16;           /* uniform: unit distances per full sample, UQ16.16 */
+    uint64_t ds_q32;           /* uniform: unit distances per full sample, UQ32.32 */
+    qvr__len ds;               /* the same, normalised */
     bool f2b;
-    uint32_t t_stop;           /* F2B: stop once T <= t_stop (UQ1.31) */
+    uint32_t t_stop;           /* F2B: stop once T < t_stop (UQ1.31); 0 = never */
     /* accumulation */
     uint32_t T, A;             /* F2B uses T, B2F uses A = opacity */
     uint32_t c[3];
@@ -99,7 +100,7 @@ QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3]
         s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
         s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
         s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
-        if (s->T <= s->t_stop) s->stopped = true;
+        if (s->T < s->t_stop) s->stopped = true;
     } else {
         uint32_t keep = QVR_UQ31_ONE - alpha;
         s->A = qvr__mul_uq31(s->A, keep) + alpha;
@@ -108,17 +109,11 @@ QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3]
     }
 }
 
-/* Opacity 1 - exp(-sigma ds) of a segment (UQ1.31): sigma UQ4.28, ds UQ16.16; the optical
- * depth sigma*ds (UQ6.26) saturates, where exp(-x) is 0 anyway. */
-static inline uint32_t qvr__alpha(uint32_t sigma, uint32_t ds_q16)
-{
-    uint64_t t = qvr__umul64(sigma, ds_q16) >> 18;
-    return QVR_UQ31_ONE - qvr_exp_neg_uq26(t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t);
-}
+
 
 /* ---- uniform scheme: one trilinear sample ---- */
 QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t cell_index,
-                                     const int64_t pos[3], uint32_t ds_q16, bool u8)
+                                     const int64_t pos[3], bool full, qvr__len ds, bool u8)
 {
     const qvr_context *ctx = s->ctx;
     int32_t f = qvr__trilinear_at(ctx->vol.voxels, cell_index, s->sy, s->sz,
@@ -131,7 +126,7 @@ QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t 
     uint32_t u = (uint32_t)f >> ctx->value_shift;
     uint32_t i = u >> 11, r = u & 2047u;
     uint32_t alpha;
-    if (ds_q16 == s->ds_q16) {
+    if (full) {
         /* a full step: the frame's opacity table, linear between entries */
         const uint32_t *t = ctx->tf_alpha_step + i;
         if ((t[0] | t[1]) == 0) return;
@@ -139,7 +134,7 @@ QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t 
     } else {
         uint32_t sigma = qvr__sigma_at(ctx, u);
         if (sigma == 0) return;
-        alpha = qvr__alpha(sigma, ds_q16);
+        alpha = qvr__alpha(sigma, ds);
     }
     const uint16_t *ct = ctx->tf_color + 3 * i;
     uint32_t c[3];
@@ -233,7 +228,7 @@ static inline void qvr__integrals_at(const qvr_context *ctx, uint32_t u, qvr__in
 
 /* One cell segment from value f0 to f1 (Q.11). prev holds the integrals at the segment's start
  * (or nothing) and is left holding those at its end. */
-static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q16,
+static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, qvr__len ds,
                               qvr__integrals *prev)
 {
     if (s->ctx->cfg.method == QVR_METHOD_MIP) {
@@ -263,7 +258,7 @@ static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, uint32_t ds_q
         *prev = end;
         if (dS == 0) return;
     }
-    qvr__composite(s, qvr__alpha(sigma, ds_q16), c);
+    qvr__composite(s, qvr__alpha(sigma, ds), c);
 }
 #endif
 
@@ -435,7 +430,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     bool have_tail = full_end < t_end;
     int64_t tail_pos[3];
     int32_t tail_cell[3];
-    uint32_t tail_ds = 0;
+    qvr__len tail_ds = {0, 0};
     size_t tail_index = 0;
     if (have_tail) {
         int64_t len = t_end - full_end, mid = full_end + len / 2;
@@ -443,13 +438,13 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
             tail_pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);
             tail_cell[a] = qvr__cell_of(tail_pos[a], last[a]);
         }
-        tail_ds = (uint32_t)qvr_muldiv_u64(s->ds_q16, (uint64_t)len, (uint64_t)h);
+        tail_ds = qvr__len_from_u64(qvr_muldiv_u64(s->ds_q32, (uint64_t)len, (uint64_t)h), 32);
         tail_index = (size_t)tail_cell[0] + s->sy * (size_t)tail_cell[1] + s->sz * (size_t)tail_cell[2];
-        have_tail = tail_ds != 0;
+        have_tail = tail_ds.m != 0;
     }
     if (backwards && have_tail) {
         samples++;
-        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, tail_ds, u8);
+        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, false, tail_ds, u8);
     }
     /* the full samples k_lo..k_hi-1, forwards or backwards */
     int64_t step[3];
@@ -501,10 +496,10 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
                 C0 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[0] + ((((int32_t)ct[3] - (int32_t)ct[0]) * (int32_t)r) >> 11)));
                 C1 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[1] + ((((int32_t)ct[4] - (int32_t)ct[1]) * (int32_t)r) >> 11)));
                 C2 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[2] + ((((int32_t)ct[5] - (int32_t)ct[2]) * (int32_t)r) >> 11)));
-                if (T <= t_stop) s->stopped = true;
+                if (T < t_stop) s->stopped = true;
             }
         } else {
-            qvr__uniform_sample(s, c, cell, pos, s->ds_q16, u8);
+            qvr__uniform_sample(s, c, cell, pos, true, s->ds, u8);
         }
         left--;
         pos[0] += step[0];
@@ -519,7 +514,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     }
     if (!backwards && have_tail && !s->stopped) {
         samples++;
-        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, tail_ds, u8);
+        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, false, tail_ds, u8);
     }
     s->st->samples += samples;
     s->st->cells_visited += cells;
@@ -537,8 +532,6 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
     qvr_dda d;
     qvr_dda_init(&d, p_in, dir, ray->t_len, s->n);
     int32_t blk[3] = {-1, -1, -1};
-    int32_t f_prev = 0;
-    bool have_prev = false;
     qvr__integrals integrals;
     integrals.valid = false;
     uint64_t cells = 0, leapt = 0, segments = 0;
@@ -551,7 +544,6 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
             if (qvr__block_skippable(s, d.cell)) {
                 qvr__leap(&d);
                 leapt++;
-                have_prev = false;
                 continue;
             }
         }
@@ -567,22 +559,20 @@ static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t di
         cells++;
         int32_t t0 = (int32_t)(d.t_cur >> 16), t1 = (int32_t)(t_exit >> 16);
         if (t1 > t0) {
+            /* Both ends are evaluated inside this cell (fractions clamped to it), so both values
+             * lie within the cell's voxel range: a cell of a transparent block adds exactly
+             * nothing, walked or leapt. */
             int32_t f0, f1, pos[3];
-            if (have_prev) {
-                f0 = f_prev;
-            } else {
-                for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
-                f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
-                                    qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
-            }
+            for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
+            f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
+                                qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
             for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t1, dir[b]) >> 30);
             f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
                                 qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
-            uint64_t ds = qvr__umul64((uint32_t)(t1 - t0), ray->k_q16) >> 16;
+            /* ds = (t1 - t0) * k: a Q16.16 length times the ray's normalised scale */
+            qvr__len ds = qvr__len_from_u64(qvr__umul64((uint32_t)(t1 - t0), ray->k.m), ray->k.e + 16);
             segments++;
-            qvr__cell_segment(s, f0, f1, ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds, &integrals);
-            f_prev = f1;
-            have_prev = true;
+            qvr__cell_segment(s, f0, f1, ds, &integrals);
         }
         if (last) break;
         d.t_cur = t_exit;
@@ -640,10 +630,9 @@ static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
     else qvr__walk_cells(s, p_in, dir);
 }
 
-uint32_t qvr__uniform_ds(const qvr_render_config *cfg)
+uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg)
 {
-    uint64_t ds = ((uint64_t)(uint32_t)cfg->step << 16) / (uint32_t)cfg->unit_distance;
-    return ds > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)ds;
+    return ((uint64_t)(uint32_t)cfg->step << 32) / (uint32_t)cfg->unit_distance;
 }
 
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
@@ -657,9 +646,11 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.n[2] = ctx->vol.nz;
     s.sy = ctx->vol.nx;
     s.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
-    s.ds_q16 = qvr__uniform_ds(&ctx->cfg);
+    s.ds_q32 = qvr__uniform_ds_q32(&ctx->cfg);
+    s.ds = qvr__len_from_u64(s.ds_q32, 32);
     s.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
-    s.t_stop = ctx->cfg.ert >= 65536u ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15);
+    /* stop once T <= 1 - ert, i.e. T < 1 - ert + 2^-31; ert = 1 never stops */
+    s.t_stop = ctx->cfg.ert >= 65536u ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15) + 1u;
     s.T = QVR_UQ31_ONE;
     s.A = 0;
     s.c[0] = s.c[1] = s.c[2] = 0;

@@ -82,15 +82,14 @@ qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink,
     if (ctx->tf_alpha_step) {
         /* Every full uniform step has the same length in unit distances, so its opacity per
          * TF entry is tabulated once (and kept while the TF and step stay the same). */
-        uint32_t ds = qvr__uniform_ds(cfg);
-        if (ctx->alpha_step_ds != ds) {
+        uint64_t ds_q32 = qvr__uniform_ds_q32(cfg);
+        if (!ctx->alpha_step_valid || ctx->alpha_step_ds_q32 != ds_q32) {
+            const qvr__len ds = qvr__len_from_u64(ds_q32, 32);
             const uint32_t entries = (1u << ctx->tf_log2) + 1u;
-            for (uint32_t i = 0; i < entries; i++) {
-                uint64_t t = qvr__umul64(ctx->tf_sigma[i], ds) >> 18;
-                ctx->tf_alpha_step[i] =
-                    ctx->tf_sigma[i] ? QVR_UQ31_ONE - qvr_exp_neg_uq26(t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t) : 0;
-            }
-            ctx->alpha_step_ds = ds;
+            for (uint32_t i = 0; i < entries; i++)
+                ctx->tf_alpha_step[i] = qvr__alpha(ctx->tf_sigma[i], ds);
+            ctx->alpha_step_ds_q32 = ds_q32;
+            ctx->alpha_step_valid = true;
         }
     }
     uint32_t bg31[3];

@@ -112,7 +112,7 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
     }
     qvr__build_integrals(ctx, entries);
     qvr__blocks_classify(ctx);
-    ctx->alpha_step_ds = 0;
+    ctx->alpha_step_valid = false;
     ctx->tf_ready = true;
     return QVR_OK;
 }

@@ -56,7 +56,9 @@ double stress_sigma_at(const stress_scene *s, double f)
     if (s->cfg.method == QVR_METHOD_SABELLA) {
         double fmx = s->vol.type == QVR_VOXEL_U8 ? 255.0 : 65535.0;
         if (f <= 0) return 0;
-        return (s->cfg.sabella_tau / 65536.0) * pow(f / fmx, s->cfg.sabella_gamma / 65536.0);
+        /* qvr.h: Sabella's extinction is min(tau rho^gamma, 16 ln 2), as the EA clamp */
+        double sg = (s->cfg.sabella_tau / 65536.0) * pow(f / fmx, s->cfg.sabella_gamma / 65536.0);
+        return fmin(sg, 16.0 * 0.69314718055994530942);
     }
     return -log1p(-tf_exact(s->tf, s->tf_n, f, 3));
 }
@@ -250,12 +252,12 @@ void stress_bounds_init(stress_bounds *b, const stress_scene *s)
     cd = 0;
     for (int c = 0; c < 3; c++) cd = fmax(cd, stress_omega(b, b->col[c], crange + pos));
     b->om_col_cell = cd;
-    /* ds = floor(step * 65536 / unit) in UQ16.16 (qvr__cast): relative error < 1 / ds_raw when
-     * the division is inexact */
+    /* ds = floor(step * 2^32 / unit) in UQ32.32 (qvr__uniform_ds_q32), then normalised to 32
+     * significant bits (qvr__len): relative error < 1 / ds_raw + 2^-32 */
     uint32_t unit = s->cfg.unit_distance ? (uint32_t)s->cfg.unit_distance : 65536u;
-    uint64_t num = (uint64_t)(uint32_t)s->cfg.step << 16;
+    uint64_t num = (uint64_t)(uint32_t)s->cfg.step << 32;
     uint64_t ds_raw = num / unit;
-    b->ds_rel_err = (num % unit) ? 1.0 / (double)(ds_raw ? ds_raw : 1) : 0.0;
+    b->ds_rel_err = ((num % unit) ? 1.0 / (double)(ds_raw ? ds_raw : 1) : 0.0) + ldexp(1.0, -32);
     /* full uniform steps take their opacity from a per-step table alpha_k = 1 - exp(-sigma_k h),
      * linear between knots (qvr_render.c, qvr_raycast.c): 1 - e^-x is concave with |g''| <= 1,
      * so the lerp is within (h dsigma)^2 / 8 of 1 - exp(-h lerp(sigma)) per step, n = L/h steps:
@@ -315,7 +317,7 @@ static void stress_arith(const stress_scene *s, const stress_bounds *b, const st
          * each segment's length (t1 - t0) k >> 16 truncated: 2^-16 unit distances */
         double k_raw = ray->ud_per_index * 65536.0;
         rel = 1.0 / fmax(k_raw, 1.0) + 1.0 / 32768;
-        dtau = n * (1.0 / 67108864) + n * b->sigma_max / 65536.0;
+        dtau = n * (2.0 / 2147483648.0 + 1.0 / 134217728.0) + n * b->sigma_max / 65536.0;
         /* the integral tables (qvr_tf.c) hold int sigma in UQ(4+Lg).(28-Lg), Lg = log2 of the
          * table intervals (8 for u8, 12 for u16); two lookups are off by <= 1.5 LSB each, and
          * the mean dS/du divides by du >= 1/8 table interval: sigma off by <= 3 * 8 LSB (of 2^-28) */
@@ -325,7 +327,9 @@ static void stress_arith(const stress_scene *s, const stress_bounds *b, const st
         double h_ud = (s->cfg.step / 65536.0) * smin / stress_unit_world(&s->vol, &s->cfg);
         n = L / h_ud + 2;
         rel = b->ds_rel_err + 1.0 / 1048576;   /* h (Q16.32 index length) is exact to ~2^-32 */
-        dtau = n * (1.0 / 67108864);           /* tau = sigma ds >> 18: floor, 2^-26 per step */
+        /* alpha per step (qvr__alpha): thin steps straight from sigma*ds rounded to 2^-31, plus
+         * the dropped tau^3/6 < 2^-31; thicker ones via tau rounded to UQ6.26 (2^-27) */
+        dtau = n * (2.0 / 2147483648.0) + (b->sigma_max * h_ud >= 1.0 / 1024 ? n / 134217728.0 : 0);
     }
     /* sigma entries: -ln error 2 LSB of 2^-26, lerp truncation 2^-28, over the length L */
     dtau += L * (2.0 / 67108864 + 1.0 / 268435456);

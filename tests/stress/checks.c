@@ -75,9 +75,7 @@ static void violation(ctx_t *c, int inv, const char *fmt, ...)
 {
     /* attribute the two known core defects precisely, so they can be listed apart */
     const stress_scene *s = c->s;
-    if ((inv == INV_REFERENCE || inv == INV_CLOSED_FORM || inv == INV_SABELLA_GREY) &&
-        s->cfg.method == QVR_METHOD_SABELLA && c->sigma_max_exact > 11.0903548889591)
-        inv = INV_SAB_CLAMP;
+    (void)s;
     /* with ds = 0 the per-step opacities are whatever the working memory held: every image
      * check can fail, for that one reason */
     if (c->ds_zero && inv != INV_STATUS && inv != INV_PROTOCOL && inv != INV_RAY_ENDS &&
@@ -320,8 +318,8 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
      * 0.37 LSB8, whatever the ray length; ds = 0 renders nothing at all). */
     if (cfg->method != QVR_METHOD_MIP && cfg->integration == QVR_INTEGRATE_UNIFORM && b.ds_rel_err > 1.0 / 256) {
         uint32_t unit = cfg->unit_distance ? (uint32_t)cfg->unit_distance : 65536u;
-        violation(&c, INV_PRECISION, "ds = step/unit = %u/%u in UQ16.16 = %llu raw: relative error %.3g",
-                  (unsigned)cfg->step, unit, (unsigned long long)(((uint64_t)(uint32_t)cfg->step << 16) / unit),
+        violation(&c, INV_PRECISION, "ds = step/unit = %u/%u in UQ32.32 = %llu raw: relative error %.3g",
+                  (unsigned)cfg->step, unit, (unsigned long long)(((uint64_t)(uint32_t)cfg->step << 32) / unit),
                   b.ds_rel_err);
     }
     bool k_reported = false;
@@ -358,9 +356,9 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
                           px, py, q[0], want, tl);
         }
         if (!k_reported && cfg->method != QVR_METHOD_MIP && cfg->integration == QVR_INTEGRATE_CELL &&
-            have_crays && cok[p] && crays[p].k_q16 < 256) {
-            violation(&c, INV_PRECISION, "pixel (%u,%u): k = %u raw (UQ16.16 unit distances per index length): relative error up to %.3g",
-                      px, py, crays[p].k_q16, 1.0 / fmax(1.0, crays[p].k_q16));
+            have_crays && cok[p] && crays[p].k.m < 256) {
+            violation(&c, INV_PRECISION, "pixel (%u,%u): k = %u * 2^-%d (unit distances per index length): relative error up to %.3g",
+                      px, py, crays[p].k.m, (int)crays[p].k.e, 1.0 / fmax(1.0, crays[p].k.m));
             k_reported = true;
         }
         /* the core's ray against the exact one: entry p_in and end p_in + t_len dir within 1/256

@@ -104,7 +104,7 @@ typedef struct {
     double table_alp_err;
     double df_disc;         /* value error of the scheme's samples (README: disc) */
     double om_sig_disc, om_col_disc, om_alp_disc; /* the moduli at df_disc */
-    double ds_rel_err;      /* uniform: relative error of the per-sample length ds (UQ16.16) */
+    double ds_rel_err;      /* uniform: relative error of the per-sample length ds (qvr__len) */
     double knot_sigma_step; /* largest sigma difference between neighbouring table knots */
     double alpha_lerp_err;  /* uniform: per unit length, the per-step opacity table's lerp error */
 } stress_bounds;
