@@ -88,6 +88,17 @@ static inline int32_t qvr__mul_q30(int32_t a, int32_t b)
     return (int32_t)((p + ((int64_t)1 << 29)) >> 30);
 }
 
+/**
+ * a + (b - a) * r / 2048 for unsigned 32-bit a, b and r in 0..2048 (UQ0.11), the product exact
+ * and truncated toward a: the result lies between a and b. Any a, b (their difference may need
+ * 33 bits), no 64 x 64 product.
+ */
+static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
+{
+    return b >= a ? a + (uint32_t)(qvr__umul64(b - a, r) >> 11)
+                  : a - (uint32_t)(qvr__umul64(a - b, r) >> 11);
+}
+
 /** Saturating signed 32-bit add. */
 static inline int32_t qvr__sat_add_i32(int32_t a, int32_t b)
 {

@@ -81,7 +81,7 @@ static inline uint32_t qvr__sigma_at(const qvr_context *ctx, uint32_t u)
 {
     uint32_t i = u >> 11, r = u & 2047u;
     const uint32_t *t = ctx->tf_sigma + i;
-    return (uint32_t)((int64_t)t[0] + (qvr__smul64((int32_t)(t[1] - t[0]), (int32_t)r) >> 11));
+    return qvr__lerp_u32(t[0], t[1], r);
 }
 
 static inline uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
@@ -130,7 +130,7 @@ QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t 
         /* a full step: the frame's opacity table, linear between entries */
         const uint32_t *t = ctx->tf_alpha_step + i;
         if ((t[0] | t[1]) == 0) return;
-        alpha = (uint32_t)((int64_t)t[0] + (qvr__smul64((int32_t)(t[1] - t[0]), (int32_t)r) >> 11));
+        alpha = qvr__lerp_u32(t[0], t[1], r);
     } else {
         uint32_t sigma = qvr__sigma_at(ctx, u);
         if (sigma == 0) return;
@@ -162,9 +162,9 @@ static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int 
         base = ctx->tf_color_int[3 * i + ch];
     }
     /* int_0^r (s0 + (s1-s0) x) dx = r s0 + r^2/2 (s1 - s0), r = raw/2048, in UQ4.28 */
-    int64_t part = (int64_t)(qvr__umul64(s0, (uint32_t)r) >> 11) +
-                   (qvr__smul64((int32_t)(s1 - s0) >> 1, r * r) >> 22);
-    return base + (uint64_t)(part < 0 ? 0 : part);
+    uint64_t lin = qvr__umul64(s0, (uint32_t)r) >> 11;
+    uint64_t quad = qvr__umul64(s1 >= s0 ? s1 - s0 : s0 - s1, (uint32_t)(r * r)) >> 23;
+    return s1 >= s0 ? base + lin + quad : base + (lin > quad ? lin - quad : 0);
 }
 
 /* Number of significant bits of x (0 for 0). */
@@ -489,7 +489,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
             uint32_t u = (uint32_t)f >> vshift, i = u >> 11, r = u & 2047u;
             uint32_t a0 = astep[i], a1 = astep[i + 1];
             if (a0 | a1) {
-                uint32_t alpha = (uint32_t)((int64_t)a0 + (qvr__smul64((int32_t)(a1 - a0), (int32_t)r) >> 11));
+                uint32_t alpha = qvr__lerp_u32(a0, a1, r);
                 uint32_t w = qvr__mul_uq31(T, alpha);
                 const uint16_t *ct = col + 3 * i;
                 T -= w;

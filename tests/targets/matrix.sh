@@ -44,10 +44,10 @@ for c in $CONFIGS; do
     done
     nt=$(for t in $TARGETS; do [ -f "$TGT/$t/$c/libqvr.a" ] && echo "$t"; done | wc -l)
     if [ -z "$bad" ] && [ "$nt" -eq "$(echo $TARGETS | wc -w)" ]; then
-        printf 'PASS %-16s built for %d targets; host: %d scenes identical to the default build, %d refused as compiled out\n' "$c" "$nt" "$same" "$refused"
+        printf 'PASS %-16s built for %d target(s); host: %d scenes identical to the default build, %d refused as compiled out\n' "$c" "$nt" "$same" "$refused"
         pass=$((pass + 1))
     else
-        printf 'FAIL %-16s built for %d targets; host:%s\n' "$c" "$nt" "${bad#;}"
+        printf 'FAIL %-16s built for %d target(s); host:%s\n' "$c" "$nt" "${bad#;}"
         fail=$((fail + 1))
     fi
 done
