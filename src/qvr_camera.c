@@ -78,21 +78,21 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
         int64_t ae = qvr__abs64(e[a]);
         int64_t v = sh >= 0 ? ae >> sh : ae << -sh;
         es[a] = (int32_t)(e[a] < 0 ? -v : v);
-        sum += (uint64_t)((int64_t)es[a] * es[a]);
+        sum += (uint64_t)qvr__smul64(es[a], es[a]);
     }
     uint32_t ls = qvr_isqrt64(sum);
     if (ls == 0) return false;
-    for (int a = 0; a < 3; a++) dir[a] = (int32_t)(((int64_t)es[a] * ((int64_t)1 << 30)) / (int64_t)ls);
+    for (int a = 0; a < 3; a++) dir[a] = (int32_t)(qvr__smul64(es[a], 1 << 30) / (int64_t)ls);
     /* k = |d| G_min / (L ud), L = ls * 2^(sh-32): k_q32 = D16 * G20 * 2^(44-sh) / (ls * U16) */
     uint64_t kq = qvr__scaled_ratio(d_q16, (uint64_t)fr->g_min_q20, 44 - sh,
-                                    (uint64_t)ls * fr->unit_q16);
+                                    qvr__umul64(ls, fr->unit_q16));
     *k = qvr__len_from_u64(kq, 32);
     /* h = step L / (|d| G_min): h_q32 = S16 * ls * 2^(sh+20) / (D16 * G20) */
     uint64_t den = (uint64_t)d_q16;
     uint64_t g = (uint64_t)fr->g_min_q20;
     int e2 = sh + 20;
     while (qvr__bits64(den) + qvr__bits64(g) > 63) { g >>= 1; e2--; }
-    uint64_t h = qvr__scaled_ratio((uint64_t)fr->step_q16, ls, e2, den * g);
+    uint64_t h = qvr__scaled_ratio((uint64_t)fr->step_q16, ls, e2, qvr_muldiv_u64(den, g, 1));
     if (h < 1) h = 1;
     if (h > ((uint64_t)1 << 50)) h = (uint64_t)1 << 50;
     *h_q32 = (int64_t)h;
@@ -282,7 +282,8 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
         int64_t vb = qvr__abs64(qvr_mul_shr_i64(cb, fr->tan_per_row_q32, 16));
         if (ua > INT32_MAX) ua = INT32_MAX;
         if (vb > INT32_MAX) vb = INT32_MAX;
-        uint64_t d2 = ((uint64_t)1 << 32) + (uint64_t)(ua * ua) + (uint64_t)(vb * vb);
+        uint64_t d2 = ((uint64_t)1 << 32) + qvr__umul64((uint32_t)ua, (uint32_t)ua) +
+                      qvr__umul64((uint32_t)vb, (uint32_t)vb);
         if (!qvr__direction(fr, e, qvr_isqrt64(d2), ray->dir, &ray->k, &ray->h_q32))
             return false;
     }

@@ -99,6 +99,20 @@ static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
                   : a - (uint32_t)(qvr__umul64(a - b, r) >> 11);
 }
 
+/**
+ * n * a for a count n >= 0 and a signed 64-bit a whose product fits int64 (exact). Two 32x32->64
+ * products when n < 2^32 (so the Cortex-M0 calls no __aeabi_lmul), the 128-bit path otherwise.
+ */
+int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);
+static inline int64_t qvr__mul_count_i64(int64_t n, int64_t a)
+{
+    if ((uint64_t)n >> 32) return qvr_mul_shr_i64(n, a, 0);
+    uint64_t ua = a < 0 ? 0u - (uint64_t)a : (uint64_t)a;
+    uint64_t p = (qvr__umul64((uint32_t)(ua >> 32), (uint32_t)n) << 32) +
+                 qvr__umul64((uint32_t)ua, (uint32_t)n);
+    return a < 0 ? -(int64_t)p : (int64_t)p;
+}
+
 /** Saturating signed 32-bit add. */
 static inline int32_t qvr__sat_add_i32(int32_t a, int32_t b)
 {

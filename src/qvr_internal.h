@@ -52,7 +52,7 @@ static inline uint32_t qvr__alpha(uint32_t sigma, qvr__len ds)
     if (sh >= 64) return 0;
     if (sh >= 1) {
         uint64_t t31 = (p >> sh) + ((p >> (sh - 1)) & 1u);
-        if (t31 < (1u << 21)) return (uint32_t)t31 - (uint32_t)((t31 * t31) >> 32);
+        if (t31 < (1u << 21)) return (uint32_t)t31 - (uint32_t)(qvr__umul64((uint32_t)t31, (uint32_t)t31) >> 32);
     }
     return QVR_UQ31_ONE - qvr_exp_neg_uq26(qvr__tau(sigma, ds));
 }

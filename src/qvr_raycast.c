@@ -312,7 +312,7 @@ static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int
                                  const int32_t last[3], const int32_t blk[3])
 {
     for (int a = 0; a < 3; a++)
-        if ((qvr__cell_of(pos[a] + s * inc[a], last[a]) >> QVR_BLOCK_LOG2) != blk[a])
+        if ((qvr__cell_of(pos[a] + qvr__mul_count_i64(s, inc[a]), last[a]) >> QVR_BLOCK_LOG2) != blk[a])
             return false;
     return true;
 }
@@ -320,7 +320,7 @@ static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int
 /* How many samples, from the current one, lie in block blk: an estimate from the plane
  * distances, then corrected with the very position arithmetic the samples use, so that a leap
  * skips exactly the samples of the block and no other. Per leap, not per sample. The products
- * s * inc stay below the ray's length in Q16.32 (< 2^44), so plain 64-bit products are exact. */
+ * s * inc stay below the ray's length in Q16.32 (< 2^44), so they are exact in int64. */
 static int64_t QVR__NOINLINE
 qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remaining,
                       const int32_t last[3], const int32_t blk[3])
@@ -350,7 +350,7 @@ static bool qvr__sample_in_box(const qvr_context *ctx, const int64_t pos[3], con
                                int64_t s, const int32_t last[3])
 {
     for (int a = 0; a < 3; a++) {
-        uint32_t b = (uint32_t)qvr__cell_of(pos[a] + s * inc[a], last[a]) >> QVR_BLOCK_LOG2;
+        uint32_t b = (uint32_t)qvr__cell_of(pos[a] + qvr__mul_count_i64(s, inc[a]), last[a]) >> QVR_BLOCK_LOG2;
         if (b < ctx->content_blk_lo[a] || b > ctx->content_blk_hi[a]) return false;
     }
     return true;
@@ -451,7 +451,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
     int64_t first = backwards ? k_hi - 1 : k_lo;
     for (int a = 0; a < 3; a++) {
         step[a] = backwards ? -inc[a] : inc[a];
-        pos[a] += first * inc[a];
+        pos[a] += qvr__mul_count_i64(first, inc[a]);
     }
     int64_t left = k_hi - k_lo;
     int32_t blk[3] = {-1, -1, -1};
@@ -475,7 +475,7 @@ QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], cons
             if (qvr__block_skippable(s, c)) {
                 int64_t n = qvr__samples_in_block(pos, step, left, last, blk);
                 left -= n;
-                for (int a = 0; a < 3; a++) pos[a] += n * step[a];
+                for (int a = 0; a < 3; a++) pos[a] += qvr__mul_count_i64(n, step[a]);
                 leapt++;
                 continue;
             }
