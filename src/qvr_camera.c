@@ -13,12 +13,23 @@
 
 static int64_t qvr__abs64(int64_t x) { return x < 0 ? -x : x; }
 
+static int qvr__bits64(uint64_t x)
+{
+#if defined(__GNUC__)
+    return x ? 64 - __builtin_clzll(x) : 0;
+#else
+    int b = 0;
+    for (int sh = 32; sh; sh >>= 1)
+        if (x >> sh) { b += sh; x >>= sh; }
+    return b + (int)x;
+#endif
+}
+
 qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits)
 {
     qvr__len l = {0, 0};
     if (v == 0) return l;
-    int b = 0;
-    for (uint64_t t = v; t; t >>= 1) b++;
+    int b = qvr__bits64(v);
     if (b > 32) {
         uint64_t m = (v >> (b - 32)) + ((v >> (b - 33)) & 1u);
         if (m >> 32) { m >>= 1; b++; }
@@ -42,21 +53,31 @@ uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len)
     return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
 }
 
-static int qvr__bits64(uint64_t x)
-{
-    int b = 0;
-    while (x) { b++; x >>= 1; }
-    return b;
-}
+static int qvr__min_int(int a, int b) { return a < b ? a : b; }
 
-/* floor(a*b*2^e / c) for unsigned a, b, c, any sign of e, saturating at UINT64_MAX. */
+/* floor(a*b*2^e / c) for unsigned a, b, c, any sign of e, saturating at UINT64_MAX: the power
+ * of two goes first into a's and b's free high bits (or c's), and only what is left shortens an
+ * operand. */
 static uint64_t qvr__scaled_ratio(uint64_t a, uint64_t b, int e, uint64_t c)
 {
-    while (e > 0 && qvr__bits64(a) < 63) { a <<= 1; e--; }
-    while (e > 0 && qvr__bits64(b) < 63) { b <<= 1; e--; }
-    while (e < 0 && qvr__bits64(c) < 63) { c <<= 1; e++; }
-    while (e > 0) { if (c > 1) c >>= 1; else return UINT64_MAX; e--; }
-    while (e < 0) { if (a > 1) a >>= 1; else if (b > 1) b >>= 1; else return 0; e++; }
+    int s;
+    if (e > 0) { s = qvr__min_int(63 - qvr__bits64(a), e); a <<= s; e -= s; }
+    if (e > 0) { s = qvr__min_int(63 - qvr__bits64(b), e); b <<= s; e -= s; }
+    if (e < 0) { s = qvr__min_int(63 - qvr__bits64(c), -e); c <<= s; e += s; }
+    if (e > 0) {
+        if (qvr__bits64(c) <= e) return UINT64_MAX;
+        c >>= e;
+    }
+    if (e < 0) {
+        int need = -e;
+        s = a > 1 ? qvr__min_int(qvr__bits64(a) - 1, need) : 0;
+        a >>= s;
+        need -= s;
+        s = b > 1 ? qvr__min_int(qvr__bits64(b) - 1, need) : 0;
+        b >>= s;
+        need -= s;
+        if (need > 0) return 0;
+    }
     return qvr_muldiv_u64(a, b, c);
 }
 
@@ -91,7 +112,8 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
     uint64_t den = (uint64_t)d_q16;
     uint64_t g = (uint64_t)fr->g_min_q20;
     int e2 = sh + 20;
-    while (qvr__bits64(den) + qvr__bits64(g) > 63) { g >>= 1; e2--; }
+    int excess = qvr__bits64(den) + qvr__bits64(g) - 63;
+    if (excess > 0) { g >>= excess; e2 -= excess; }
     uint64_t h = qvr__scaled_ratio((uint64_t)fr->step_q16, ls, e2, qvr_muldiv_u64(den, g, 1));
     if (h < 1) h = 1;
     if (h > ((uint64_t)1 << 50)) h = (uint64_t)1 << 50;
