@@ -717,7 +717,7 @@ static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4
 /* ---- camera ------------------------------------------------------------------------------ */
 
 /* sin and cos of a Q16.16 angle in degrees: exact reduction modulo 360 and to [-45, 45]. */
-static void sincos_deg_q16(qvr_q16 deg, double *s, double *co)
+void qvr_ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co)
 {
     const int64_t full = 360LL * 65536, quarter = 90LL * 65536;
     int64_t a = (int64_t)deg % full;
@@ -925,8 +925,8 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
 
     /* camera */
     double sa, ca, se, ce;
-    sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
-    sincos_deg_q16(cam->elevation_deg, &se, &ce);
+    qvr_ref_sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
+    qvr_ref_sincos_deg_q16(cam->elevation_deg, &se, &ce);
     int persp = cam->projection == QVR_PERSPECTIVE;
     double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * (REF_PI / 180.0);
     double tanh_fov = tan(0.5 * fov);

@@ -30,4 +30,9 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
                           const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
                           qvr_ref_options *opts);
 
+/* sin and cos of a Q16.16 angle in degrees, in double, with the angle reduced exactly (modulo
+ * 360 and to [-45, 45] degrees), so multiples of 90 give exact 0 and +-1: the reference's camera,
+ * shared with the tests that rebuild it. */
+void qvr_ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co);
+
 #endif

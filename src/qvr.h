@@ -216,6 +216,7 @@ typedef struct qvr_context {
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
     bool alpha_step_valid;         /* tf_alpha_step holds the table for alpha_step_ds_q32 */
     uint64_t alpha_step_ds_q32;    /* the step (unit distances, UQ32.32) it was built for */
+    uint64_t uniform_ds_q32;       /* unit distances per full uniform step, UQ32.32 */
     uint8_t *strip;                /* strip buffer: width * strip_rows pixels */
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
 } qvr_context;

@@ -193,6 +193,7 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->vol = *vol;
     ctx->cfg = *cfg;
     if (ctx->cfg.unit_distance == 0) ctx->cfg.unit_distance = QVR_Q16_ONE;
+    ctx->uniform_ds_q32 = qvr__uniform_ds_q32(&ctx->cfg);
     qvr__blocks_per_axis(vol, ctx->nblk);
     ctx->block_minmax = (uint16_t *)(void *)p; p += l.minmax;
     ctx->block_empty = p; p += l.empty;

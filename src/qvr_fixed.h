@@ -99,11 +99,15 @@ static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
                   : a - (uint32_t)(qvr__umul64(a - b, r) >> 11);
 }
 
+/** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
+ *  rounded toward zero (symmetric, so mirrored scenes stay mirrored); saturates at the int64
+ *  range. */
+int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);
+
 /**
  * n * a for a count n >= 0 and a signed 64-bit a whose product fits int64 (exact). Two 32x32->64
  * products when n < 2^32 (so the Cortex-M0 calls no __aeabi_lmul), the 128-bit path otherwise.
  */
-int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);
 static inline int64_t qvr__mul_count_i64(int64_t n, int64_t a)
 {
     if ((uint64_t)n >> 32) return qvr_mul_shr_i64(n, a, 0);
@@ -180,7 +184,3 @@ uint64_t qvr_udiv64(uint64_t n, uint64_t d);
  *  intermediate; saturates at UINT64_MAX. c = 0 gives UINT64_MAX. */
 uint64_t qvr_muldiv_u64(uint64_t a, uint64_t b, uint64_t c);
 
-/** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
- *  rounded toward zero (symmetric, so mirrored scenes stay mirrored); saturates at the int64
- *  range. */
-int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);

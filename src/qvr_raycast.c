@@ -646,7 +646,7 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.n[2] = ctx->vol.nz;
     s.sy = ctx->vol.nx;
     s.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
-    s.ds_q32 = qvr__uniform_ds_q32(&ctx->cfg);
+    s.ds_q32 = ctx->uniform_ds_q32;
     s.ds = qvr__len_from_u64(s.ds_q32, 32);
     s.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
     /* stop once T <= 1 - ert, i.e. T < 1 - ert + 2^-31; ert = 1 never stops */

@@ -82,7 +82,7 @@ qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink,
     if (ctx->tf_alpha_step) {
         /* Every full uniform step has the same length in unit distances, so its opacity per
          * TF entry is tabulated once (and kept while the TF and step stay the same). */
-        uint64_t ds_q32 = qvr__uniform_ds_q32(cfg);
+        uint64_t ds_q32 = ctx->uniform_ds_q32;
         if (!ctx->alpha_step_valid || ctx->alpha_step_ds_q32 != ds_q32) {
             const qvr__len ds = qvr__len_from_u64(ds_q32, 32);
             const uint32_t entries = (1u << ctx->tf_log2) + 1u;

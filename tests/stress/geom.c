@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "stress.h"
+#include "reference.h"
 
 double stress_radius(const qvr_volume *v)
 {
@@ -29,23 +30,11 @@ double stress_unit_world(const qvr_volume *v, const qvr_render_config *cfg)
 }
 
 /* sin, cos of a Q16.16 angle in degrees with exact reduction modulo 360 and to an octant, so
- * multiples of 90 degrees give exact 0 and +-1 (as the reference does: axis-parallel rays stay
+ * multiples of 90 degrees give exact 0 and +-1: the reference's own (axis-parallel rays stay
  * exactly axis-parallel) */
 static void sincos_deg(int32_t deg, double *s, double *c)
 {
-    const int64_t full = 360LL * 65536, quarter = 90LL * 65536;
-    int64_t a = (int64_t)deg % full;
-    if (a < 0) a += full;
-    int q = (int)(a / quarter);
-    int64_t rem = a - q * quarter;
-    if (rem > quarter / 2) { rem -= quarter; q++; }
-    double x = (double)rem / 65536.0 * (M_PI / 180.0), sx = sin(x), cx = cos(x);
-    switch (q & 3) {
-    case 0: *s = sx; *c = cx; break;
-    case 1: *s = cx; *c = -sx; break;
-    case 2: *s = -sx; *c = -cx; break;
-    default: *s = -cx; *c = sx; break;
-    }
+    qvr_ref_sincos_deg_q16(deg, s, c);
 }
 
 static void cross(const double a[3], const double b[3], double o[3])
