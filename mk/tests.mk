@@ -65,7 +65,7 @@ TEST_UNIT_BINS += $(TEST_DIR)/test_dda
 endif
 
 # ---- tests through the public API (once the core defines qvr_render) -----------------------
-HAVE_QVR_RENDER := $(shell grep -l '^qvr_status qvr_render.qvr_context' $(CORE_SRCS) /dev/null 2>/dev/null)
+HAVE_QVR_RENDER := yes
 ifneq ($(strip $(HAVE_QVR_RENDER)),)
 # Known core bugs (as for test_fixed): -DQVR_TEST_KNOWN_BUG_SABELLA_RHO or _CELL_LOW_DENSITY
 # would print "KNOWN CORE BUG" instead of failing; both bugs are fixed, so none is set.

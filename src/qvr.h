@@ -127,7 +127,9 @@ typedef enum {
 
 typedef enum {
     QVR_INTEGRATE_UNIFORM = 0, /**< uniform steps, trilinear samples, midpoint rule */
-    QVR_INTEGRATE_CELL = 1     /**< per DDA cell segment, pre-integrated linear interpolant */
+    QVR_INTEGRATE_CELL = 1,    /**< per DDA cell segment, pre-integrated linear interpolant */
+    QVR_INTEGRATE_PREINT = 2   /**< uniform steps between trilinear samples, each segment
+                                    pre-integrated with the field linear between its ends */
 } qvr_integration;
 
 typedef enum { QVR_ORDER_FRONT_TO_BACK = 0, QVR_ORDER_BACK_TO_FRONT = 1 } qvr_order;
@@ -163,6 +165,13 @@ typedef struct {
     bool leap;                  /**< leap whole transparent blocks (default true) */
     qvr_q16 sabella_gamma;      /**< Sabella exponent gamma, [0.1, 8] */
     qvr_q16 sabella_tau;        /**< Sabella extinction tau per unit distance, [1e-3, 1e3] */
+    qvr_q16 refine_tol;         /**< adaptive image-space refinement (Levoy 1990): a square of
+                                     2^refine_levels pixels whose corner rays differ by at most
+                                     this much (premultiplied RGBA, 8-bit LSB, Q16.16 in
+                                     [0, 255]) and agree on silhouette is filled by bilinear
+                                     interpolation; 0 (default) casts every ray */
+    uint32_t refine_levels;     /**< log2 of the coarsest refinement square, 1..QVR_MAX_REFINE_LEVELS
+                                     (default 3); used only when refine_tol > 0 */
 } qvr_render_config;
 
 /**
@@ -180,6 +189,7 @@ typedef struct {
     uint64_t cells_visited;    /**< DDA cells entered (including those of empty blocks walked) */
     uint64_t blocks_leapt;     /**< transparent blocks crossed without visiting their cells */
     uint32_t rays_terminated_early;
+    uint32_t pixels_interpolated; /**< pixels filled by refinement instead of a ray */
 } qvr_stats;
 
 /**
@@ -201,7 +211,8 @@ typedef struct qvr_context {
     qvr_render_config cfg;
     uint32_t nblk[3];              /* min-max blocks per axis */
     uint16_t *block_minmax;        /* min, max voxel value per block (voxels of its cells) */
-    uint8_t *block_empty;          /* 1 bit per block: no opacity anywhere in the block */
+    uint8_t *block_dist;           /* per block: 0 = may add light; d >= 1 = transparent, and so
+                                      is every block within Chebyshev distance d - 1 of it */
     bool content_any;              /* some block is not transparent */
     uint32_t content_blk_lo[3];    /* inclusive block range of the non-transparent blocks */
     uint32_t content_blk_hi[3];
@@ -214,10 +225,9 @@ typedef struct qvr_context {
     uint64_t *tf_color_int;        /* integral of c*sigma, 3 per entry, UQ36.28 (cell) */
     uint32_t *tf_color_sigma;      /* c*sigma, 3 per entry, UQ4.28 (cell) */
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
-    bool alpha_step_valid;         /* tf_alpha_step holds the table for alpha_step_ds_q32 */
-    uint64_t alpha_step_ds_q32;    /* the step (unit distances, UQ32.32) it was built for */
     uint64_t uniform_ds_q32;       /* unit distances per full uniform step, UQ32.32 */
-    uint8_t *strip;                /* strip buffer: width * strip_rows pixels */
+    void *worker_mem;              /* qvr_render()'s own worker memory (strip buffer, ...) */
+    size_t worker_mem_size;
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
 } qvr_context;
 
@@ -254,10 +264,35 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *points, size_t n);
 
 /**
  * Renders one frame with the camera; calls sink once per strip, top strip first.
- * stats may be NULL.
+ * stats may be NULL. Uses the strip buffer inside the context's working memory, so one context
+ * renders one frame at a time; for several workers on one context use qvr_render_rows().
  */
-qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink, void *user,
+qvr_status qvr_render(const qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink, void *user,
                       qvr_stats *stats);
+
+/**
+ * Bytes of per-worker memory qvr_render_rows() needs for this configuration: the strip buffer
+ * and, with refinement on, the refinement band. Returns 0 for an invalid configuration.
+ */
+size_t qvr_worker_mem_required(const qvr_render_config *cfg);
+
+/**
+ * Rows a row range should start at a multiple of, for the least repeated work: 2^refine_levels
+ * with refinement on, else 1. Any split gives the same bytes; a split off this grid re-casts the
+ * shared refinement rows.
+ */
+uint32_t qvr_row_granule(const qvr_render_config *cfg);
+
+/**
+ * Renders the image rows [row0, row1) of the frame (0 <= row0 < row1 <= height): the same
+ * bytes as those rows of qvr_render(), handed to the sink in strips of cfg.strip_rows rows
+ * (the last one of the range may be shorter). The context is only read, and worker_mem
+ * (qvr_worker_mem_required() bytes) is the worker's own: several threads may render disjoint
+ * row ranges of one frame with one context at once. stats (may be NULL) counts this range.
+ */
+qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32_t row0,
+                           uint32_t row1, void *worker_mem, size_t worker_mem_size,
+                           qvr_sink_fn sink, void *user, qvr_stats *stats);
 
 /** Bytes per pixel of a format (0 for an unknown one). */
 uint32_t qvr_pixel_bytes(qvr_pixel_format format);

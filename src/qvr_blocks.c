@@ -46,6 +46,41 @@ void qvr__blocks_build(qvr_context *ctx)
             }
 }
 
+/* Chebyshev distance transform over the block grid: two raster passes with the 13 neighbours
+ * that precede (then follow) a block in raster order, which is exact for the chessboard metric.
+ * dist holds 0 for blocks that may add light and QVR__DIST_MAX for the others on entry. */
+static void qvr__blocks_distance(uint8_t *dist, const uint32_t nb[3])
+{
+    const int32_t nx = (int32_t)nb[0], ny = (int32_t)nb[1], nz = (int32_t)nb[2];
+    for (int pass = 0; pass < 2; pass++) {
+        const int32_t dir = pass == 0 ? -1 : 1; /* neighbours already visited lie this way */
+        for (int32_t zi = 0; zi < nz; zi++) {
+            const int32_t z = pass == 0 ? zi : nz - 1 - zi;
+            for (int32_t yi = 0; yi < ny; yi++) {
+                const int32_t y = pass == 0 ? yi : ny - 1 - yi;
+                for (int32_t xi = 0; xi < nx; xi++) {
+                    const int32_t x = pass == 0 ? xi : nx - 1 - xi;
+                    uint8_t *d = dist + ((size_t)z * (size_t)ny + (size_t)y) * (size_t)nx + (size_t)x;
+                    if (*d == 0) continue;
+                    uint32_t best = *d;
+                    /* the 13 visited neighbours: (dz = dir, any dy, dx), (dz = 0, dy = dir, any dx),
+                     * (dz = 0, dy = 0, dx = dir) */
+                    for (int32_t dz = dir; dz != -dir; dz -= dir)
+                        for (int32_t dy = -1; dy <= 1; dy++)
+                            for (int32_t dx = -1; dx <= 1; dx++) {
+                                if (dz == 0 && (dy == -dir || (dy == 0 && dx != dir))) continue;
+                                const int32_t X = x + dx, Y = y + dy, Z = z + dz;
+                                if (X < 0 || Y < 0 || Z < 0 || X >= nx || Y >= ny || Z >= nz) continue;
+                                uint32_t v = dist[((size_t)Z * (size_t)ny + (size_t)Y) * (size_t)nx + (size_t)X] + 1u;
+                                if (v < best) best = v;
+                            }
+                    *d = (uint8_t)best;
+                }
+            }
+        }
+    }
+}
+
 void qvr__blocks_classify(qvr_context *ctx)
 {
     /* nonzero_prefix[i] = number of table entries j < i with sigma_j > 0. The TF is linear
@@ -65,11 +100,8 @@ void qvr__blocks_classify(qvr_context *ctx)
                 uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
                 if (hi > entries - 1) hi = entries - 1;
                 bool empty = pre[hi + 1] == pre[lo];
-                if (empty) {
-                    ctx->block_empty[b >> 3] |= (uint8_t)(1u << (b & 7));
-                    continue;
-                }
-                ctx->block_empty[b >> 3] &= (uint8_t)~(1u << (b & 7));
+                ctx->block_dist[b] = empty ? QVR__DIST_MAX : 0;
+                if (empty) continue;
                 const uint32_t bb[3] = {bx, by, bz};
                 for (int a = 0; a < 3; a++) {
                     if (bb[a] < box_lo[a]) box_lo[a] = bb[a];
@@ -83,4 +115,5 @@ void qvr__blocks_classify(qvr_context *ctx)
         ctx->content_blk_lo[a] = ctx->content_any ? box_lo[a] : 0;
         ctx->content_blk_hi[a] = ctx->content_any ? box_hi[a] : 0;
     }
+    if (ctx->content_any) qvr__blocks_distance(ctx->block_dist, ctx->nblk);
 }

@@ -45,6 +45,11 @@
 #define QVR_TF16_LOG2 12
 #endif
 
+/** Largest refinement level (squares of 2^L pixels). */
+#ifndef QVR_MAX_REFINE_LEVELS
+#define QVR_MAX_REFINE_LEVELS 6
+#endif
+
 /* Optional features: 1 = built, 0 = left out (the matching call returns QVR_ERR_PARAM). */
 #ifndef QVR_ENABLE_U16
 #define QVR_ENABLE_U16 1          /**< u16 volumes */
@@ -63,6 +68,12 @@
 #endif
 #ifndef QVR_ENABLE_PERSPECTIVE
 #define QVR_ENABLE_PERSPECTIVE 1  /**< perspective camera */
+#endif
+#ifndef QVR_ENABLE_PREINT
+#define QVR_ENABLE_PREINT 1       /**< pre-integrated uniform segments (needs QVR_ENABLE_CELL's tables) */
+#endif
+#ifndef QVR_ENABLE_REFINE
+#define QVR_ENABLE_REFINE 1       /**< adaptive image-space refinement */
 #endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */

@@ -21,6 +21,8 @@ qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
     c.leap = true;
     c.sabella_gamma = QVR_Q16_ONE;
     c.sabella_tau = QVR_Q16_ONE;
+    c.refine_tol = 0;
+    c.refine_levels = 3;
     return c;
 }
 
@@ -89,18 +91,28 @@ qvr_status qvr_volume_check(const qvr_volume *v)
     return QVR_OK;
 }
 
-static qvr_status qvr__config_check(const qvr_render_config *c)
+qvr_status qvr__config_check(const qvr_render_config *c)
 {
     if (c->width < 1 || c->height < 1 || c->width > QVR_MAX_IMAGE_DIM ||
         c->height > QVR_MAX_IMAGE_DIM)
         return QVR_ERR_IMAGE_SIZE;
     if (c->strip_rows < 1 || c->strip_rows > c->height) return QVR_ERR_STRIP;
     if (qvr_pixel_bytes(c->format) == 0) return QVR_ERR_FORMAT;
-    if (c->method > QVR_METHOD_MIP || c->integration > QVR_INTEGRATE_CELL ||
+    if (c->method > QVR_METHOD_MIP || c->integration > QVR_INTEGRATE_PREINT ||
         c->order > QVR_ORDER_BACK_TO_FRONT)
         return QVR_ERR_PARAM;
 #if !QVR_ENABLE_CELL
     if (c->integration == QVR_INTEGRATE_CELL) return QVR_ERR_PARAM;
+#endif
+#if !QVR_ENABLE_PREINT || !QVR_ENABLE_CELL
+    if (c->integration == QVR_INTEGRATE_PREINT) return QVR_ERR_PARAM;
+#endif
+    if (c->refine_tol < 0 || c->refine_tol > 255 * 65536) return QVR_ERR_PARAM;
+    if (c->refine_tol > 0 &&
+        (c->refine_levels < 1 || c->refine_levels > QVR_MAX_REFINE_LEVELS))
+        return QVR_ERR_PARAM;
+#if !QVR_ENABLE_REFINE
+    if (c->refine_tol > 0) return QVR_ERR_PARAM;
 #endif
 #if !QVR_ENABLE_MIP
     if (c->method == QVR_METHOD_MIP) return QVR_ERR_PARAM;
@@ -127,7 +139,7 @@ static qvr_status qvr__config_check(const qvr_render_config *c)
 
 /* Sub-buffer sizes, each rounded up to 8 bytes. */
 typedef struct {
-    size_t minmax, empty, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, strip, total;
+    size_t minmax, dist, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, worker, total;
 } qvr__layout;
 
 static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
@@ -147,20 +159,22 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     qvr__blocks_per_axis(v, nb);
     size_t blocks = (size_t)nb[0] * nb[1] * nb[2];
     size_t entries = (size_t)qvr__tf_entries(v) + 1;
-    bool cell = c->integration == QVR_INTEGRATE_CELL;
+    /* the pre-integration tables serve the cell scheme and pre-integrated uniform steps */
+    bool integrals = c->integration == QVR_INTEGRATE_CELL || c->integration == QVR_INTEGRATE_PREINT;
+    bool uniform = c->integration == QVR_INTEGRATE_UNIFORM || c->integration == QVR_INTEGRATE_PREINT;
     l->minmax = qvr__round8(blocks * 2 * sizeof(uint16_t));
-    l->empty = qvr__round8((blocks + 7) / 8);
+    l->dist = qvr__round8(blocks);
     l->sigma = qvr__round8(entries * sizeof(uint32_t));
     l->color = qvr__round8(entries * 3 * sizeof(uint16_t));
     l->alpha = qvr__round8(entries * sizeof(uint16_t));
-    l->alpha_step = c->integration == QVR_INTEGRATE_UNIFORM ? qvr__round8(entries * sizeof(uint32_t)) : 0;
-    l->sigma_int = cell ? qvr__round8(entries * sizeof(uint64_t)) : 0;
-    l->color_int = cell ? qvr__round8(entries * 3 * sizeof(uint64_t)) : 0;
-    l->color_sigma = cell ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
+    l->alpha_step = uniform ? qvr__round8(entries * sizeof(uint32_t)) : 0;
+    l->sigma_int = integrals ? qvr__round8(entries * sizeof(uint64_t)) : 0;
+    l->color_int = integrals ? qvr__round8(entries * 3 * sizeof(uint64_t)) : 0;
+    l->color_sigma = integrals ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
     l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
-    l->strip = qvr__round8((size_t)c->width * c->strip_rows * qvr_pixel_bytes(c->format));
-    l->total = l->minmax + l->empty + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
-               l->color_int + l->color_sigma + l->prefix + l->strip + 8; /* + 8: alignment of mem itself */
+    l->worker = qvr__round8(qvr__worker_bytes(c));
+    l->total = l->minmax + l->dist + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
+               l->color_int + l->color_sigma + l->prefix + l->worker + 8; /* + 8: alignment of mem itself */
 }
 
 size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
@@ -173,6 +187,18 @@ size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
 }
 
 size_t qvr_context_size(void) { return sizeof(qvr_context); }
+
+size_t qvr_worker_mem_required(const qvr_render_config *cfg)
+{
+    if (!cfg || qvr__config_check(cfg) != QVR_OK) return 0;
+    return qvr__worker_bytes(cfg) + 8; /* + 8: alignment */
+}
+
+uint32_t qvr_row_granule(const qvr_render_config *cfg)
+{
+    if (!cfg || qvr__config_check(cfg) != QVR_OK || cfg->refine_tol == 0) return 1;
+    return 1u << cfg->refine_levels;
+}
 
 qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volume *vol,
                     const qvr_render_config *cfg)
@@ -196,17 +222,17 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->uniform_ds_q32 = qvr__uniform_ds_q32(&ctx->cfg);
     qvr__blocks_per_axis(vol, ctx->nblk);
     ctx->block_minmax = (uint16_t *)(void *)p; p += l.minmax;
-    ctx->block_empty = p; p += l.empty;
+    ctx->block_dist = p; p += l.dist;
     ctx->tf_sigma = (uint32_t *)(void *)p; p += l.sigma;
     ctx->tf_color = (uint16_t *)(void *)p; p += l.color;
     ctx->tf_alpha = (uint16_t *)(void *)p; p += l.alpha;
     ctx->tf_alpha_step = l.alpha_step ? (uint32_t *)(void *)p : NULL; p += l.alpha_step;
-    ctx->alpha_step_valid = false;
     ctx->tf_sigma_int = l.sigma_int ? (uint64_t *)(void *)p : NULL; p += l.sigma_int;
     ctx->tf_color_int = l.color_int ? (uint64_t *)(void *)p : NULL; p += l.color_int;
     ctx->tf_color_sigma = l.color_sigma ? (uint32_t *)(void *)p : NULL; p += l.color_sigma;
     ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;
-    ctx->strip = p;
+    ctx->worker_mem = p;
+    ctx->worker_mem_size = l.worker;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;
     ctx->value_shift = vol->type == QVR_VOXEL_U8 ? 0u : 16u - (uint32_t)QVR_TF16_LOG2;
     qvr__blocks_build(ctx);

@@ -26,6 +26,9 @@
 #define QVR__MAGIC 0x51565231u  /* "QVR1" */
 #define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */
+#define QVR__FRAC_ONE (1 << QVR__FRAC_BITS)            /* 1.0 in Q.11 */
+#define QVR__FRAC_MASK (QVR__FRAC_ONE - 1)             /* fraction bits of a Q.11 value */
+#define QVR__DIST_MAX 255u      /* block distance map: "no light within 254 blocks" */
 
 /* A positive length (in unit distances) or scale factor as m * 2^-e, m normalised to
  * [2^31, 2^32) (or 0): full 32-bit relative precision at any size, so neither a tiny step nor a
@@ -88,11 +91,20 @@ typedef struct {
     int64_t h_q32;          /* Q16.32 uniform step in index-space length */
 } qvr_ray;
 
-/* What a ray gives: premultiplied colour and transmittance, UQ1.31. */
+/* What a ray gives: premultiplied colour and transmittance, UQ1.31, and two flags for the
+ * refinement's silhouette test. */
+#define QVR__RAY_HIT 1u         /* the ray sampled the content box (or, MIP, found a value) */
+#define QVR__RAY_EARLY 2u       /* the ray stopped early (opacity reached ert) */
 typedef struct {
     uint32_t c[3];
     uint32_t T;
+    uint32_t flags;
 } qvr_ray_result;
+
+/* qvr_context.c */
+qvr_status qvr__config_check(const qvr_render_config *c);
+/* Bytes of one worker's memory (without alignment slack). */
+size_t qvr__worker_bytes(const qvr_render_config *c);
 
 /* qvr_blocks.c */
 void qvr__blocks_build(qvr_context *ctx);

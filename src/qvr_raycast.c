@@ -272,7 +272,7 @@ static bool qvr__block_skippable(const qvr__acc *s, const int32_t cell[3])
                                ctx->nblk[1] * (size_t)(cell[2] >> QVR_BLOCK_LOG2));
     if (ctx->cfg.method == QVR_METHOD_MIP)
         return s->mip >= 0 && ((int32_t)ctx->block_minmax[2 * b + 1] << 11) <= s->mip;
-    return (ctx->block_empty[b >> 3] >> (b & 7)) & 1u;
+    return ctx->block_dist[b] != 0;
 }
 
 #if QVR_ENABLE_CELL
@@ -672,7 +672,9 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
         qvr__walk(&s, p_out, back);
         s.T = QVR_UQ31_ONE - s.A;
     }
+    out->flags = s.stopped ? QVR__RAY_EARLY : 0;
     if (ctx->cfg.method == QVR_METHOD_MIP) {
+        if (s.mip >= 0) out->flags |= QVR__RAY_HIT;
         out->T = QVR_UQ31_ONE;
         out->c[0] = out->c[1] = out->c[2] = 0;
         if (s.mip >= 0) {

@@ -1,6 +1,24 @@
 /*
- * qvr_render.c - the frame loop: rays for the pixels inside the projected bounding box, pixel
- * conversion to the output format, and strips handed to the sink.
+ * qvr_render.c - the frame loop: rays for the pixels inside the projected bounding box (or, with
+ * adaptive refinement, for the pixels a picture needs), pixel conversion to the output format,
+ * and strips handed to the sink. qvr_render_rows renders a row range with the caller's worker
+ * memory, so several workers can share one (read-only) context.
+ *
+ * Adaptive image-space refinement (Levoy 1990, "Volume rendering by adaptive refinement"):
+ * rays are cast on a grid of squares of S = 2^L pixels (grid points at multiples of S, the last
+ * squares reaching past the image edge so that every square is a power of two); a square whose
+ * four corner results differ by at most the tolerance in every premultiplied channel and agree
+ * on the silhouette flags (the ray hit the content box; the ray stopped early) is filled by
+ * bilinear interpolation of its corners, any other square is split into four and each quarter
+ * treated alike, down to single pixels. Every image pixel belongs to exactly one leaf square
+ * (squares own the half-open range [x0, x0+s) x [y0, y0+s)), and a leaf's pixels depend only on
+ * its own corners, so the image does not depend on the order of the squares nor on how the rows
+ * are split among workers. A square that could hold content although all its corners miss it
+ * (it overlaps the projected bounding box) is split too.
+ *
+ * Formats: ray results UQ1.31 (colour premultiplied, transmittance T); bilinear weights are
+ * exact integers (dx, dy in 0..s), the weighted sums exact in 64 bits and rounded to nearest
+ * once, so interpolation adds at most 1/2 LSB of 2^-31 to the exact bilinear value.
  */
 #include "qvr_internal.h"
 
@@ -16,10 +34,23 @@ static inline uint32_t qvr__quantise(uint32_t x, uint32_t scale, uint32_t thr)
     return q > scale ? scale : q;
 }
 
-static void qvr__write_pixel(const qvr_context *ctx, const uint32_t bg31[3], const qvr_ray_result *r,
-                             uint32_t px, uint32_t py, uint8_t *dst)
+/* What every pixel of a frame shares. */
+typedef struct {
+    const qvr_context *ctx;
+    const qvr_frame *fr;
+    qvr_stats *st;
+    uint32_t bg31[3];           /* background, UQ1.31 */
+    uint32_t bpp;
+    uint32_t row0, row1;        /* the rows this call emits */
+    uint8_t *pix;               /* pixel buffer; pixel row y is at row (y - pix_y0) */
+    uint32_t pix_y0;
+    size_t stride;
+} qvr__frame_job;
+
+static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, uint32_t px,
+                             uint32_t py, uint8_t *dst)
 {
-    const qvr_render_config *cfg = &ctx->cfg;
+    const qvr_render_config *cfg = &J->ctx->cfg;
     uint32_t c[3] = {r->c[0], r->c[1], r->c[2]};
     const uint32_t T = r->T, A = QVR_UQ31_ONE - T;
     if (cfg->method == QVR_METHOD_SABELLA) {
@@ -36,7 +67,7 @@ static void qvr__write_pixel(const qvr_context *ctx, const uint32_t bg31[3], con
     }
     uint32_t x[3];
     for (int ch = 0; ch < 3; ch++) {
-        uint32_t v = c[ch] + qvr__mul_uq31(bg31[ch], T);
+        uint32_t v = c[ch] + qvr__mul_uq31(J->bg31[ch], T);
         x[ch] = v > QVR_UQ31_ONE ? QVR_UQ31_ONE : v;
     }
     switch (cfg->format) {
@@ -65,58 +96,271 @@ static void qvr__write_pixel(const qvr_context *ctx, const uint32_t bg31[3], con
     (void)py;
 }
 
-qvr_status qvr_render(qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink, void *user,
-                      qvr_stats *stats)
+/* Pixel (px, py) of the frame into the pixel buffer, if it is an image pixel of this call. */
+static inline void qvr__put(const qvr__frame_job *J, const qvr_ray_result *r, uint32_t px, uint32_t py)
 {
-    if (!ctx || !cam || !sink) return QVR_ERR_NULL;
+    if (px >= J->ctx->cfg.width || py < J->row0 || py >= J->row1) return;
+    qvr__write_pixel(J, r, px, py, J->pix + (size_t)(py - J->pix_y0) * J->stride + (size_t)px * J->bpp);
+}
+
+static inline bool qvr__in_box(const qvr_frame *fr, int64_t px, int64_t py)
+{
+    return py >= fr->py0 && py <= fr->py1 && px >= fr->px0 && px <= fr->px1;
+}
+
+/* The ray of pixel (px, py), which may lie past the image's right or bottom edge (refinement
+ * grid points); pixels outside the projected bounding box get the empty result. */
+static void qvr__trace(const qvr__frame_job *J, uint32_t px, uint32_t py, qvr_ray_result *r)
+{
+    r->c[0] = r->c[1] = r->c[2] = 0;
+    r->T = QVR_UQ31_ONE;
+    r->flags = 0;
+    if (!qvr__in_box(J->fr, px, py)) {
+        if (px < J->ctx->cfg.width && py < J->ctx->cfg.height) J->st->pixels_skipped++;
+        return;
+    }
+    qvr_ray ray;
+    if (qvr__ray_setup(J->fr, px, py, J->ctx->cfg.width, J->ctx->cfg.height, &ray))
+        qvr__cast(J->ctx, &ray, r, J->st);
+}
+
+#if QVR_ENABLE_REFINE
+/* A ray result of the refinement grid; flags also carries QVR__GRID_CAST once it is known. */
+#define QVR__GRID_CAST 0x80u
+
+typedef struct {
+    qvr__frame_job *J;
+    uint32_t S, L;              /* square size 2^L */
+    uint32_t tol31;             /* tolerance, UQ1.31 */
+    qvr_ray_result *grid;       /* (S+1)^2 results of the current square, row-major */
+    uint32_t gx0, gy0;          /* the square's top-left pixel */
+} qvr__refiner;
+
+static qvr_ray_result *qvr__grid_at(const qvr__refiner *R, uint32_t i, uint32_t j)
+{
+    return &R->grid[(size_t)j * (R->S + 1) + i];
+}
+
+static const qvr_ray_result *qvr__grid_cast(const qvr__refiner *R, uint32_t i, uint32_t j)
+{
+    qvr_ray_result *g = qvr__grid_at(R, i, j);
+    if (!(g->flags & QVR__GRID_CAST)) {
+        qvr__trace(R->J, R->gx0 + i, R->gy0 + j, g);
+        g->flags |= QVR__GRID_CAST;
+    }
+    return g;
+}
+
+/* Whether the square of corners q[0..3] may be interpolated. */
+static bool qvr__similar(const qvr__refiner *R, const qvr_ray_result *const q[4], uint32_t i0,
+                         uint32_t j0, uint32_t s)
+{
+    const uint32_t f = q[0]->flags & (QVR__RAY_HIT | QVR__RAY_EARLY);
+    for (int k = 1; k < 4; k++)
+        if ((q[k]->flags & (QVR__RAY_HIT | QVR__RAY_EARLY)) != f) return false;
+    if (!(f & QVR__RAY_HIT)) {
+        /* all four miss the content: interpolate (all empty) unless the square reaches into
+         * the projected bounding box, where something smaller than it may hide */
+        const qvr_frame *fr = R->J->fr;
+        const int64_t x0 = (int64_t)R->gx0 + i0, y0 = (int64_t)R->gy0 + j0;
+        return x0 + s < fr->px0 || x0 > fr->px1 || y0 + s < fr->py0 || y0 > fr->py1;
+    }
+    for (int ch = 0; ch < 4; ch++) {
+        uint32_t lo = UINT32_MAX, hi = 0;
+        for (int k = 0; k < 4; k++) {
+            uint32_t v = ch < 3 ? q[k]->c[ch] : q[k]->T;
+            if (v < lo) lo = v;
+            if (v > hi) hi = v;
+        }
+        if (hi - lo > R->tol31) return false;
+    }
+    return true;
+}
+
+/* Bilinear fill of the pixels the square [i0, i0+s) x [j0, j0+s) owns, corner (i0, j0) from its
+ * own ray. s = 2^l. */
+static void qvr__fill(const qvr__refiner *R, const qvr_ray_result *const q[4], uint32_t i0,
+                      uint32_t j0, uint32_t l)
+{
+    const uint32_t s = 1u << l;
+    const uint64_t half = (uint64_t)1 << (2 * l - 1);
+    for (uint32_t dy = 0; dy < s; dy++) {
+        const uint32_t py = R->gy0 + j0 + dy;
+        if (py < R->J->row0 || py >= R->J->row1) continue;
+        for (uint32_t dx = 0; dx < s; dx++) {
+            const uint32_t px = R->gx0 + i0 + dx;
+            if (px >= R->J->ctx->cfg.width) break;
+            if (dx == 0 && dy == 0) {
+                qvr__put(R->J, q[0], px, py);
+                continue;
+            }
+            const uint64_t w00 = (uint64_t)(s - dx) * (s - dy), w10 = (uint64_t)dx * (s - dy);
+            const uint64_t w01 = (uint64_t)(s - dx) * dy, w11 = (uint64_t)dx * dy;
+            qvr_ray_result r;
+            for (int ch = 0; ch < 4; ch++) {
+                uint64_t v;
+                if (ch < 3)
+                    v = w00 * q[0]->c[ch] + w10 * q[1]->c[ch] + w01 * q[2]->c[ch] + w11 * q[3]->c[ch];
+                else
+                    v = w00 * q[0]->T + w10 * q[1]->T + w01 * q[2]->T + w11 * q[3]->T;
+                v = (v + half) >> (2 * l);
+                if (ch < 3) r.c[ch] = (uint32_t)v;
+                else r.T = (uint32_t)v;
+            }
+            r.flags = 0;
+            R->J->st->pixels_interpolated++;
+            qvr__put(R->J, &r, px, py);
+        }
+    }
+}
+
+/* The square with top-left grid point (i0, j0) and side 2^l, corners cast. */
+static void qvr__refine_square(const qvr__refiner *R, uint32_t i0, uint32_t j0, uint32_t l)
+{
+    const uint32_t s = 1u << l;
+    if (R->gx0 + i0 >= R->J->ctx->cfg.width || R->gy0 + j0 >= R->J->row1 ||
+        R->gy0 + j0 + s <= R->J->row0)
+        return; /* owns no pixel of this call */
+    const qvr_ray_result *q[4] = {qvr__grid_cast(R, i0, j0), qvr__grid_cast(R, i0 + s, j0),
+                                  qvr__grid_cast(R, i0, j0 + s), qvr__grid_cast(R, i0 + s, j0 + s)};
+    if (l == 0) {
+        qvr__put(R->J, q[0], R->gx0 + i0, R->gy0 + j0);
+        return;
+    }
+    if (qvr__similar(R, q, i0, j0, s)) {
+        qvr__fill(R, q, i0, j0, l);
+        return;
+    }
+    const uint32_t h = s >> 1;
+    qvr__refine_square(R, i0, j0, l - 1);
+    qvr__refine_square(R, i0 + h, j0, l - 1);
+    qvr__refine_square(R, i0, j0 + h, l - 1);
+    qvr__refine_square(R, i0 + h, j0 + h, l - 1);
+}
+
+/* One band of squares: pixel rows [y0, y0 + S). */
+static void qvr__refine_band(qvr__refiner *R, uint32_t y0)
+{
+    const uint32_t S = R->S, W = R->J->ctx->cfg.width;
+    const size_t cells = (size_t)(S + 1) * (S + 1);
+    R->gy0 = y0;
+    for (uint32_t x0 = 0; x0 < W; x0 += S) {
+        /* The square's grid starts unknown; its left column is the previous square's right
+         * column (the same rays), kept instead of cast again. */
+        if (x0 == 0) {
+            for (size_t k = 0; k < cells; k++) R->grid[k].flags = 0;
+        } else {
+            for (uint32_t j = 0; j <= S; j++) {
+                *qvr__grid_at(R, 0, j) = *qvr__grid_at(R, S, j);
+                for (uint32_t i = 1; i <= S; i++) qvr__grid_at(R, i, j)->flags = 0;
+            }
+        }
+        R->gx0 = x0;
+        qvr__refine_square(R, 0, 0, R->L);
+    }
+}
+#endif
+
+/* Hands the first `rows` rows of the pixel buffer to the sink as one strip. */
+static qvr_status qvr__emit(qvr__frame_job *J, qvr_sink_fn sink, void *user, uint32_t rows)
+{
+    if (!sink(user, J->pix_y0, rows, J->pix, J->stride)) return QVR_ERR_SINK_ABORT;
+    return QVR_OK;
+}
+
+size_t qvr__worker_bytes(const qvr_render_config *c)
+{
+    const size_t row = (size_t)c->width * qvr_pixel_bytes(c->format);
+    size_t rows = c->strip_rows;
+#if QVR_ENABLE_REFINE
+    if (c->refine_tol > 0) {
+        const size_t S = (size_t)1 << c->refine_levels;
+        rows += S - 1;
+        /* the square's grid of results after the pixels (results are 4-byte aligned) */
+        return ((row * rows + 7u) & ~(size_t)7u) + (S + 1) * (S + 1) * sizeof(qvr_ray_result);
+    }
+#endif
+    return row * rows;
+}
+
+qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32_t row0,
+                           uint32_t row1, void *worker_mem, size_t worker_mem_size,
+                           qvr_sink_fn sink, void *user, qvr_stats *stats)
+{
+    if (!ctx || !cam || !sink || !worker_mem) return QVR_ERR_NULL;
     if (ctx->magic != QVR__MAGIC || !ctx->tf_ready) return QVR_ERR_STATE;
+    const qvr_render_config *cfg = &ctx->cfg;
+    if (row0 >= row1 || row1 > cfg->height) return QVR_ERR_PARAM;
+    uint8_t *mem = (uint8_t *)worker_mem;
+    const size_t skip = (size_t)((8u - ((uintptr_t)mem & 7u)) & 7u);
+    if (worker_mem_size < skip || worker_mem_size - skip < qvr__worker_bytes(cfg)) return QVR_ERR_MEM;
+    mem += skip;
     qvr_stats local;
     qvr_stats *st = stats ? stats : &local;
-    st->rays_cast = st->pixels_skipped = st->rays_terminated_early = 0;
+    st->rays_cast = st->pixels_skipped = st->rays_terminated_early = st->pixels_interpolated = 0;
     st->samples = st->cells_visited = st->blocks_leapt = 0;
     qvr_frame fr;
     qvr_status s = qvr__frame_setup(ctx, cam, &fr);
     if (s != QVR_OK) return s;
-    const qvr_render_config *cfg = &ctx->cfg;
-    const uint32_t W = cfg->width, H = cfg->height, bpp = qvr_pixel_bytes(cfg->format);
-    if (ctx->tf_alpha_step) {
-        /* Every full uniform step has the same length in unit distances, so its opacity per
-         * TF entry is tabulated once (and kept while the TF and step stay the same). */
-        uint64_t ds_q32 = ctx->uniform_ds_q32;
-        if (!ctx->alpha_step_valid || ctx->alpha_step_ds_q32 != ds_q32) {
-            const qvr__len ds = qvr__len_from_u64(ds_q32, 32);
-            const uint32_t entries = (1u << ctx->tf_log2) + 1u;
-            for (uint32_t i = 0; i < entries; i++)
-                ctx->tf_alpha_step[i] = qvr__alpha(ctx->tf_sigma[i], ds);
-            ctx->alpha_step_ds_q32 = ds_q32;
-            ctx->alpha_step_valid = true;
-        }
-    }
-    uint32_t bg31[3];
+    qvr__frame_job J;
+    J.ctx = ctx;
+    J.fr = &fr;
+    J.st = st;
     for (int ch = 0; ch < 3; ch++)
-        bg31[ch] = (uint32_t)(((uint64_t)cfg->background[ch] << 31) / 65535u);
-    const size_t stride = (size_t)W * bpp;
-    const qvr_ray_result empty = {{0, 0, 0}, QVR_UQ31_ONE};
-    uint32_t y0 = 0, rows = 0;
-    for (uint32_t py = 0; py < H; py++) {
-        uint8_t *row = ctx->strip + (size_t)rows * stride;
-        bool row_in = (int32_t)py >= fr.py0 && (int32_t)py <= fr.py1;
-        for (uint32_t px = 0; px < W; px++) {
-            qvr_ray_result r = empty;
-            if (row_in && (int32_t)px >= fr.px0 && (int32_t)px <= fr.px1) {
-                qvr_ray ray;
-                if (qvr__ray_setup(&fr, px, py, W, H, &ray)) qvr__cast(ctx, &ray, &r, st);
-            } else {
-                st->pixels_skipped++;
+        J.bg31[ch] = (uint32_t)(((uint64_t)cfg->background[ch] << 31) / 65535u);
+    J.bpp = qvr_pixel_bytes(cfg->format);
+    J.stride = (size_t)cfg->width * J.bpp;
+    J.row0 = row0;
+    J.row1 = row1;
+    J.pix = mem;
+    J.pix_y0 = row0;
+    const uint32_t strip = cfg->strip_rows;
+#if QVR_ENABLE_REFINE
+    if (cfg->refine_tol > 0) {
+        qvr__refiner R;
+        R.J = &J;
+        R.L = cfg->refine_levels;
+        R.S = 1u << R.L;
+        R.tol31 = (uint32_t)(((uint64_t)(uint32_t)cfg->refine_tol << 31) / (255u << 16));
+        R.grid = (qvr_ray_result *)(void *)(mem + ((J.stride * (strip + R.S - 1) + 7u) & ~(size_t)7u));
+        /* Bands of S rows on the frame's grid; rows [pix_y0, next) are rendered and waiting. */
+        uint32_t next = row0;
+        for (uint32_t y0 = row0 - row0 % R.S; y0 < row1; y0 += R.S) {
+            qvr__refine_band(&R, y0);
+            next = y0 + R.S < row1 ? y0 + R.S : row1;
+            while (next - J.pix_y0 >= strip || (next == row1 && next > J.pix_y0)) {
+                uint32_t rows = next - J.pix_y0 < strip ? next - J.pix_y0 : strip;
+                s = qvr__emit(&J, sink, user, rows);
+                if (s != QVR_OK) return s;
+                /* keep the rows not yet handed out at the top of the buffer */
+                const uint32_t left = next - J.pix_y0 - rows;
+                for (size_t k = 0; k < J.stride * left; k++) J.pix[k] = J.pix[J.stride * rows + k];
+                J.pix_y0 += rows;
             }
-            qvr__write_pixel(ctx, bg31, &r, px, py, row + (size_t)px * bpp);
         }
-        rows++;
-        if (rows == cfg->strip_rows || py + 1 == H) {
-            if (!sink(user, y0, rows, ctx->strip, stride)) return QVR_ERR_SINK_ABORT;
-            y0 += rows;
-            rows = 0;
+        return QVR_OK;
+    }
+#endif
+    for (uint32_t py = row0; py < row1; py++) {
+        for (uint32_t px = 0; px < cfg->width; px++) {
+            qvr_ray_result r;
+            qvr__trace(&J, px, py, &r);
+            qvr__put(&J, &r, px, py);
+        }
+        if (py + 1 - J.pix_y0 == strip || py + 1 == row1) {
+            s = qvr__emit(&J, sink, user, py + 1 - J.pix_y0);
+            if (s != QVR_OK) return s;
+            J.pix_y0 = py + 1;
         }
     }
     return QVR_OK;
+}
+
+qvr_status qvr_render(const qvr_context *ctx, const qvr_camera *cam, qvr_sink_fn sink, void *user,
+                      qvr_stats *stats)
+{
+    if (!ctx || !cam || !sink) return QVR_ERR_NULL;
+    if (ctx->magic != QVR__MAGIC || !ctx->tf_ready) return QVR_ERR_STATE;
+    return qvr_render_rows(ctx, cam, 0, ctx->cfg.height, ctx->worker_mem, ctx->worker_mem_size,
+                           sink, user, stats);
 }

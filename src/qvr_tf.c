@@ -111,8 +111,13 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
         }
     }
     qvr__build_integrals(ctx, entries);
+    if (ctx->tf_alpha_step) {
+        /* Every full uniform step has the same length in unit distances (fixed per context),
+         * so its opacity per TF entry is tabulated once here, not per frame. */
+        const qvr__len ds = qvr__len_from_u64(ctx->uniform_ds_q32, 32);
+        for (uint32_t i = 0; i < entries; i++) ctx->tf_alpha_step[i] = qvr__alpha(ctx->tf_sigma[i], ds);
+    }
     qvr__blocks_classify(ctx);
-    ctx->alpha_step_valid = false;
     ctx->tf_ready = true;
     return QVR_OK;
 }
