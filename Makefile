@@ -16,6 +16,19 @@ HOST_LDFLAGS := $(SANFLAGS)
 
 TEST_TARGETS :=
 
+# `make demo` and `make test` first make sure the Debian packages they need are installed
+# (.ci/ensure-packages.sh: one dpkg-query when they are; as root it installs the missing ones,
+# otherwise it prints the apt-get line to run). Checked while the Makefile is read, before the
+# fragments below ask pkg-config, so that nothing is built half-configured. QVR_NO_ENSURE=1 skips it.
+ENSURE_SET := $(if $(filter test,$(MAKECMDGOALS)),all,$(if $(filter demo,$(MAKECMDGOALS)),host))
+ifneq ($(ENSURE_SET),)
+ifneq ($(QVR_NO_ENSURE),1)
+  ifneq ($(shell bash .ci/ensure-packages.sh $(ENSURE_SET) >&2; echo $$?),0)
+    $(error the Debian packages for make $(filter demo test,$(MAKECMDGOALS)) are missing (see above; QVR_NO_ENSURE=1 skips this check))
+  endif
+endif
+endif
+
 .PHONY: all demo test bench clean
 all: $(BUILD)/qvr
 
@@ -26,6 +39,7 @@ include $(wildcard mk/ports.mk)
 include $(wildcard mk/v4l2.mk)
 include $(wildcard mk/bench.mk)
 include $(wildcard mk/stress.mk)
+include $(wildcard mk/host-tests.mk)
 
 # The test command the README names and CI runs.
 test: $(TEST_TARGETS)

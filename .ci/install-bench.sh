@@ -8,7 +8,8 @@
 #  - the real volumes: the CT head of invesalius-examples and ch2bet.nii.gz of mricron-data
 #    (data only; never committed).
 set -euo pipefail
+PACKAGES="build-essential zlib1g-dev python3-vtk9 xvfb xauth libgl1-mesa-dri libglx-mesa0 \
+    libvolpack1-dev gnuplot-nox invesalius-examples mricron-data"
+if [ "${1:-}" = --list ]; then echo $PACKAGES; exit 0; fi # for .ci/ensure-packages.sh
 export DEBIAN_FRONTEND=noninteractive
-apt-get install -y --no-install-recommends \
-    build-essential zlib1g-dev python3-vtk9 xvfb xauth libgl1-mesa-dri libglx-mesa0 \
-    libvolpack1-dev gnuplot-nox invesalius-examples mricron-data
+apt-get install -y --no-install-recommends $PACKAGES

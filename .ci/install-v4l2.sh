@@ -12,9 +12,11 @@
 #                     the three readers run inside the guest (from the host's / over 9p)
 #   build-essential   make and cc for the kernel module (kbuild)
 #   libcmocka-dev     the stream unit tests
+# --list prints the package list (for .ci/ensure-packages.sh) and installs nothing.
 set -euo pipefail
-export DEBIAN_FRONTEND=noninteractive
-apt-get install -y --no-install-recommends \
-    qemu-system-x86 busybox-static linux-headers-amd64 kmod cpio \
+PACKAGES="qemu-system-x86 busybox-static linux-headers-amd64 kmod cpio \
     ffmpeg gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good v4l-utils \
-    build-essential libcmocka-dev
+    build-essential libcmocka-dev"
+if [ "${1:-}" = --list ]; then echo $PACKAGES; exit 0; fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get install -y --no-install-recommends $PACKAGES

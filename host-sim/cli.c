@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "demo_volumes.h"
+#include "render_pool.h"
 #include "tf.h"
 
 const char cli_usage_options[] =
@@ -36,7 +37,8 @@ const char cli_usage_options[] =
     "                         sees the voxel (0..255 u8, 0..65535 u16, after --window)\n"
     "Rendering:\n"
     "  --method M             raycast (emission-absorption, default), sabella, mip\n"
-    "  --integrate I          uniform (default) or cell (per-cell pre-integrated)\n"
+    "  --integrate I          uniform (default), cell (per-cell pre-integrated) or preint\n"
+    "                         (uniform steps, each segment pre-integrated)\n"
     "  --step S               uniform sample spacing in smallest-voxel-spacing units (default 1,\n"
     "                         range 1/1024..4)\n"
     "  --order O              f2b (default) or b2f\n"
@@ -47,6 +49,15 @@ const char cli_usage_options[] =
     "  --gamma G, --tau T     Sabella exponent (0.1..8) and extinction (0.001..1000)\n"
     "  --strip-rows N         rows per strip handed to the sink (default: the core's)\n"
     "  --dither               ordered dithering (rgb565 only; qvr render only)\n"
+    "  --refine TOL           adaptive image-space refinement: squares whose corner rays differ\n"
+    "                         by at most TOL (8-bit LSB, 0..255) are interpolated; 0 (default)\n"
+    "                         casts every ray (qvr render, qvr stream)\n"
+    "  --refine-levels L      log2 of the coarsest refinement square, 1..6 (default 3; needs\n"
+    "                         --refine TOL > 0)\n"
+    "  --threads N            render threads on one shared context, 1..256 (default: the online\n"
+    "                         CPUs); the image is the same for any N (qvr render, qvr stream)\n"
+    "  --repeat N             qvr render: render the frame N times (1..100000, default 1) and\n"
+    "                         report the median time with --stats\n"
     "Camera (orbit around the origin, up = +Z):\n"
     "  --ortho (default) | --perspective [--fov DEG (1..170, default 30)]\n"
     "  --azimuth A, --elevation E   degrees (default 0, 0: looking along +Y)\n"
@@ -61,8 +72,9 @@ const char cli_usage_options[] =
     "  -o OUT.png             the image\n"
     "  --raw16 OUT.rgba       premultiplied RGBA (no background), 16-bit little-endian per\n"
     "                         channel, rows top-down\n"
-    "  --stats | --stats-json render statistics as `name value` lines, or one JSON object\n"
-    "                         (qvr reference: its field evaluations)\n"
+    "  --stats | --stats-json render statistics as `name value` lines, or one JSON object, with\n"
+    "                         the median frame time and the setup time (qvr_init + qvr_set_tf)\n"
+    "                         in ms (qvr reference: its field evaluations)\n"
     "  --tolerance E          qvr reference only: target absolute error per channel (default 1e-5)\n";
 
 static void set_err(char *err, size_t errlen, const char *fmt, ...)
@@ -89,6 +101,9 @@ void cli_defaults(qvr_cli *o)
     o->projection = QVR_ORTHOGRAPHIC;
     o->width = o->height = 256;
     o->format = QVR_PIXEL_RGB888;
+    o->refine_levels = 3;
+    o->threads = pool_default_threads();
+    o->repeat = 1;
 }
 
 /* A whole string as a finite double. */
@@ -186,7 +201,8 @@ static const char *const value_options[] = {
     "--volume", "--demo", "--dims", "--type", "--offset", "--spacing", "--window", "--tf",
     "--method", "--integrate", "--step", "--order", "--ert", "--unit-distance", "--gamma",
     "--tau", "--strip-rows", "--fov", "--azimuth", "--elevation", "--distance",
-    "--view-height", "--size", "--format", "--background", "-o", "--raw16", "--tolerance"};
+    "--view-height", "--size", "--format", "--background", "-o", "--raw16", "--tolerance",
+    "--refine", "--refine-levels", "--threads", "--repeat"};
 
 static bool in_list(const char *name, const char *const *list, size_t n)
 {
@@ -272,7 +288,8 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
     } else if (!strcmp(name, "--integrate")) {
         if (!strcmp(val, "uniform")) o->integration = QVR_INTEGRATE_UNIFORM;
         else if (!strcmp(val, "cell")) o->integration = QVR_INTEGRATE_CELL;
-        else BAD("--integrate %s: expected uniform or cell", val);
+        else if (!strcmp(val, "preint")) o->integration = QVR_INTEGRATE_PREINT;
+        else BAD("--integrate %s: expected uniform, cell or preint", val);
     } else if (!strcmp(name, "--order")) {
         if (!strcmp(val, "f2b")) o->order = QVR_ORDER_FRONT_TO_BACK;
         else if (!strcmp(val, "b2f")) o->order = QVR_ORDER_BACK_TO_FRONT;
@@ -338,7 +355,29 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
         o->have_background = true;
     } else if (!strcmp(name, "-o")) o->out_png = val;
     else if (!strcmp(name, "--raw16")) o->out_raw16 = val;
-    else if (!strcmp(name, "--tolerance")) {
+    else if (!strcmp(name, "--refine")) {
+        if (parse_double(val, &o->refine) != 0 || !(o->refine >= 0.0 && o->refine <= 255.0))
+            BAD("--refine %s: expected a tolerance in [0, 255] (8-bit LSB; 0 = off)", val);
+        o->have_refine = true;
+    } else if (!strcmp(name, "--refine-levels")) {
+        uint64_t l;
+        if (parse_u64(val, &l) != 0 || l < 1 || l > QVR_MAX_REFINE_LEVELS)
+            BAD("--refine-levels %s: expected an integer in 1..%d", val, QVR_MAX_REFINE_LEVELS);
+        o->refine_levels = (uint32_t)l;
+        o->have_refine_levels = true;
+    } else if (!strcmp(name, "--threads")) {
+        uint64_t t;
+        if (parse_u64(val, &t) != 0 || t < 1 || t > POOL_MAX_THREADS)
+            BAD("--threads %s: expected an integer in 1..%d", val, POOL_MAX_THREADS);
+        o->threads = (uint32_t)t;
+        o->have_threads = true;
+    } else if (!strcmp(name, "--repeat")) {
+        uint64_t r;
+        if (parse_u64(val, &r) != 0 || r < 1 || r > 100000)
+            BAD("--repeat %s: expected an integer in 1..100000", val);
+        o->repeat = (uint32_t)r;
+        o->have_repeat = true;
+    } else if (!strcmp(name, "--tolerance")) {
         if (parse_double(val, &o->tolerance) != 0 || !(o->tolerance > 0.0 && o->tolerance < 1.0))
             BAD("--tolerance %s: expected a number in (0, 1)", val);
         o->have_tolerance = true;
@@ -364,6 +403,8 @@ int cli_check(const qvr_cli *o, char *err, size_t errlen)
         BAD("--type and --offset describe a raw file: give its --dims X,Y,Z too");
     if (o->dither && o->format != QVR_PIXEL_RGB565)
         BAD("--dither applies to --format rgb565 only");
+    if (o->have_refine_levels && !(o->refine > 0.0))
+        BAD("--refine-levels applies only with --refine TOL > 0");
     if (o->have_strip_rows && o->strip_rows > o->height)
         BAD("--strip-rows %u is taller than the image (%u rows)", o->strip_rows, o->height);
     return 0;
@@ -488,6 +529,16 @@ int cli_make_scene(const qvr_cli *o, qvr_scene *s, char *err, size_t errlen)
         goto fail;
     if (o->have_strip_rows)
         c->strip_rows = o->strip_rows;
+    if (o->refine > 0.0) {
+        if (q16_opt("--refine", o->refine, &c->refine_tol, err, errlen) != 0)
+            goto fail;
+        if (c->refine_tol < 1) {
+            set_err(err, errlen, "--refine %g: quantises to 0 (Q16.16); use 0 or at least 1/65536",
+                    o->refine);
+            goto fail;
+        }
+        c->refine_levels = o->refine_levels;
+    }
     if (o->have_background)
         for (int k = 0; k < 3; k++)
             c->background[k] = (uint16_t)floor(o->background[k] * 65535.0 + 0.5);

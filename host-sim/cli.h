@@ -40,6 +40,13 @@ typedef struct {
     double unit_distance, gamma, tau;
     uint32_t strip_rows;
     bool dither;
+    bool have_refine, have_refine_levels;
+    double refine;                /* --refine TOL: 8-bit LSB, 0..255; default 0 = off */
+    uint32_t refine_levels;       /* --refine-levels L: 1..QVR_MAX_REFINE_LEVELS, default 3 */
+    /* how the core renders (qvr render, qvr stream; not a property of the scene) */
+    bool have_threads, have_repeat;
+    uint32_t threads;             /* --threads N: default the online CPUs (pool_default_threads) */
+    uint32_t repeat;              /* --repeat N: qvr render only, default 1 */
     /* camera */
     qvr_projection projection;
     bool have_fov, have_distance, have_view_height;

@@ -48,14 +48,16 @@ static int fail(const char *cmd, const char *msg)
     return 2;
 }
 
-static void print_core_stats(const qvr_stats *st, bool json)
+static void print_core_stats(const qvr_stats *st, const scene_run *run, bool json)
 {
     if (json) {
         printf("{\"rays_cast\":%u,\"pixels_skipped\":%u,\"samples\":%llu,\"cells_visited\":%llu,"
-               "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u}\n",
+               "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u,\"pixels_interpolated\":%u,"
+               "\"threads\":%u,\"render_ms_median\":%.3f,\"setup_ms\":%.3f}\n",
                st->rays_cast, st->pixels_skipped, (unsigned long long)st->samples,
                (unsigned long long)st->cells_visited, (unsigned long long)st->blocks_leapt,
-               st->rays_terminated_early);
+               st->rays_terminated_early, st->pixels_interpolated, run->threads,
+               run->render_ms_median, run->setup_ms);
         return;
     }
     printf("rays_cast %u\n", st->rays_cast);
@@ -64,6 +66,10 @@ static void print_core_stats(const qvr_stats *st, bool json)
     printf("cells_visited %llu\n", (unsigned long long)st->cells_visited);
     printf("blocks_leapt %llu\n", (unsigned long long)st->blocks_leapt);
     printf("rays_terminated_early %u\n", st->rays_terminated_early);
+    printf("pixels_interpolated %u\n", st->pixels_interpolated);
+    printf("threads %u\n", run->threads);
+    printf("render ms median %.3f\n", run->render_ms_median);
+    printf("setup ms %.3f\n", run->setup_ms);
 }
 
 /*
@@ -140,6 +146,9 @@ static int cmd_render(int argc, char **argv)
     void *pixels = NULL;
     uint16_t *rgba16 = NULL;
     qvr_stats stats = {0};
+    /* The first frame (the PNG's, else the raw16 one) is rendered --repeat times and timed. */
+    scene_run run = {o.threads, o.repeat, 0.0, 0.0};
+    scene_run run16 = {o.threads, 1, 0.0, 0.0};
     int rc = 0;
     /* The PNG is the core's own output in --format; the raw16 file is a second frame in RGBA16
      * (so both are exactly what the core produces in that format). */
@@ -149,7 +158,7 @@ static int cmd_render(int argc, char **argv)
             rc = fail(cmd, "out of memory for the image");
             goto done;
         }
-        qvr_status st = scene_render_core(&s, pixels, &stats);
+        qvr_status st = scene_render_run(&s, pixels, &stats, &run);
         if (st != QVR_OK) {
             snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(st));
             rc = fail(cmd, err);
@@ -166,18 +175,22 @@ static int cmd_render(int argc, char **argv)
             goto done;
         }
         qvr_stats stats16 = {0};
-        qvr_status st = scene_render_core(&s16, rgba16, &stats16);
+        if (!pixels)
+            run16.repeat = o.repeat;
+        qvr_status st = scene_render_run(&s16, rgba16, &stats16, &run16);
         if (st != QVR_OK) {
             snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(st));
             rc = fail(cmd, err);
             goto done;
         }
-        if (!pixels)
+        if (!pixels) {
             stats = stats16;
+            run = run16;
+        }
     }
     rc = write_outputs(cmd, &o, pixels, rgba16);
     if (rc == 0 && (o.stats || o.stats_json))
-        print_core_stats(&stats, o.stats_json);
+        print_core_stats(&stats, &run, o.stats_json);
 done:
     free(pixels);
     free(rgba16);
@@ -194,6 +207,18 @@ static int cmd_reference(int argc, char **argv)
         return 2;
     if (o.dither)
         return fail(cmd, "--dither: the reference renders without dithering");
+    if (o.have_threads || o.have_repeat)
+        return fail(cmd, o.have_threads ? "--threads applies to qvr render and qvr stream only "
+                                          "(the reference has no threads)"
+                                        : "--repeat applies to qvr render only");
+    if (o.have_refine || o.have_refine_levels)
+        return fail(cmd, o.have_refine ? "--refine applies to the core only (the reference "
+                                         "casts every ray)"
+                                       : "--refine-levels applies to the core only (the "
+                                         "reference casts every ray)");
+    if (o.integration == QVR_INTEGRATE_PREINT)
+        return fail(cmd, "--integrate preint: the reference integrates exactly and accepts "
+                         "uniform or cell only");
     if (!qvr_ref_render)
         return fail(cmd, "the reference renderer (host-sim/reference.c) is not built into "
                          "this qvr");

@@ -6,6 +6,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+#include "render_pool.h"
 
 int scene_to_q16(double x, qvr_q16 *out)
 {
@@ -42,27 +45,28 @@ void scene_free(qvr_scene *s)
     s->vol.voxels = NULL;
 }
 
-typedef struct {
-    uint8_t *out;
-    size_t row_bytes;
-    uint32_t height;
-} strip_copy;
-
-/* Copies each strip into the whole-image buffer (tightly packed rows). */
-static bool copy_strip(void *user, uint32_t y0, uint32_t rows, const void *pixels,
-                       size_t stride_bytes)
+static double now_ms(void)
 {
-    strip_copy *sc = user;
-    if (y0 > sc->height || rows > sc->height - y0 || stride_bytes < sc->row_bytes)
-        return false;
-    for (uint32_t r = 0; r < rows; r++)
-        memcpy(sc->out + (size_t)(y0 + r) * sc->row_bytes,
-               (const uint8_t *)pixels + (size_t)r * stride_bytes, sc->row_bytes);
-    return true;
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
 }
 
 qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats)
 {
+    return scene_render_run(s, out, stats, NULL);
+}
+
+qvr_status scene_render_run(const qvr_scene *s, void *out, qvr_stats *stats, scene_run *run)
+{
+    const uint32_t threads = run && run->threads ? run->threads : 1;
+    const uint32_t repeat = run && run->repeat ? run->repeat : 1;
     size_t mem_size = qvr_mem_required(&s->vol, &s->cfg);
     if (mem_size == 0) {
         /* Invalid arguments: let qvr_init name the problem. */
@@ -72,17 +76,36 @@ qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats)
     }
     qvr_context *ctx = malloc(qvr_context_size());
     void *mem = malloc(mem_size ? mem_size : 1);
+    double *ms = malloc(repeat * sizeof *ms);
+    pool *p = NULL;
     qvr_status st = QVR_ERR_MEM;
-    if (ctx && mem) {
+    if (ctx && mem && ms) {
+        double t0 = now_ms();
         st = qvr_init(ctx, mem, mem_size, &s->vol, &s->cfg);
         if (st == QVR_OK)
             st = qvr_set_tf(ctx, s->tf, s->tf_n);
+        double t1 = now_ms();
+        if (run)
+            run->setup_ms = t1 - t0;
         if (st == QVR_OK) {
-            strip_copy sc = {out, (size_t)s->cfg.width * qvr_pixel_bytes(s->cfg.format),
-                             s->cfg.height};
-            st = qvr_render(ctx, &s->cam, copy_strip, &sc, stats);
+            char err[256];
+            p = pool_create(&s->cfg, threads, err, sizeof err);
+            if (!p)
+                st = QVR_ERR_MEM;
+        }
+        for (uint32_t k = 0; st == QVR_OK && k < repeat; k++) {
+            double a = now_ms();
+            st = pool_render(p, ctx, &s->cfg, &s->cam, out, stats);
+            ms[k] = now_ms() - a;
+        }
+        if (st == QVR_OK && run) {
+            qsort(ms, repeat, sizeof *ms, cmp_double);
+            run->render_ms_median =
+                repeat % 2 ? ms[repeat / 2] : 0.5 * (ms[repeat / 2 - 1] + ms[repeat / 2]);
         }
     }
+    pool_destroy(p);
+    free(ms);
     free(mem);
     free(ctx);
     return st;

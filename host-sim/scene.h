@@ -39,4 +39,19 @@ void scene_free(qvr_scene *s);
  */
 qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats);
 
+/* How scene_render_run() renders, and what it measured (CLOCK_MONOTONIC). */
+typedef struct {
+    uint32_t threads;         /* in: workers of the render pool (render_pool.h); 0 = 1 */
+    uint32_t repeat;          /* in: frames rendered with the same context; 0 = 1 */
+    double setup_ms;          /* out: qvr_init + qvr_set_tf (min-max blocks, TF tables) */
+    double render_ms_median;  /* out: the median frame time of the repeat frames */
+} scene_run;
+
+/*
+ * scene_render_core with run->threads workers on one shared context, the frame rendered
+ * run->repeat times (the image and stats are the last frame's; every frame is the same).
+ * run may be NULL (one thread, one frame).
+ */
+qvr_status scene_render_run(const qvr_scene *s, void *out, qvr_stats *stats, scene_run *run);
+
 #endif

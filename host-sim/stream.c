@@ -16,6 +16,7 @@
 
 #include "animate.h"
 #include "cli.h"
+#include "render_pool.h"
 #include "scene.h"
 #include "v4l2_out.h"
 #include "yuv.h"
@@ -45,29 +46,18 @@ static void sleep_until(int64_t t)
     }
 }
 
-/* ---- rendering with one core context kept across frames ---- */
+/* ---- rendering with one core context kept across frames, by the render pool ---- */
 
 typedef struct {
     qvr_context *ctx;
     void *mem;
     size_t mem_size;
+    pool *pool;         /* --threads workers on the one context (render_pool.h) */
     uint8_t *image;     /* whole frame in the core format, tightly packed */
     size_t row_bytes;
     uint32_t height;
     bool ready;         /* ctx initialised with the current voxels and TF */
 } renderer;
-
-static bool copy_strip(void *user, uint32_t y0, uint32_t rows, const void *pixels,
-                       size_t stride_bytes)
-{
-    renderer *r = user;
-    if (y0 > r->height || rows > r->height - y0 || stride_bytes < r->row_bytes)
-        return false;
-    for (uint32_t i = 0; i < rows; i++)
-        memcpy(r->image + (size_t)(y0 + i) * r->row_bytes,
-               (const uint8_t *)pixels + (size_t)i * stride_bytes, r->row_bytes);
-    return true;
-}
 
 /* Renders frame f; changes (anim_changes) says what differs from the previous frame, so the
  * context is re-initialised only for new voxels and the TF rebuilt only for a new TF. */
@@ -84,7 +74,7 @@ static qvr_status render_frame(renderer *r, const qvr_scene *f, int changes, qvr
     if (st != QVR_OK)
         return st;
     r->ready = true;
-    return qvr_render(r->ctx, &f->cam, copy_strip, r, stats);
+    return pool_render(r->pool, r->ctx, &f->cfg, &f->cam, r->image, stats);
 }
 
 /* ---- options ---- */
@@ -263,6 +253,8 @@ int qvr_cmd_stream(int argc, char **argv)
         return usage_error("-o, --raw16, --stats and --stats-json apply to qvr render, not stream");
     if (o.have_tolerance)
         return usage_error("--tolerance applies to qvr reference only");
+    if (o.have_repeat)
+        return usage_error("--repeat applies to qvr render only (qvr stream renders --frames N)");
     if (!so.device == !so.dump_dir)
         return usage_error("give --device /dev/videoN (or --dump-dir DIR to write the frames "
                            "to files), exactly one of them");
@@ -305,6 +297,12 @@ int qvr_cmd_stream(int argc, char **argv)
         rc = rr.mem_size == 0 ? 2 : 1;
         goto done;
     }
+    rr.pool = pool_create(&scene.cfg, o.threads, err, sizeof err);
+    if (!rr.pool) {
+        fprintf(stderr, "qvr stream: %s\n", err);
+        rc = 1;
+        goto done;
+    }
 
     if (so.device) {
         v4l2o_error e = v4l2o_open(&dev, so.device, so.io, yuv_pix_fourcc(so.pix), w, h, bpl, so.fps,
@@ -325,7 +323,7 @@ int qvr_cmd_stream(int argc, char **argv)
     const bool progress = so.device && !so.quiet && isatty(STDERR_FILENO);
     const double period_ns = 1e9 / so.fps;
     int64_t t0 = now_ns(), shift_ns = 0, last_progress = t0;
-    uint64_t k = 0, written = 0, dropped = 0, late = 0, rendered_n = 0;
+    uint64_t k = 0, written = 0, dropped = 0, late = 0, rendered_n = 0, over_slot = 0;
     double render_sum_ms = 0, render_max_ms = 0;
     while (!stop_signal && (so.frames == 0 || written < so.frames)) {
         /* frame k is due at t0 + k/F (+ the accumulated stretch in --late stretch) */
@@ -345,6 +343,8 @@ int qvr_cmd_stream(int argc, char **argv)
         double ms = (double)(rendered - start) / 1e6;
         render_sum_ms += ms;
         rendered_n++;
+        if (ms * 1e6 > period_ns)
+            over_slot++;
         if (ms > render_max_ms)
             render_max_ms = ms;
         if (st != QVR_OK) {
@@ -396,25 +396,29 @@ int qvr_cmd_stream(int argc, char **argv)
                                                    : "";
         if (so.dump_dir) {
             printf("qvr stream: %llu frames (%s %ux%u, --animate %s, period %u) written to %s%s; "
-                   "render mean %.2f ms, worst %.2f ms\n",
+                   "render mean %.2f ms, worst %.2f ms, %llu slower than the %.2f ms slot of "
+                   "--fps %g; threads %u\n",
                    (unsigned long long)written, yuv_pix_name(so.pix), w, h, anim_name(so.anim),
                    so.period, so.dump_dir, why,
-                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms);
+                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms,
+                   (unsigned long long)over_slot, period_ns / 1e6, so.fps, pool_threads(rr.pool));
         } else {
             printf("qvr stream: %llu frames written to %s (%s %ux%u, %llu bytes each) in %.2f s "
                    "(%.2f fps, target %.2f)%s; %llu dropped, %llu late%s; render mean %.2f ms, "
-                   "worst %.2f ms\n",
+                   "worst %.2f ms; threads %u\n",
                    (unsigned long long)written, so.device, yuv_pix_name(so.pix), w, h,
                    (unsigned long long)dev.frame_bytes, el, el > 0 ? (double)written / el : 0.0,
                    so.fps, why, (unsigned long long)dropped, (unsigned long long)late,
                    so.stretch ? " (--late stretch: schedule shifted)" : " (--late drop)",
-                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms);
+                   rendered_n ? render_sum_ms / (double)rendered_n : 0.0, render_max_ms,
+                   pool_threads(rr.pool));
         }
         fflush(stdout);
     }
 
 done:
     v4l2o_close(&dev);
+    pool_destroy(rr.pool);
     free(frame);
     free(rr.image);
     free(rr.mem);

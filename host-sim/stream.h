@@ -5,7 +5,7 @@
  *   qvr stream (--device /dev/videoN | --dump-dir DIR) [render options as for qvr render]
  *              [--fps F] [--frames N] [--period P] [--animate orbit|tf-sweep|slice|none]
  *              [--pix yuyv|rgb24|grey|rgb565] [--late drop|stretch] [--timeout MS]
- *              [--io auto|write|mmap] [--quiet]
+ *              [--io auto|write|mmap] [--quiet] [--threads N] [--refine TOL [--refine-levels L]]
  *
  *  --fps F       target rate (default 30). Frame k is due at t0 + k/F on CLOCK_MONOTONIC: the
  *                schedule is computed from k, never accumulated, so it does not drift.
@@ -26,6 +26,8 @@
  *  --dump-dir D  no device: writes frames 0..N-1 as D/frame-%04u.<pix> (exactly the bytes
  *                --device would write for those frame indices; no pacing). Each file is written to
  *                a temporary name and renamed.
+ *  --threads N   render workers on the one context (render_pool.h; default the online CPUs);
+ *                the frames are the same bytes for any N. --repeat is refused (qvr render only).
  * A progress line (frames, fps achieved, render ms) is shown on a terminal (stderr), not
  * otherwise; the summary goes to stdout (frames written, dropped, mean and worst render time).
  * Exit status: 0 after N frames or a SIGINT/SIGTERM; 2 for bad options or input; 1 when the

@@ -1,12 +1,17 @@
 # mk/bench.mk - the bench (owner: bench helper). Included by the top Makefile.
 #
 #   make bench        qvr against VTK's fixed-point ray caster and VolPack, time per frame against
-#                     error on six scenes and three image sizes, plus the scaling runs; writes
-#                     build/bench/results.csv (contract), scaling.csv, stats.csv, prep.csv,
-#                     build/bench/plot-<scene>.png and the README table between the bench markers.
-#                     About 10 minutes; the peers are optional (a missing one is reported).
+#                     error on seven scenes (one sparse: cthead-bone) and three image sizes, plus
+#                     the scaling runs; writes build/bench/results.csv (contract), scaling.csv,
+#                     stats.csv, prep.csv, skipped.csv, build/bench/plot-<scene>.png, bar.txt and
+#                     the README table between the bench markers, and prints the bar (qvr against
+#                     VTK and VolPack at equal error: "bar: N of M met") last. About 5 minutes;
+#                     the peers are optional (a missing one is reported), and so is every new
+#                     qvr setting (one the core refuses is reported and skipped).
 #   make bench-smoke  a tiny version (ml41 and blobs at 64x64, one frame, no timing assertions)
-#                     with the peer-alignment test; part of `make test`.
+#                     with the peer-alignment test and the two-thread = one-thread image check;
+#                     part of `make test`.
+# qvr-bench links with -pthread (its threads=N settings).
 # Packages: .ci/install-bench.sh. Code and details: tools/bench/.
 
 BENCH_DIR    := $(BUILD)/bench
@@ -23,7 +28,7 @@ $(BENCH_DIR):
 	mkdir -p $@
 
 $(BENCH_DIR)/qvr-bench: tools/bench/qvr_bench.c $(BENCH_COMMON) $(BENCH_HDRS) $(HOST_LIB) $(CORE_LIB) | $(BENCH_DIR)
-	$(CC) $(BENCH_CFLAGS) $(HOST_LDFLAGS) tools/bench/qvr_bench.c $(BENCH_COMMON) $(HOST_LIB) $(CORE_LIB) \
+	$(CC) $(BENCH_CFLAGS) -pthread $(HOST_LDFLAGS) tools/bench/qvr_bench.c $(BENCH_COMMON) $(HOST_LIB) $(CORE_LIB) \
 	  $(HOST_LIBS) -o $@
 
 $(BENCH_DIR)/volpack-bench: tools/bench/volpack_bench.c $(BENCH_COMMON) tools/bench/bench_common.h | $(BENCH_DIR)

@@ -7,10 +7,11 @@ HOST_OBJS := $(patsubst host-sim/%.c,$(BUILD)/host/%.o,$(HOST_SRCS))
 HOST_LIB  := $(BUILD)/libqvrhost.a
 PNG_CFLAGS := $(shell pkg-config --cflags libpng 2>/dev/null)
 # Teem has no pkg-config file on Debian: its headers are <teem/*.h>, its library /usr/lib/libteem.so.
-HOST_LIBS := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng) -lteem -lm
+# -pthread: the render pool (host-sim/render_pool.c).
+HOST_LIBS := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng) -lteem -lm -pthread
 
 $(BUILD)/host/%.o: host-sim/%.c $(wildcard host-sim/*.h) $(wildcard src/*.h) | $(BUILD)/host
-	$(CC) $(HOST_CFLAGS) $(PNG_CFLAGS) -c $< -o $@
+	$(CC) $(HOST_CFLAGS) $(PNG_CFLAGS) -pthread -c $< -o $@
 
 # Linked from the objects, not the archive, so main.o's weak hooks (qvr_stream_main,
 # qvr_ref_render) pick up stream*.c and reference.c when those files exist.

@@ -226,6 +226,8 @@ typedef struct qvr_context {
     uint32_t *tf_color_sigma;      /* c*sigma, 3 per entry, UQ4.28 (cell) */
     uint32_t *tf_alpha_step;       /* opacity of one full uniform step per entry, UQ1.31 */
     uint64_t uniform_ds_q32;       /* unit distances per full uniform step, UQ32.32 */
+    uint32_t uniform_ds_m;         /* the same as m * 2^-e, m normalised (qvr__len) */
+    int32_t uniform_ds_e;
     void *worker_mem;              /* qvr_render()'s own worker memory (strip buffer, ...) */
     size_t worker_mem_size;
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */

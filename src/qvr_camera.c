@@ -13,23 +13,19 @@
 
 static int64_t qvr__abs64(int64_t x) { return x < 0 ? -x : x; }
 
-static int qvr__bits64(uint64_t x)
+/* n / d rounded toward zero (as C's division), by the divisor of |d|: exact, no division. */
+static inline int64_t qvr__div_trunc(int64_t n, int32_t d, const qvr__divisor *ad)
 {
-#if defined(__GNUC__)
-    return x ? 64 - __builtin_clzll(x) : 0;
-#else
-    int b = 0;
-    for (int sh = 32; sh; sh >>= 1)
-        if (x >> sh) { b += sh; x >>= sh; }
-    return b + (int)x;
-#endif
+    const uint64_t q = qvr__divisor_div(ad, (uint64_t)qvr__abs64(n));
+    return (n < 0) != (d < 0) ? -(int64_t)q : (int64_t)q;
 }
+
 
 qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits)
 {
     qvr__len l = {0, 0};
     if (v == 0) return l;
-    int b = qvr__bits64(v);
+    int b = qvr__bitlen64(v);
     if (b > 32) {
         uint64_t m = (v >> (b - 32)) + ((v >> (b - 33)) & 1u);
         if (m >> 32) { m >>= 1; b++; }
@@ -61,19 +57,19 @@ static int qvr__min_int(int a, int b) { return a < b ? a : b; }
 static uint64_t qvr__scaled_ratio(uint64_t a, uint64_t b, int e, uint64_t c)
 {
     int s;
-    if (e > 0) { s = qvr__min_int(63 - qvr__bits64(a), e); a <<= s; e -= s; }
-    if (e > 0) { s = qvr__min_int(63 - qvr__bits64(b), e); b <<= s; e -= s; }
-    if (e < 0) { s = qvr__min_int(63 - qvr__bits64(c), -e); c <<= s; e += s; }
+    if (e > 0) { s = qvr__min_int(63 - qvr__bitlen64(a), e); a <<= s; e -= s; }
+    if (e > 0) { s = qvr__min_int(63 - qvr__bitlen64(b), e); b <<= s; e -= s; }
+    if (e < 0) { s = qvr__min_int(63 - qvr__bitlen64(c), -e); c <<= s; e += s; }
     if (e > 0) {
-        if (qvr__bits64(c) <= e) return UINT64_MAX;
+        if (qvr__bitlen64(c) <= e) return UINT64_MAX;
         c >>= e;
     }
     if (e < 0) {
         int need = -e;
-        s = a > 1 ? qvr__min_int(qvr__bits64(a) - 1, need) : 0;
+        s = a > 1 ? qvr__min_int(qvr__bitlen64(a) - 1, need) : 0;
         a >>= s;
         need -= s;
-        s = b > 1 ? qvr__min_int(qvr__bits64(b) - 1, need) : 0;
+        s = b > 1 ? qvr__min_int(qvr__bitlen64(b) - 1, need) : 0;
         b >>= s;
         need -= s;
         if (need > 0) return 0;
@@ -92,7 +88,7 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
     uint64_t m = 0;
     for (int a = 0; a < 3; a++) if ((uint64_t)qvr__abs64(e[a]) > m) m = (uint64_t)qvr__abs64(e[a]);
     if (m == 0) return false;
-    int sh = qvr__bits64(m) - 30;
+    int sh = qvr__bitlen64(m) - 30;
     int32_t es[3];
     uint64_t sum = 0;
     for (int a = 0; a < 3; a++) {
@@ -112,7 +108,7 @@ static bool qvr__direction(const qvr_frame *fr, const int64_t e[3], uint32_t d_q
     uint64_t den = (uint64_t)d_q16;
     uint64_t g = (uint64_t)fr->g_min_q20;
     int e2 = sh + 20;
-    int excess = qvr__bits64(den) + qvr__bits64(g) - 63;
+    int excess = qvr__bitlen64(den) + qvr__bitlen64(g) - 63;
     if (excess > 0) { g >>= excess; e2 -= excess; }
     uint64_t h = qvr__scaled_ratio((uint64_t)fr->step_q16, ls, e2, qvr_muldiv_u64(den, g, 1));
     if (h < 1) h = 1;
@@ -217,6 +213,16 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
         fr->dir_cached = qvr__direction(fr, fr->dir0, 65536u, fr->cached_dir, &fr->cached_k,
                                         &fr->cached_h_q32);
         if (!fr->dir_cached) return QVR_ERR_CAMERA;
+        /* every ray has this direction: the uniform walk's step and its divisors, once */
+        int64_t inc[3];
+        for (int a = 0; a < 3; a++) {
+            inc[a] = qvr_mul_shr_i64(fr->cached_h_q32, fr->cached_dir[a], 30);
+            fr->steps.half[a] = qvr_mul_shr_i64(fr->cached_h_q32 / 2, fr->cached_dir[a], 30);
+        }
+        qvr__samples_set_step(&fr->steps.S, inc);
+        for (int a = 0; a < 3; a++)
+            fr->dir_div[a] = qvr__divisor_make((uint64_t)qvr__abs64(fr->cached_dir[a]));
+        fr->steps.h = qvr__divisor_make((uint64_t)fr->cached_h_q32);
     } else {
         fr->tan_per_row_q32 = (int64_t)(((uint64_t)sf << 32) / ((uint64_t)(uint32_t)cf * H));
         for (int a = 0; a < 3; a++) {
@@ -293,7 +299,9 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
         for (int a = 0; a < 3; a++) ray->dir[a] = fr->cached_dir[a];
         ray->k = fr->cached_k;
         ray->h_q32 = fr->cached_h_q32;
+        ray->shared = &fr->steps;
     } else {
+        ray->shared = NULL;
         int64_t e[3];
         for (int a = 0; a < 3; a++) {
             O[a] = fr->origin0[a];
@@ -323,8 +331,15 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
             if (P[a] < 0 || P[a] > fr->nmax[a]) return false;
             continue;
         }
-        int64_t t0 = ((0 - P[a]) * ((int64_t)1 << 22)) / ray->dir[a];
-        int64_t t1 = ((fr->nmax[a] - P[a]) * ((int64_t)1 << 22)) / ray->dir[a];
+        int64_t t0, t1;
+        if (!fr->perspective) {
+            /* the frame's direction: its divisor is made once per frame */
+            t0 = qvr__div_trunc(-P[a] * ((int64_t)1 << 22), ray->dir[a], &fr->dir_div[a]);
+            t1 = qvr__div_trunc((fr->nmax[a] - P[a]) * ((int64_t)1 << 22), ray->dir[a], &fr->dir_div[a]);
+        } else {
+            t0 = ((0 - P[a]) * ((int64_t)1 << 22)) / ray->dir[a];
+            t1 = ((fr->nmax[a] - P[a]) * ((int64_t)1 << 22)) / ray->dir[a];
+        }
         if (t0 > t1) { int64_t t = t0; t0 = t1; t1 = t; }
         if (t0 > lo) lo = t0;
         if (t1 < hi) hi = t1;

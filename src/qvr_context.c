@@ -107,6 +107,7 @@ qvr_status qvr__config_check(const qvr_render_config *c)
 #if !QVR_ENABLE_PREINT || !QVR_ENABLE_CELL
     if (c->integration == QVR_INTEGRATE_PREINT) return QVR_ERR_PARAM;
 #endif
+    if (c->integration == QVR_INTEGRATE_PREINT && c->method == QVR_METHOD_MIP) return QVR_ERR_PARAM;
     if (c->refine_tol < 0 || c->refine_tol > 255 * 65536) return QVR_ERR_PARAM;
     if (c->refine_tol > 0 &&
         (c->refine_levels < 1 || c->refine_levels > QVR_MAX_REFINE_LEVELS))
@@ -220,6 +221,11 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->cfg = *cfg;
     if (ctx->cfg.unit_distance == 0) ctx->cfg.unit_distance = QVR_Q16_ONE;
     ctx->uniform_ds_q32 = qvr__uniform_ds_q32(&ctx->cfg);
+    {
+        const qvr__len ds = qvr__len_from_u64(ctx->uniform_ds_q32, 32);
+        ctx->uniform_ds_m = ds.m;
+        ctx->uniform_ds_e = ds.e;
+    }
     qvr__blocks_per_axis(vol, ctx->nblk);
     ctx->block_minmax = (uint16_t *)(void *)p; p += l.minmax;
     ctx->block_dist = p; p += l.dist;

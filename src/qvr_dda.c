@@ -83,3 +83,34 @@ bool qvr_dda_next(qvr_dda *d, qvr_dda_segment *seg)
     }
     return false;
 }
+
+void qvr_dda_leap(qvr_dda *d, unsigned block_log2, uint32_t radius)
+{
+    const int32_t bsize = (int32_t)1 << block_log2;
+    int64_t t_exit = QVR_DDA_T_NEVER;
+    for (int a = 0; a < 3; a++) {
+        if (!d->step[a]) continue;
+        /* crossings until the cube's far face: the rest of this block, then radius - 1 blocks */
+        const int32_t in = d->cell[a] & (bsize - 1);
+        const int64_t more = (int64_t)(d->step[a] > 0 ? bsize - 1 - in : in) +
+                             (int64_t)(radius - 1) * bsize;
+        /* t_next + more * t_delta, exactly, capped at NEVER */
+        int64_t t = d->t_next[a];
+        if (more > 0 && t < QVR_DDA_T_NEVER) {
+            if (d->t_delta[a] >= (QVR_DDA_T_NEVER - t) / more) t = QVR_DDA_T_NEVER;
+            else t += more * d->t_delta[a];
+        }
+        if (t < t_exit) t_exit = t;
+    }
+    if (t_exit >= d->t_end) { d->done = true; return; }
+    for (int a = 0; a < 3; a++) {
+        if (d->step[a] && d->t_next[a] <= t_exit) {
+            /* the crossings at or before t_exit: 1 + (t_exit - t_next) / t_delta of them */
+            const int64_t c = 1 + (t_exit - d->t_next[a]) / d->t_delta[a];
+            d->cell[a] += (int32_t)c * d->step[a];
+            d->t_next[a] += c * d->t_delta[a];
+        }
+        if (d->cell[a] < 0 || d->cell[a] > d->last[a]) d->done = true;
+    }
+    d->t_cur = t_exit;
+}

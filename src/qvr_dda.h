@@ -58,4 +58,13 @@ void qvr_dda_init(qvr_dda *d, const int32_t p_in[3], const int32_t dir[3], int32
  */
 bool qvr_dda_next(qvr_dda *d, qvr_dda_segment *seg);
 
+/**
+ * Leaps the walk out of the cube of blocks (edge 2^block_log2 cells) within Chebyshev distance
+ * radius - 1 of the block holding the current cell (radius >= 1; 1 = just that block): the same
+ * plane crossings, in the same exact arithmetic, as stepping cell by cell, so the walk goes on
+ * exactly where it would have been. Marks the walk done when the ray ends inside the cube or
+ * leaves the grid. Cost: one 64-bit division per axis whose crossings it skips.
+ */
+void qvr_dda_leap(qvr_dda *d, unsigned block_log2, uint32_t radius);
+
 #endif /* QVR_DDA_H */

@@ -63,9 +63,13 @@ static inline uint32_t qvr__mul_uq31(uint32_t a, uint32_t b)
 /** UQ1.31 x UQ1.15 -> UQ1.31, truncated. b <= 1.0 (32768) gives a result <= a. */
 static inline uint32_t qvr__mul_uq31_uq15(uint32_t a, uint32_t b)
 {
-    /* (a*b) >> 15 exactly from two 32-bit products: a = ah*2^16 + al. */
+#if QVR_HAVE_MUL64
+    return (uint32_t)(qvr__umul64(a, b) >> 15);
+#else
+    /* (a*b) >> 15 exactly from two 32-bit products: a = ah*2^16 + al (the same bits). */
     uint32_t ah = a >> 16, al = a & 0xFFFFu;
     return (ah * b << 1) + ((al * b) >> 15);
+#endif
 }
 
 /**
@@ -95,8 +99,11 @@ static inline int32_t qvr__mul_q30(int32_t a, int32_t b)
  */
 static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
 {
-    return b >= a ? a + (uint32_t)(qvr__umul64(b - a, r) >> 11)
-                  : a - (uint32_t)(qvr__umul64(a - b, r) >> 11);
+    /* branch-free: m is all ones when b < a; (x ^ m) - m negates x then */
+    const uint32_t m = 0u - (uint32_t)(b < a);
+    const uint32_t d = ((b - a) ^ m) - m;                  /* |b - a| */
+    const uint32_t p = (uint32_t)(qvr__umul64(d, r) >> 11);
+    return a + ((p ^ m) - m);
 }
 
 /** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
@@ -115,6 +122,73 @@ static inline int64_t qvr__mul_count_i64(int64_t n, int64_t a)
     uint64_t p = (qvr__umul64((uint32_t)(ua >> 32), (uint32_t)n) << 32) +
                  qvr__umul64((uint32_t)ua, (uint32_t)n);
     return a < 0 ? -(int64_t)p : (int64_t)p;
+}
+
+/** Number of significant bits of x (0 for 0): the one bit-length helper of the core. */
+static inline int qvr__bitlen64(uint64_t x)
+{
+#if defined(__GNUC__)
+    return x ? 64 - __builtin_clzll(x) : 0;
+#else
+    int b = 0;
+    for (int sh = 32; sh; sh >>= 1)
+        if (x >> sh) { b += sh; x >>= sh; }
+    return b + (int)x;
+#endif
+}
+
+/** High 64 bits of the exact 128-bit product a * b (four 32x32->64 products). */
+static inline uint64_t qvr__mulhi_u64(uint64_t a, uint64_t b)
+{
+#if defined(__SIZEOF_INT128__)
+    return (uint64_t)(((unsigned __int128)a * b) >> 64);
+#else
+    const uint32_t a0 = (uint32_t)a, a1 = (uint32_t)(a >> 32), b0 = (uint32_t)b, b1 = (uint32_t)(b >> 32);
+    const uint64_t p00 = qvr__umul64(a0, b0), p01 = qvr__umul64(a0, b1);
+    const uint64_t p10 = qvr__umul64(a1, b0), p11 = qvr__umul64(a1, b1);
+    const uint64_t mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10;
+    return p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+#endif
+}
+
+/**
+ * A divisor with its reciprocal, for exact divisions without a division instruction (one
+ * per frame or per ray to make it, then a few multiplies per quotient): m in [1, 2^63), recip =
+ * floor((2^64 - 1) / m). m = 0 marks "no divisor".
+ */
+typedef struct {
+    uint64_t m;
+    uint64_t recip;
+} qvr__divisor;
+
+/** The divisor m (0 allowed: an unusable divisor). One 64-bit division. */
+static inline qvr__divisor qvr__divisor_make(uint64_t m)
+{
+    qvr__divisor d;
+    d.m = m;
+    d.recip = m ? UINT64_MAX / m : 0;
+    return d;
+}
+
+/**
+ * floor(n / d.m), and n mod d.m in *rem, exactly, for n < 2^63 and d.m >= 1. The estimate
+ * mulhi(n, recip) is floor(n/m) or one less (recip = (2^64 - 1 - e)/m with e < m, so the
+ * estimate falls short of n/m by n(1 + e)/(m 2^64) < 1/2), and one correction makes it exact.
+ */
+static inline uint64_t qvr__divisor_divmod(const qvr__divisor *d, uint64_t n, uint64_t *rem)
+{
+    uint64_t q = qvr__mulhi_u64(n, d->recip);
+    uint64_t r = n - q * d->m;
+    if (r >= d->m) { q++; r -= d->m; }
+    *rem = r;
+    return q;
+}
+
+/** floor(n / d.m) exactly, as qvr__divisor_divmod. */
+static inline uint64_t qvr__divisor_div(const qvr__divisor *d, uint64_t n)
+{
+    uint64_t r;
+    return qvr__divisor_divmod(d, n, &r);
 }
 
 /** Saturating signed 32-bit add. */

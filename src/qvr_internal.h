@@ -60,6 +60,25 @@ static inline uint32_t qvr__alpha(uint32_t sigma, qvr__len ds)
     return QVR_UQ31_ONE - qvr_exp_neg_uq26(qvr__tau(sigma, ds));
 }
 
+/* The samples of a ray in walk order: sample j at base + j*inc (Q16.32). What parallel rays
+ * share (the step and its divisors) is made once per frame. */
+typedef struct {
+    int64_t base[3];           /* Q16.32 position of walk sample 0 */
+    int64_t inc[3];            /* Q16.32 per sample, negative when walking backwards */
+    qvr__divisor D[3];         /* |inc| with its reciprocal; m = 0 when inc = 0 */
+    uint64_t q8[3], r8[3];     /* one block's length 2^(32+QVR_BLOCK_LOG2) = q8*|inc| + r8 */
+} qvr__samples;
+
+/* Sets inc, D, q8 and r8 of S for the step inc (three 64-bit divisions). */
+void qvr__samples_set_step(qvr__samples *S, const int64_t inc[3]);
+
+/* What every orthographic ray of a frame shares for the uniform walk. */
+typedef struct {
+    qvr__samples S;            /* step, divisors (base unused) */
+    qvr__divisor h;            /* the step h in index-space length, Q16.32 */
+    int64_t half[3];           /* (h/2) * dir: from the entry point to the first midpoint, Q16.32 */
+} qvr__ray_steps;
+
 /* Per-frame camera geometry in index space. IX = Q40.24 (int64) index units; "Q.32" likewise. */
 typedef struct {
     bool perspective;
@@ -76,6 +95,8 @@ typedef struct {
     int32_t cached_dir[3];
     qvr__len cached_k;
     int64_t cached_h_q32;
+    qvr__ray_steps steps;   /* orthographic: the uniform walk's shared stepping */
+    qvr__divisor dir_div[3]; /* orthographic: |cached_dir| per axis, for the clipping */
     int64_t g_min_q20;      /* index units per R along the finest axis (R / smallest spacing) */
     uint32_t step_q16;      /* uniform step in smallest spacings */
     uint32_t unit_q16;      /* unit distance in smallest spacings */
@@ -89,6 +110,7 @@ typedef struct {
     int32_t t_len;          /* Q16.16 index-space length inside the domain */
     qvr__len k;             /* unit distances per index-space length */
     int64_t h_q32;          /* Q16.32 uniform step in index-space length */
+    const qvr__ray_steps *shared; /* the frame's shared stepping (orthographic), or NULL */
 } qvr_ray;
 
 /* What a ray gives: premultiplied colour and transmittance, UQ1.31, and two flags for the

@@ -1,155 +1,212 @@
 /*
- * qvr_raycast.c - one ray through the volume: DDA cell walk with block leaping, and the two
- * integration schemes (uniform trilinear samples; per-cell pre-integrated segments), the three
+ * qvr_raycast.c - one ray through the volume: the uniform sample walk (midpoint samples, or
+ * pre-integrated segments between samples) with block leaping, the per-cell DDA walk, the three
  * models (emission-absorption, Sabella, MIP) and both compositing orders.
  *
- * Formats: positions Q16.32 (samples) or Q16.16 (cell ends), trilinear fractions UQ0.11,
- * interpolated values Q.11 (value * 2048), table positions Q.11, extinction UQ4.28, segment
- * lengths in unit distances UQ16.16, optical depth UQ6.26, transmittance / opacity / colour
- * UQ1.31. Compositing front to back: w = T*alpha (floor), T -= w, C += w*c, so T never rises,
- * sum(w) = 1 - T exactly and C <= 1 - T.
+ * Formats: sample positions Q16.32 (int64: cell in the high word, fraction in the low word),
+ * cell ends Q16.16, trilinear fractions UQ0.11, interpolated values and table positions Q.11
+ * (value * 2048), extinction UQ4.28, segment lengths in unit distances as qvr__len, optical
+ * depth UQ6.26, transmittance / opacity / colour UQ1.31. Compositing front to back:
+ * w = T*alpha (floor), T -= w, C += w*c, so T never rises, sum(w) = 1 - T exactly and
+ * C <= 1 - T.
+ *
+ * The uniform walk. Sample j of a ray lies at base + j*inc (exact 64-bit arithmetic, so the
+ * position never drifts and a leap lands exactly where stepping would have). Each ray is split
+ * once into
+ *  - the samples inside the box of the blocks that can add light (outside it nothing can: the
+ *    walk starts and stops there),
+ *  - of those, the interior run, whose eight voxels all lie inside the grid (no clamping of cells
+ *    or fractions per sample), and the few samples before and after it (clamped),
+ *  - within the interior run, runs of samples inside one min-max block: per axis the index of the
+ *    first sample in the next block is kept as floor(M / D) + 1 with its remainder, and moves
+ *    to the next block face by adding the block's length (q8, r8 = 2^35 divmod D): the exact
+ *    plane test of every sample, without a division or a comparison per sample.
+ * A transparent block's run is skipped whole; with the distance map a leap leaves the whole cube
+ * of blocks around it that are known to be transparent. Per sample there is only the trilinear
+ * fetch, the table lookup and the composite.
  */
 #include "qvr_internal.h"
 
+/* A walk index that is never reached. */
+#define QVR__NEVER ((int64_t)INT64_MAX / 4)
+/* Q16.32 length of one min-max block along an axis. */
+#define QVR__BLOCK_Q32_LOG2 (32 + QVR_BLOCK_LOG2)
+
+/* Accumulated along one ray. The walk keeps a copy in locals while it runs through a block
+ * (qvr__run), so the hot loop never stores it to memory. */
+typedef struct {
+    uint32_t T;                /* front to back: transmittance, UQ1.31 */
+    uint32_t A;                /* back to front: opacity, UQ1.31 */
+    uint32_t c[3];             /* premultiplied colour, UQ1.31 */
+    int32_t mip;               /* MIP: largest value so far, Q.11; -1 = none */
+    uint32_t t_stop;           /* F2B: stop once T < t_stop (UQ1.31); 0 = never */
+    bool stopped;
+    bool hit;                  /* some sample or segment was evaluated inside the content */
+    /* pre-integration along uniform steps */
+    bool have_prev;            /* f_prev holds the value at the previous point */
+    int32_t f_prev;            /* Q.11 */
+    qvr__len seg_ds;           /* length of the segment that ends at the next point */
+} qvr__acc;
+
+/* What the walk of one ray shares. */
 typedef struct {
     const qvr_context *ctx;
-    const qvr_ray *ray;
     qvr_stats *st;
     size_t sy, sz;             /* voxel strides */
     uint32_t n[3];
-    uint64_t ds_q32;           /* uniform: unit distances per full sample, UQ32.32 */
-    qvr__len ds;               /* the same, normalised */
-    bool f2b;
-    uint32_t t_stop;           /* F2B: stop once T < t_stop (UQ1.31); 0 = never */
-    /* accumulation */
-    uint32_t T, A;             /* F2B uses T, B2F uses A = opacity */
-    uint32_t c[3];
-    int32_t mip;               /* MIP: largest value so far, Q.11; -1 = none */
-    bool stopped;
-} qvr__acc;
+    int32_t last[3];           /* last cell per axis (n - 2) */
+    qvr__len ds;               /* unit distances per full uniform step */
+    bool f2b, u8, mip, grey, preint;
+    void *integrals;           /* pre-integration: the integrals at the previous point */
+} qvr__walk;
 
 /* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
- * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. */
+ * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. The
+ * eight voxels are read from two rows of two planes (q = p + dz), so the loads need only p, q and
+ * dy in registers. */
 QVR__INLINE int32_t qvr__trilinear_at(const void *voxels, size_t i, size_t dy, size_t dz,
                                       int32_t fx, int32_t fy, int32_t fz, bool u8)
 {
     if (u8) {
-        const uint8_t *p = (const uint8_t *)voxels + i;
-        int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
-        int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
-        int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
-        int32_t a11 = ((int32_t)p[dz + dy] << 11) + ((int32_t)p[dz + dy + 1] - p[dz + dy]) * fx;
-        int32_t b0 = a00 + (((a10 - a00) * fy) >> 11);
-        int32_t b1 = a01 + (((a11 - a01) * fy) >> 11);
-        return b0 + (((b1 - b0) * fz) >> 11);
+        const uint8_t *p = (const uint8_t *)voxels + i, *q = p + dz;
+        const int32_t v000 = p[0], v100 = p[1], v010 = p[dy], v110 = p[dy + 1];
+        const int32_t v001 = q[0], v101 = q[1], v011 = q[dy], v111 = q[dy + 1];
+        int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
+        int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
+        int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
+        int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
+        int32_t b0 = a00 + (((a10 - a00) * fy) >> QVR__FRAC_BITS);
+        int32_t b1 = a01 + (((a11 - a01) * fy) >> QVR__FRAC_BITS);
+        return b0 + (((b1 - b0) * fz) >> QVR__FRAC_BITS);
     }
-    const uint16_t *p = (const uint16_t *)voxels + i;
-    int32_t a00 = ((int32_t)p[0] << 11) + ((int32_t)p[1] - p[0]) * fx;
-    int32_t a10 = ((int32_t)p[dy] << 11) + ((int32_t)p[dy + 1] - p[dy]) * fx;
-    int32_t a01 = ((int32_t)p[dz] << 11) + ((int32_t)p[dz + 1] - p[dz]) * fx;
-    int32_t a11 = ((int32_t)p[dz + dy] << 11) + ((int32_t)p[dz + dy + 1] - p[dz + dy]) * fx;
-    int32_t b0 = a00 + (int32_t)(qvr__smul64(a10 - a00, fy) >> 11);
-    int32_t b1 = a01 + (int32_t)(qvr__smul64(a11 - a01, fy) >> 11);
-    return b0 + (int32_t)(qvr__smul64(b1 - b0, fz) >> 11);
+    const uint16_t *p = (const uint16_t *)voxels + i, *q = p + dz;
+    const int32_t v000 = p[0], v100 = p[1], v010 = p[dy], v110 = p[dy + 1];
+    const int32_t v001 = q[0], v101 = q[1], v011 = q[dy], v111 = q[dy + 1];
+    int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
+    int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
+    int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
+    int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
+    int32_t b0 = a00 + (int32_t)(qvr__smul64(a10 - a00, fy) >> QVR__FRAC_BITS);
+    int32_t b1 = a01 + (int32_t)(qvr__smul64(a11 - a01, fy) >> QVR__FRAC_BITS);
+    return b0 + (int32_t)(qvr__smul64(b1 - b0, fz) >> QVR__FRAC_BITS);
 }
 
-static inline int32_t qvr__trilinear(const qvr__acc *s, const int32_t cell[3], int32_t fx,
-                                     int32_t fy, int32_t fz)
+/* Fraction (UQ0.11) of a Q16.32 position inside a cell whose index is its high word. */
+QVR__INLINE int32_t qvr__frac_of(int64_t pos_q32)
 {
-    size_t i = (size_t)cell[0] + s->sy * (size_t)cell[1] + s->sz * (size_t)cell[2];
-#if QVR_ENABLE_U16
-    if (s->ctx->vol.type != QVR_VOXEL_U8)
-        return qvr__trilinear_at(s->ctx->vol.voxels, i, s->sy, s->sz, fx, fy, fz, false);
-#endif
-    return qvr__trilinear_at(s->ctx->vol.voxels, i, s->sy, s->sz, fx, fy, fz, true);
+    return (int32_t)((uint32_t)pos_q32 >> (32 - QVR__FRAC_BITS));
 }
 
+/* Clamped cell of a sample position (Q16.32) on one axis. */
+QVR__INLINE int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
+{
+    int32_t c = (int32_t)(pos_q32 >> 32);
+    return c < 0 ? 0 : c > last ? last : c;
+}
+
+/* Fraction (UQ0.11) of a position in a given (clamped) cell, clamped to [0, 1]. */
 QVR__INLINE int32_t qvr__frac11(int64_t pos_q32, int32_t cell)
 {
-    int64_t f = (pos_q32 - ((int64_t)cell << 32)) >> 21;
-    return f < 0 ? 0 : f > 2048 ? 2048 : (int32_t)f;
+    int64_t f = (pos_q32 - ((int64_t)cell << 32)) >> (32 - QVR__FRAC_BITS);
+    return f < 0 ? 0 : f > QVR__FRAC_ONE ? QVR__FRAC_ONE : (int32_t)f;
 }
 
 static inline int32_t qvr__frac11_q16(int32_t pos_q16, int32_t cell)
 {
-    int32_t f = (pos_q16 - (cell << 16)) >> 5;
-    return f < 0 ? 0 : f > 2048 ? 2048 : f;
+    int32_t f = (pos_q16 - (cell << 16)) >> (16 - QVR__FRAC_BITS);
+    return f < 0 ? 0 : f > QVR__FRAC_ONE ? QVR__FRAC_ONE : f;
+}
+
+/* The value at a position anywhere on the ray (clamped to the grid), Q.11. */
+QVR__INLINE int32_t qvr__value_clamped(const qvr__walk *w, const int64_t pos[3], bool u8)
+{
+    const int32_t c0 = qvr__cell_of(pos[0], w->last[0]), c1 = qvr__cell_of(pos[1], w->last[1]),
+                  c2 = qvr__cell_of(pos[2], w->last[2]);
+    const size_t idx = (size_t)c0 + w->sy * (size_t)c1 + w->sz * (size_t)c2;
+    return qvr__trilinear_at(w->ctx->vol.voxels, idx, w->sy, w->sz, qvr__frac11(pos[0], c0),
+                             qvr__frac11(pos[1], c1), qvr__frac11(pos[2], c2), u8);
+}
+
+/* The value at an interior position (its cell and the next lie in the grid), Q.11. */
+QVR__INLINE int32_t qvr__value_interior(const void *vox, size_t sy, size_t sz, const int64_t pos[3],
+                                        bool u8)
+{
+    const size_t idx = (size_t)(pos[0] >> 32) + sy * (size_t)(pos[1] >> 32) + sz * (size_t)(pos[2] >> 32);
+    return qvr__trilinear_at(vox, idx, sy, sz, qvr__frac_of(pos[0]), qvr__frac_of(pos[1]),
+                             qvr__frac_of(pos[2]), u8);
 }
 
 /* Extinction (UQ4.28) at table position u (Q.11), linear between entries. */
 static inline uint32_t qvr__sigma_at(const qvr_context *ctx, uint32_t u)
 {
-    uint32_t i = u >> 11, r = u & 2047u;
+    uint32_t i = u >> QVR__FRAC_BITS, r = u & QVR__FRAC_MASK;
     const uint32_t *t = ctx->tf_sigma + i;
     return qvr__lerp_u32(t[0], t[1], r);
 }
 
-static inline uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
+/* TF colour channel ch (UQ1.15) at table position u (Q.11), linear between entries. */
+QVR__INLINE uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
 {
-    uint32_t i = u >> 11, r = u & 2047u;
+    uint32_t i = u >> QVR__FRAC_BITS, r = u & QVR__FRAC_MASK;
     const uint16_t *t = ctx->tf_color + 3 * i + ch;
-    return (uint32_t)((int32_t)t[0] + ((((int32_t)t[3] - (int32_t)t[0]) * (int32_t)r) >> 11));
+    return (uint32_t)((int32_t)t[0] + ((((int32_t)t[3] - (int32_t)t[0]) * (int32_t)r) >> QVR__FRAC_BITS));
 }
 
-/* Composites one segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each). */
-QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3])
+/* Composites one sample or segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each);
+ * grey (Sabella) has no colour to add. The one compositor of the ray caster. */
+QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3], bool f2b, bool grey)
 {
-    if (s->f2b) {
+    if (f2b) {
         uint32_t w = qvr__mul_uq31(s->T, alpha);
         s->T -= w;
-        s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
-        s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
-        s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
+        if (!grey) {
+            s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
+            s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
+            s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
+        }
         if (s->T < s->t_stop) s->stopped = true;
     } else {
         uint32_t keep = QVR_UQ31_ONE - alpha;
         s->A = qvr__mul_uq31(s->A, keep) + alpha;
-        for (int ch = 0; ch < 3; ch++)
-            s->c[ch] = qvr__mul_uq31(s->c[ch], keep) + qvr__mul_uq31_uq15(alpha, c[ch]);
+        if (!grey) {
+            s->c[0] = qvr__mul_uq31(s->c[0], keep) + qvr__mul_uq31_uq15(alpha, c[0]);
+            s->c[1] = qvr__mul_uq31(s->c[1], keep) + qvr__mul_uq31_uq15(alpha, c[1]);
+            s->c[2] = qvr__mul_uq31(s->c[2], keep) + qvr__mul_uq31_uq15(alpha, c[2]);
+        }
     }
 }
 
-
-
-/* ---- uniform scheme: one trilinear sample ---- */
-QVR__INLINE void qvr__uniform_sample(qvr__acc *s, const int32_t cell[3], size_t cell_index,
-                                     const int64_t pos[3], bool full, qvr__len ds, bool u8)
+/* One full uniform step at value f (Q.11): the context's opacity table for the step, linear
+ * between entries, and the TF colour there (three scalars, so the loop keeps them in
+ * registers). */
+QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f, bool u8, bool f2b,
+                                  bool grey)
 {
-    const qvr_context *ctx = s->ctx;
-    int32_t f = qvr__trilinear_at(ctx->vol.voxels, cell_index, s->sy, s->sz,
-                                  qvr__frac11(pos[0], cell[0]), qvr__frac11(pos[1], cell[1]),
-                                  qvr__frac11(pos[2], cell[2]), u8);
-    if (ctx->cfg.method == QVR_METHOD_MIP) {
-        if (f > s->mip) s->mip = f;
-        return;
+    const uint32_t u = u8 ? (uint32_t)f : (uint32_t)f >> ctx->value_shift;
+    const uint32_t i = u >> QVR__FRAC_BITS;
+    const int32_t r = (int32_t)(u & QVR__FRAC_MASK);
+    const uint32_t *t = ctx->tf_alpha_step + i;
+    const uint32_t a0 = t[0], a1 = t[1];
+    if ((a0 | a1) == 0) return;
+    const uint32_t alpha = qvr__lerp_u32(a0, a1, (uint32_t)r);
+    uint32_t c[3] = {0, 0, 0};
+    if (!grey) {
+        const uint16_t *ct = ctx->tf_color + 3 * i;
+        const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
+        c[0] = (uint32_t)(c0 + (((ct[3] - c0) * r) >> QVR__FRAC_BITS));
+        c[1] = (uint32_t)(c1 + (((ct[4] - c1) * r) >> QVR__FRAC_BITS));
+        c[2] = (uint32_t)(c2 + (((ct[5] - c2) * r) >> QVR__FRAC_BITS));
     }
-    uint32_t u = (uint32_t)f >> ctx->value_shift;
-    uint32_t i = u >> 11, r = u & 2047u;
-    uint32_t alpha;
-    if (full) {
-        /* a full step: the frame's opacity table, linear between entries */
-        const uint32_t *t = ctx->tf_alpha_step + i;
-        if ((t[0] | t[1]) == 0) return;
-        alpha = qvr__lerp_u32(t[0], t[1], r);
-    } else {
-        uint32_t sigma = qvr__sigma_at(ctx, u);
-        if (sigma == 0) return;
-        alpha = qvr__alpha(sigma, ds);
-    }
-    const uint16_t *ct = ctx->tf_color + 3 * i;
-    uint32_t c[3];
-    for (int ch = 0; ch < 3; ch++)
-        c[ch] = (uint32_t)((int32_t)ct[ch] + ((((int32_t)ct[ch + 3] - (int32_t)ct[ch]) * (int32_t)r) >> 11));
-    qvr__composite(s, alpha, c);
+    qvr__composite(s, alpha, c, f2b, grey);
 }
 
-/* ---- cell scheme: pre-integrated segment with a linear interpolant ---- */
+/* ---- pre-integrated segments (cell scheme, and uniform steps with QVR_INTEGRATE_PREINT) ---- */
 #if QVR_ENABLE_CELL
 /* Integral of sigma (ch < 0) or c_ch*sigma from 0 to table position u (Q.11), UQ36.28. */
 static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int ch)
 {
-    uint32_t i = u >> 11;
-    int32_t r = (int32_t)(u & 2047u);
+    uint32_t i = u >> QVR__FRAC_BITS;
+    int32_t r = (int32_t)(u & QVR__FRAC_MASK);
     uint32_t s0, s1;
     uint64_t base;
     if (ch < 0) {
@@ -162,22 +219,9 @@ static inline uint64_t qvr__integral_at(const qvr_context *ctx, uint32_t u, int 
         base = ctx->tf_color_int[3 * i + ch];
     }
     /* int_0^r (s0 + (s1-s0) x) dx = r s0 + r^2/2 (s1 - s0), r = raw/2048, in UQ4.28 */
-    uint64_t lin = qvr__umul64(s0, (uint32_t)r) >> 11;
-    uint64_t quad = qvr__umul64(s1 >= s0 ? s1 - s0 : s0 - s1, (uint32_t)(r * r)) >> 23;
+    uint64_t lin = qvr__umul64(s0, (uint32_t)r) >> QVR__FRAC_BITS;
+    uint64_t quad = qvr__umul64(s1 >= s0 ? s1 - s0 : s0 - s1, (uint32_t)(r * r)) >> (2 * QVR__FRAC_BITS + 1);
     return s1 >= s0 ? base + lin + quad : base + (lin > quad ? lin - quad : 0);
-}
-
-/* Number of significant bits of x (0 for 0). */
-static inline int qvr__bitlen64(uint64_t x)
-{
-#if defined(__GNUC__)
-    return x ? 64 - __builtin_clzll(x) : 0;
-#else
-    int b = 0;
-    for (int sh = 32; sh; sh >>= 1)
-        if (x >> sh) { b += sh; x >>= sh; }
-    return b + (int)x;
-#endif
 }
 
 /* num / den in UQ1.15 for num <= den (clamped), from a 32-bit division of 16-bit operands. */
@@ -196,7 +240,7 @@ static inline uint32_t qvr__ratio_uq15(uint64_t num, uint64_t den)
 static inline uint32_t qvr__mean_sigma(uint64_t ds, uint32_t du)
 {
     if (ds == 0) return 0;
-    int e = 11;                         /* mean_q28 = (ds_q28 / du_raw) * 2^11 */
+    int e = QVR__FRAC_BITS;             /* mean_q28 = (ds_q28 / du_raw) * 2^11 */
     int b = qvr__bitlen64(ds);
     uint32_t num = b > 32 ? (uint32_t)(ds >> (b - 32)) : (uint32_t)(ds << (32 - b));
     e += b - 32;
@@ -226,24 +270,20 @@ static inline void qvr__integrals_at(const qvr_context *ctx, uint32_t u, qvr__in
     for (int ch = 0; ch < 3; ch++) I->v[ch + 1] = qvr__integral_at(ctx, u, ch);
 }
 
-/* One cell segment from value f0 to f1 (Q.11). prev holds the integrals at the segment's start
- * (or nothing) and is left holding those at its end. */
-static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, qvr__len ds,
-                              qvr__integrals *prev)
+/* One segment from value f0 to f1 (Q.11), the field linear along it: its mean extinction
+ * (UQ4.28) and sigma-weighted mean colour (UQ1.15), through the integral tables; false if it
+ * adds nothing. prev holds the integrals at the segment's start (or nothing) and is left
+ * holding those at its end. */
+static QVR__NOINLINE bool qvr__segment_eval(const qvr_context *ctx, int32_t f0, int32_t f1,
+                                            qvr__integrals *prev, uint32_t *sigma_out, uint32_t c[3])
 {
-    if (s->ctx->cfg.method == QVR_METHOD_MIP) {
-        if (f0 > s->mip) s->mip = f0;
-        if (f1 > s->mip) s->mip = f1;
-        return;
-    }
-    const qvr_context *ctx = s->ctx;
     uint32_t u0 = (uint32_t)f0 >> ctx->value_shift, u1 = (uint32_t)f1 >> ctx->value_shift;
-    uint32_t lo = u0 < u1 ? u0 : u1, du = u0 < u1 ? u1 - u0 : u0 - u1, sigma, c[3];
+    uint32_t lo = u0 < u1 ? u0 : u1, du = u0 < u1 ? u1 - u0 : u0 - u1, sigma;
     if (du < 256) {
         /* within an eighth of a table interval sigma is linear: the midpoint is exact */
         uint32_t um = lo + (du >> 1);
         sigma = qvr__sigma_at(ctx, um);
-        if (sigma == 0) return;
+        if (sigma == 0) return false;
         for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, um, ch);
     } else {
         qvr__integrals end;
@@ -256,431 +296,679 @@ static void qvr__cell_segment(qvr__acc *s, int32_t f0, int32_t f1, qvr__len ds,
         sigma = qvr__mean_sigma(dS, du);
         for (int ch = 0; ch < 3; ch++) c[ch] = qvr__ratio_uq15(b->v[ch + 1] - a->v[ch + 1], dS);
         *prev = end;
-        if (dS == 0) return;
+        if (dS == 0) return false;
     }
-    qvr__composite(s, qvr__alpha(sigma, ds), c);
-}
-#endif
-
-/* ---- the walk ---- */
-
-static bool qvr__block_skippable(const qvr__acc *s, const int32_t cell[3])
-{
-    const qvr_context *ctx = s->ctx;
-    size_t b = (size_t)(cell[0] >> QVR_BLOCK_LOG2) +
-               ctx->nblk[0] * ((size_t)(cell[1] >> QVR_BLOCK_LOG2) +
-                               ctx->nblk[1] * (size_t)(cell[2] >> QVR_BLOCK_LOG2));
-    if (ctx->cfg.method == QVR_METHOD_MIP)
-        return s->mip >= 0 && ((int32_t)ctx->block_minmax[2 * b + 1] << 11) <= s->mip;
-    return ctx->block_dist[b] != 0;
-}
-
-#if QVR_ENABLE_CELL
-/* Leaps the DDA over the rest of the current block: the same plane crossings, in the same
- * exact arithmetic, as walking it cell by cell. */
-static void qvr__leap(qvr_dda *d)
-{
-    int64_t t_exit = QVR_DDA_T_NEVER;
-    for (int a = 0; a < 3; a++) {
-        if (!d->step[a]) continue;
-        int32_t in = d->cell[a] & (int32_t)(QVR__BLOCK - 1);
-        int32_t more = d->step[a] > 0 ? (int32_t)QVR__BLOCK - 1 - in : in;
-        int64_t t = d->t_next[a];
-        for (int32_t m = 0; m < more && t < QVR_DDA_T_NEVER; m++) t += d->t_delta[a];
-        if (t < t_exit) t_exit = t;
-    }
-    if (t_exit >= d->t_end) { d->done = true; return; }
-    for (int a = 0; a < 3; a++) {
-        while (d->step[a] && d->t_next[a] <= t_exit) {
-            d->cell[a] += d->step[a];
-            d->t_next[a] += d->t_delta[a];
-        }
-        if (d->cell[a] < 0 || d->cell[a] > d->last[a]) d->done = true;
-    }
-    d->t_cur = t_exit;
-}
-#endif
-
-/* Clamped cell of a sample position (Q16.32) on one axis. */
-QVR__INLINE int32_t qvr__cell_of(int64_t pos_q32, int32_t last)
-{
-    int32_t c = (int32_t)(pos_q32 >> 32);
-    return c < 0 ? 0 : c > last ? last : c;
-}
-
-static bool qvr__sample_in_block(const int64_t pos[3], const int64_t inc[3], int64_t s,
-                                 const int32_t last[3], const int32_t blk[3])
-{
-    for (int a = 0; a < 3; a++)
-        if ((qvr__cell_of(pos[a] + qvr__mul_count_i64(s, inc[a]), last[a]) >> QVR_BLOCK_LOG2) != blk[a])
-            return false;
+    *sigma_out = sigma;
     return true;
 }
 
-/* How many samples, from the current one, lie in block blk: an estimate from the plane
- * distances, then corrected with the very position arithmetic the samples use, so that a leap
- * skips exactly the samples of the block and no other. Per leap, not per sample. The products
- * s * inc stay below the ray's length in Q16.32 (< 2^44), so they are exact in int64. */
-static int64_t QVR__NOINLINE
-qvr__samples_in_block(const int64_t pos[3], const int64_t inc[3], int64_t remaining,
-                      const int32_t last[3], const int32_t blk[3])
+/* Composites the segment from f0 to f1 of length ds. */
+QVR__INLINE void qvr__segment(const qvr_context *ctx, qvr__acc *s, int32_t f0, int32_t f1, qvr__len ds,
+                              void *integrals, bool f2b)
 {
-    int64_t s = remaining;
+    uint32_t sigma, c[3];
+    if (qvr__segment_eval(ctx, f0, f1, (qvr__integrals *)integrals, &sigma, c))
+        qvr__composite(s, qvr__alpha(sigma, ds), c, f2b, false);
+}
+#endif
+
+/* One point of the uniform walk at value f: a midpoint sample (composited with the step's
+ * opacity table), or, with pre-integration, the end of the segment from the previous point;
+ * MIP keeps the largest value. */
+QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, bool u8, bool f2b, bool mip,
+                            bool preint)
+{
+    if (mip) {
+        if (f > s->mip) s->mip = f;
+    } else if (!preint) {
+        qvr__sample_full(w->ctx, s, f, u8, f2b, false);
+    } else {
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+        if (s->have_prev) qvr__segment(w->ctx, s, s->f_prev, f, s->seg_ds, w->integrals, f2b);
+#endif
+        s->seg_ds = w->ds;
+        s->f_prev = f;
+        s->have_prev = true;
+    }
+}
+
+/* A point outside the interior run (cell and fraction clamped to the grid): the walk's own
+ * model, not specialised (a few per ray). */
+static QVR__NOINLINE void qvr__point_clamped(const qvr__walk *w, qvr__acc *s, const int64_t pos[3])
+{
+    const bool u8 = w->u8;
+    const int32_t f = u8 ? qvr__value_clamped(w, pos, true) :
+#if QVR_ENABLE_U16
+                         qvr__value_clamped(w, pos, false);
+#else
+                         0;
+#endif
+    qvr__point(w, s, f, u8, w->f2b, w->mip, w->preint);
+}
+
+/* The ray's short last interval [K h, t_len]: its midpoint sample with opacity
+ * 1 - exp(-sigma ds), or the segment to (or from, back to front) its end point. */
+static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64_t pos[3], qvr__len ds,
+                                    bool first)
+{
+    const qvr_context *ctx = w->ctx;
+    const int32_t f = w->u8 ? qvr__value_clamped(w, pos, true) :
+#if QVR_ENABLE_U16
+                            qvr__value_clamped(w, pos, false);
+#else
+                            0;
+#endif
+    if (w->mip) {
+        if (f > s->mip) s->mip = f;
+        return;
+    }
+    if (w->preint) {
+        if (first) {
+            s->f_prev = f;
+            s->have_prev = true;
+            s->seg_ds = ds;
+        }
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+        else if (s->have_prev) {
+            qvr__segment(ctx, s, s->f_prev, f, ds, w->integrals, w->f2b);
+        }
+#endif
+        return;
+    }
+    const uint32_t u = (uint32_t)f >> ctx->value_shift;
+    const uint32_t sigma = qvr__sigma_at(ctx, u);
+    if (sigma == 0) return;
+    uint32_t c[3];
+    for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, u, ch);
+    qvr__composite(s, qvr__alpha(sigma, ds), c, w->f2b, false);
+}
+
+/* ---- the uniform walk ---- */
+
+void qvr__samples_set_step(qvr__samples *S, const int64_t inc[3])
+{
     for (int a = 0; a < 3; a++) {
-        int64_t sa;
-        if (inc[a] > 0) {
-            int64_t bound = (int64_t)(blk[a] + 1) << (32 + QVR_BLOCK_LOG2);
-            sa = (bound - pos[a] + inc[a] - 1) / inc[a];
-        } else if (inc[a] < 0) {
-            int64_t bound = (int64_t)blk[a] << (32 + QVR_BLOCK_LOG2);
-            sa = (pos[a] - bound) / -inc[a] + 1;
+        S->inc[a] = inc[a];
+        S->D[a] = qvr__divisor_make((uint64_t)(inc[a] < 0 ? -inc[a] : inc[a]));
+        S->q8[a] = S->r8[a] = 0;
+        if (S->D[a].m) S->q8[a] = qvr__divisor_divmod(&S->D[a], (uint64_t)1 << QVR__BLOCK_Q32_LOG2, &S->r8[a]);
+    }
+}
+
+/* The first walk index j >= 0 whose position lies beyond X in the direction of travel (at or
+ * above X moving up, below X moving down); QVR__NEVER if there is none. */
+static int64_t qvr__first_beyond(const qvr__samples *S, int a, int64_t X)
+{
+    const int64_t b = S->base[a];
+    uint64_t r, q;
+    if (S->inc[a] > 0) {
+        if (b >= X) return 0;
+        q = qvr__divisor_divmod(&S->D[a], (uint64_t)(X - b - 1), &r);
+    } else if (S->inc[a] < 0) {
+        if (b < X) return 0;
+        q = qvr__divisor_divmod(&S->D[a], (uint64_t)(b - X), &r);
+    } else {
+        return QVR__NEVER;
+    }
+    return q >= (uint64_t)QVR__NEVER ? QVR__NEVER : (int64_t)q + 1;
+}
+
+/* Narrows [*j0, *j1) to the walk indices whose position on axis a lies in [L, U); lo_open /
+ * hi_open drop the bound on that side. */
+static void qvr__clip_axis(const qvr__samples *S, int a, int64_t L, bool lo_open, int64_t U,
+                           bool hi_open, int64_t *j0, int64_t *j1)
+{
+    int64_t first, end;
+    if (S->inc[a] == 0) {
+        const int64_t b = S->base[a];
+        if ((!lo_open && b < L) || (!hi_open && b >= U)) *j1 = *j0;
+        return;
+    }
+    if (S->inc[a] > 0) {
+        first = lo_open ? 0 : qvr__first_beyond(S, a, L);
+        end = hi_open ? QVR__NEVER : qvr__first_beyond(S, a, U);
+    } else {
+        first = hi_open ? 0 : qvr__first_beyond(S, a, U);
+        end = lo_open ? QVR__NEVER : qvr__first_beyond(S, a, L);
+    }
+    if (first > *j0) *j0 = first;
+    if (end < *j1) *j1 = end;
+    if (*j1 < *j0) *j1 = *j0;
+}
+
+/* Block stepping: per axis, the walk index of the first sample in the next block along the
+ * direction of travel is k_next = floor(M / D) + 1, with M mod D kept in rem. */
+typedef struct {
+    int64_t k_next[3];
+    uint64_t rem[3];
+    size_t blin;               /* linear index of the current block */
+    int64_t bstride[3];        /* linear index step per block along the direction, signed */
+} qvr__blockwalk;
+
+/* Starts block stepping at the (interior) position pos. Three exact divisions by reciprocal. */
+static QVR__NOINLINE void qvr__blockwalk_init(const qvr_context *ctx, const qvr__samples *S,
+                                              const int64_t pos[3], qvr__blockwalk *B)
+{
+    const int64_t stride[3] = {1, (int64_t)ctx->nblk[0], (int64_t)ctx->nblk[0] * (int64_t)ctx->nblk[1]};
+    B->blin = 0;
+    for (int a = 0; a < 3; a++) {
+        const int32_t blk = (int32_t)(pos[a] >> QVR__BLOCK_Q32_LOG2);
+        B->blin += (size_t)blk * (size_t)stride[a];
+        const int64_t b = S->base[a];
+        if (S->inc[a] > 0) {
+            const int64_t X = (int64_t)(blk + 1) << QVR__BLOCK_Q32_LOG2;
+            B->k_next[a] = (int64_t)qvr__divisor_divmod(&S->D[a], (uint64_t)(X - b - 1), &B->rem[a]) + 1;
+            B->bstride[a] = stride[a];
+        } else if (S->inc[a] < 0) {
+            const int64_t X = (int64_t)blk << QVR__BLOCK_Q32_LOG2;
+            B->k_next[a] = (int64_t)qvr__divisor_divmod(&S->D[a], (uint64_t)(b - X), &B->rem[a]) + 1;
+            B->bstride[a] = -stride[a];
         } else {
-            continue;
+            B->k_next[a] = QVR__NEVER;
+            B->rem[a] = 0;
+            B->bstride[a] = 0;
         }
-        if (sa < s) s = sa;
     }
-    if (s < 1) s = 1;
-    while (s > 1 && !qvr__sample_in_block(pos, inc, s - 1, last, blk)) s--;
-    while (s < remaining && qvr__sample_in_block(pos, inc, s, last, blk)) s++;
-    return s;
 }
 
-/* Whether sample s (from pos) lies in a block of the content box. */
-static bool qvr__sample_in_box(const qvr_context *ctx, const int64_t pos[3], const int64_t inc[3],
-                               int64_t s, const int32_t last[3])
+/* Moves every axis whose next block starts at walk index j into that block: add the block's
+ * length q8*D + r8 to M (no division). */
+QVR__INLINE void qvr__blockwalk_cross(const qvr__samples *S, qvr__blockwalk *B, int64_t j)
 {
     for (int a = 0; a < 3; a++) {
-        uint32_t b = (uint32_t)qvr__cell_of(pos[a] + qvr__mul_count_i64(s, inc[a]), last[a]) >> QVR_BLOCK_LOG2;
-        if (b < ctx->content_blk_lo[a] || b > ctx->content_blk_hi[a]) return false;
+        if (B->k_next[a] != j) continue;
+        B->blin = (size_t)((int64_t)B->blin + B->bstride[a]);
+        B->rem[a] += S->r8[a];
+        B->k_next[a] += (int64_t)S->q8[a];
+        if (B->rem[a] >= S->D[a].m) {
+            B->rem[a] -= S->D[a].m;
+            B->k_next[a]++;
+        }
     }
+}
+
+/* The walk index where the ray leaves the cube of blocks within Chebyshev distance r of the
+ * current block (r >= 1): per axis the first sample r blocks past the next face. */
+static QVR__NOINLINE int64_t qvr__cube_exit(const qvr__samples *S, const qvr__blockwalk *B, uint32_t r)
+{
+    int64_t k = QVR__NEVER;
+    for (int a = 0; a < 3; a++) {
+        if (B->bstride[a] == 0) continue;
+        /* M + r 2^35 = (k_next - 1 + r q8) D + rem + r r8 */
+        uint64_t rr, q = qvr__divisor_divmod(&S->D[a], (uint64_t)r * S->r8[a] + B->rem[a], &rr);
+        int64_t ka = B->k_next[a] + (int64_t)((uint64_t)r * S->q8[a] + q);
+        if (ka < k) k = ka;
+    }
+    return k;
+}
+
+/* Whether the current block can be skipped, and how far (the Chebyshev radius plus one of the
+ * cube of transparent blocks around it; 1 = just this block). 0: the block must be walked. */
+QVR__INLINE uint32_t qvr__block_skip(const qvr_context *ctx, const qvr__acc *s, size_t blin, bool mip)
+{
+    if (mip) return s->mip >= 0 && ((int32_t)ctx->block_minmax[2 * blin + 1] << QVR__FRAC_BITS) <= s->mip;
+    return ctx->block_dist[blin];
+}
+
+/* A ray's uniform walk, planned once: the walk frame, the interior run and the tail. */
+typedef struct {
+    qvr__samples S;            /* walk frame: j = 0..n-1 */
+    int64_t n, i0, i1;         /* interior run [i0, i1) */
+    bool have_tail;
+    int64_t tail_pos[3];
+    qvr__len tail_ds;
+} qvr__plan;
+
+/*
+ * Plans the uniform walk of one ray. Midpoint samples lie at t_k = (k + 1/2) h, k = 0..K-1,
+ * from the entry point; the shorter last interval [K h, t_len] is sampled at its midpoint with
+ * its own length. Pre-integration takes the points t_k = k h, k = 0..K, and the end point
+ * t_len, and integrates each segment between consecutive points with the field linear along
+ * it. Back to front walks the same samples (or segments) in the opposite order. False when the
+ * ray has nothing to walk.
+ */
+static QVR__NOINLINE bool qvr__plan_ray(const qvr__walk *w, qvr__acc *s, const qvr_ray *ray,
+                                        qvr__plan *P)
+{
+    const qvr_context *ctx = w->ctx;
+    const bool preint = w->preint, mip = w->mip, f2b = w->f2b;
+    const qvr__ray_steps *shared = ray->shared;
+    const int64_t h = ray->h_q32, t_end = (int64_t)ray->t_len << 16;
+    if (w->last[0] < 0 || w->last[1] < 0 || w->last[2] < 0 || t_end <= 0) return false;
+    const int64_t K = shared ? (int64_t)qvr__divisor_div(&shared->h, (uint64_t)t_end) : t_end / h;
+    qvr__samples *S = &P->S;
+    int64_t inc_f[3], p0[3];
+    for (int a = 0; a < 3; a++) {
+        inc_f[a] = shared ? shared->S.inc[a] : qvr_mul_shr_i64(h, ray->dir[a], 30);
+        p0[a] = ((int64_t)ray->p_in[a] << 16) +
+                (preint ? 0 : shared ? shared->half[a] : qvr_mul_shr_i64(h / 2, ray->dir[a], 30));
+    }
+    if (shared) *S = shared->S;
+    else qvr__samples_set_step(S, inc_f);
+    for (int a = 0; a < 3; a++) S->base[a] = p0[a];
+    /* points: midpoint samples 0..K-1, or segment ends 0..K */
+    const int64_t n_points = preint ? K + 1 : K;
+    int64_t k_lo = 0, k_hi = n_points;
+    if (ctx->cfg.leap && !mip) {
+        /* emission-absorption and Sabella: only the content box adds light; outside it every
+         * block is transparent (with pre-integration one point more on each side, for the
+         * segments that cross into the box) */
+        if (!ctx->content_any) return false;
+        for (int a = 0; a < 3 && k_lo < k_hi; a++) {
+            const uint32_t lo = ctx->content_blk_lo[a], hi = ctx->content_blk_hi[a];
+            qvr__clip_axis(S, a, (int64_t)lo << QVR__BLOCK_Q32_LOG2, lo == 0,
+                           (int64_t)(hi + 1) << QVR__BLOCK_Q32_LOG2, hi + 1 >= ctx->nblk[a], &k_lo, &k_hi);
+        }
+        /* an empty range keeps its place: at the end of the points the tail may still lie in
+         * the box */
+        if (k_lo > n_points) k_lo = n_points;
+        if (k_hi < k_lo) k_hi = k_lo;
+        if (k_hi > n_points) k_hi = n_points;
+        if (preint) {
+            if (k_lo > 0) k_lo--;
+            if (k_hi < n_points) k_hi++;
+        }
+    }
+    /* the shorter last interval: its sample (midpoint) or its end point (pre-integration) */
+    const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
+    P->have_tail = full_end < t_end && k_hi == n_points;
+    if (P->have_tail) {
+        const int64_t len = t_end - full_end, at = preint ? t_end : full_end + len / 2;
+        for (int a = 0; a < 3; a++)
+            P->tail_pos[a] = ((int64_t)ray->p_in[a] << 16) + qvr_mul_shr_i64(at, ray->dir[a], 30);
+        P->tail_ds = qvr__len_from_u64(qvr_muldiv_u64(ctx->uniform_ds_q32, (uint64_t)len, (uint64_t)h), 32);
+        P->have_tail = P->tail_ds.m != 0;
+    }
+    /* the walk frame */
+    P->n = k_hi - k_lo;
+    if (P->n <= 0 && !P->have_tail) return false;
+    s->hit = true;
+    const int64_t first = f2b ? k_lo : k_hi - 1;
+    for (int a = 0; a < 3; a++) {
+        S->base[a] = p0[a] + qvr__mul_count_i64(first, inc_f[a]);
+        S->inc[a] = f2b ? inc_f[a] : -inc_f[a];
+    }
+    /* the interior run [i0, i1): all three axes in [0, last + 1); positions move monotonically,
+     * so when the first and last samples are inside, all are */
+    P->i0 = 0;
+    P->i1 = P->n > 0 ? P->n : 0;
+    bool inside = P->n > 0;
+    for (int a = 0; a < 3 && inside; a++) {
+        const int64_t top = (int64_t)(w->last[a] + 1) << 32;
+        const int64_t pa = S->base[a], pb = S->base[a] + qvr__mul_count_i64(P->n - 1, S->inc[a]);
+        inside = pa >= 0 && pa < top && pb >= 0 && pb < top;
+    }
+    if (!inside)
+        for (int a = 0; a < 3 && P->i0 < P->i1; a++)
+            qvr__clip_axis(S, a, 0, false, (int64_t)(w->last[a] + 1) << 32, false, &P->i0, &P->i1);
     return true;
 }
 
-/* The range [*first, *end) of sample indices in 0..K that lie in the content box (the box of
- * non-transparent blocks): estimated from the plane distances, then corrected with the samples'
- * own position arithmetic. The box is convex, so along a ray its samples are one run, and the
- * samples outside it lie in transparent blocks: skipping them changes nothing. Per ray. */
-static QVR__NOINLINE void qvr__content_range(const qvr_context *ctx, const int64_t pos[3],
-                                             const int64_t inc[3], int64_t K, const int32_t last[3],
-                                             int64_t *first, int64_t *end)
+/* Position of walk index j. */
+static inline void qvr__pos_at(const qvr__samples *S, int64_t j, int64_t pos[3])
 {
-    int64_t k0 = 0, k1 = K;
-    for (int a = 0; a < 3; a++) {
-        int64_t lo = (int64_t)ctx->content_blk_lo[a] << (32 + QVR_BLOCK_LOG2);
-        int64_t hi = (int64_t)(ctx->content_blk_hi[a] + 1) << (32 + QVR_BLOCK_LOG2);
-        if (inc[a] > 0) {
-            if (pos[a] < lo) { int64_t e = (lo - pos[a]) / inc[a]; if (e > k0) k0 = e; }
-            int64_t x = hi > pos[a] ? (hi - pos[a]) / inc[a] + 1 : 0;
-            if (x < k1) k1 = x;
-        } else if (inc[a] < 0) {
-            if (pos[a] >= hi) { int64_t e = (pos[a] - hi) / -inc[a]; if (e > k0) k0 = e; }
-            int64_t x = pos[a] >= lo ? (pos[a] - lo) / -inc[a] + 1 : 0;
-            if (x < k1) k1 = x;
-        }
-    }
-    if (k0 > K) k0 = K;
-    if (k1 < k0) k1 = k0;
-    /* exact edges: the first sample in the box, the first one after it that is not */
-    while (k0 > 0 && qvr__sample_in_box(ctx, pos, inc, k0 - 1, last)) k0--;
-    while (k0 < K && !qvr__sample_in_box(ctx, pos, inc, k0, last)) k0++;
-    if (k1 < k0) k1 = k0;
-    while (k1 > k0 && !qvr__sample_in_box(ctx, pos, inc, k1 - 1, last)) k1--;
-    while (k1 < K && qvr__sample_in_box(ctx, pos, inc, k1, last)) k1++;
-    *first = k0;
-    *end = k1;
+    for (int a = 0; a < 3; a++) pos[a] = S->base[a] + qvr__mul_count_i64(j, S->inc[a]);
 }
 
-/* Number of whole steps h in t_end: one 64-bit division per ray, kept out of the sample loop. */
-static int64_t QVR__NOINLINE qvr__full_steps(int64_t t_end, int64_t h)
+/* A run of count interior samples from pos, front to back, emission-absorption (also Sabella,
+ * whose table colours are 0): the same arithmetic as qvr__sample_full and qvr__composite,
+ * written with the accumulation and the positions in scalar locals so that the loop keeps them
+ * in registers. Leaves pos at the next sample; returns the samples taken (fewer than count when
+ * the ray stops early). */
+QVR__INLINE int64_t qvr__run_f2b(const qvr_context *ctx, qvr__acc *s, const void *vox, size_t sy,
+                                 size_t sz, int64_t pos[3], const int64_t inc[3], int64_t count, bool u8)
 {
-    return t_end / h;
+    int64_t px = pos[0], py = pos[1], pz = pos[2];
+    const int64_t ix = inc[0], iy = inc[1], iz = inc[2];
+    const uint32_t *const astep = ctx->tf_alpha_step;
+    const uint16_t *const col = ctx->tf_color;
+    const uint32_t vshift = ctx->value_shift, t_stop = s->t_stop;
+    uint32_t T = s->T, C0 = s->c[0], C1 = s->c[1], C2 = s->c[2];
+    int64_t k = 0;
+    while (k < count) {
+        const size_t idx = (size_t)(px >> 32) + sy * (size_t)(py >> 32) + sz * (size_t)(pz >> 32);
+        const int32_t f = qvr__trilinear_at(vox, idx, sy, sz, qvr__frac_of(px), qvr__frac_of(py),
+                                            qvr__frac_of(pz), u8);
+        px += ix;
+        py += iy;
+        pz += iz;
+        k++;
+        const uint32_t u = u8 ? (uint32_t)f : (uint32_t)f >> vshift;
+        const uint32_t i = u >> QVR__FRAC_BITS;
+        const int32_t r = (int32_t)(u & QVR__FRAC_MASK);
+        const uint32_t a0 = astep[i], a1 = astep[i + 1];
+        if ((a0 | a1) == 0) continue;
+        const uint32_t w = qvr__mul_uq31(T, qvr__lerp_u32(a0, a1, (uint32_t)r));
+        const uint16_t *ct = col + 3 * i;
+        const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
+        T -= w;
+        C0 += qvr__mul_uq31_uq15(w, (uint32_t)(c0 + (((ct[3] - c0) * r) >> QVR__FRAC_BITS)));
+        C1 += qvr__mul_uq31_uq15(w, (uint32_t)(c1 + (((ct[4] - c1) * r) >> QVR__FRAC_BITS)));
+        C2 += qvr__mul_uq31_uq15(w, (uint32_t)(c2 + (((ct[5] - c2) * r) >> QVR__FRAC_BITS)));
+        if (T < t_stop) {
+            s->stopped = true;
+            break;
+        }
+    }
+    s->T = T;
+    s->c[0] = C0;
+    s->c[1] = C1;
+    s->c[2] = C2;
+    pos[0] = px;
+    pos[1] = py;
+    pos[2] = pz;
+    return k;
 }
 
 /*
- * The uniform scheme: samples at the midpoints t_k = (k + 1/2) h of the intervals
- * [k h, (k+1) h] from the entry point, pos_k = p_in + t_k dir, stepped by exact 64-bit
- * additions (so after k steps pos is exactly base + k * inc, whichever samples a leap skipped).
- * The last, shorter interval [K h, t_len] is sampled at its midpoint with its own length.
- * Back to front walks the very same samples in the opposite order (the short one first), so the
- * two orders differ only by the rounding of their compositing.
+ * The interior run of a ray, block by block: the loop the work of a frame is spent in,
+ * specialised by inlining for the voxel type, the order, MIP and pre-integration. Per sample:
+ * the trilinear fetch, the table lookup and the composite; per block face: the next block's
+ * flag; per transparent block (or cube of them): one leap.
  */
-QVR__INLINE void qvr__walk_uniform_body(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3],
-                                        bool u8, bool fast)
+QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr__samples *S, int64_t j,
+                                    int64_t i1, bool u8, bool f2b, bool mip, bool preint)
 {
-    const qvr_context *ctx = s->ctx;
-    const int64_t h = s->ray->h_q32, t_end = (int64_t)s->ray->t_len << 16;
-    const int32_t last[3] = {(int32_t)s->n[0] - 2, (int32_t)s->n[1] - 2, (int32_t)s->n[2] - 2};
-    if (last[0] < 0 || last[1] < 0 || last[2] < 0 || t_end <= 0) return;
-    const int64_t K = qvr__full_steps(t_end, h);
-    const bool leap = ctx->cfg.leap, backwards = !s->f2b;
-    int64_t inc[3], pos[3];
-    for (int a = 0; a < 3; a++) {
-        inc[a] = qvr_mul_shr_i64(h, dir[a], 30);
-        pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(h / 2, dir[a], 30);
-    }
-    int64_t k_lo = 0, k_hi = K;
-    if (leap && ctx->cfg.method != QVR_METHOD_MIP) {
-        /* emission-absorption and Sabella: only the samples inside the content box count */
-        if (!ctx->content_any) return;
-        qvr__content_range(ctx, pos, inc, K, last, &k_lo, &k_hi);
-    }
-    uint64_t samples = 0, cells = 0, leapt = 0;
-    /* the shorter last interval, if any */
-    const int64_t full_end = qvr_mul_shr_i64(K, h, 0);
-    bool have_tail = full_end < t_end;
-    int64_t tail_pos[3];
-    int32_t tail_cell[3];
-    qvr__len tail_ds = {0, 0};
-    size_t tail_index = 0;
-    if (have_tail) {
-        int64_t len = t_end - full_end, mid = full_end + len / 2;
-        for (int a = 0; a < 3; a++) {
-            tail_pos[a] = ((int64_t)p_in[a] << 16) + qvr_mul_shr_i64(mid, dir[a], 30);
-            tail_cell[a] = qvr__cell_of(tail_pos[a], last[a]);
-        }
-        tail_ds = qvr__len_from_u64(qvr_muldiv_u64(s->ds_q32, (uint64_t)len, (uint64_t)h), 32);
-        tail_index = (size_t)tail_cell[0] + s->sy * (size_t)tail_cell[1] + s->sz * (size_t)tail_cell[2];
-        have_tail = tail_ds.m != 0;
-    }
-    if (backwards && have_tail) {
-        samples++;
-        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, false, tail_ds, u8);
-    }
-    /* the full samples k_lo..k_hi-1, forwards or backwards */
-    int64_t step[3];
-    int64_t first = backwards ? k_hi - 1 : k_lo;
-    for (int a = 0; a < 3; a++) {
-        step[a] = backwards ? -inc[a] : inc[a];
-        pos[a] += qvr__mul_count_i64(first, inc[a]);
-    }
-    int64_t left = k_hi - k_lo;
-    int32_t blk[3] = {-1, -1, -1};
-    size_t prev_cell = (size_t)-1;
-    /* The fast path (front to back, emission-absorption or Sabella) keeps the accumulation in
-     * locals; it computes exactly what qvr__uniform_sample and qvr__composite do. */
-    uint32_t T = s->T, C0 = s->c[0], C1 = s->c[1], C2 = s->c[2];
-    const uint32_t *astep = ctx->tf_alpha_step;
-    const uint16_t *col = ctx->tf_color;
+    const qvr_context *ctx = w->ctx;
+    const bool leap = ctx->cfg.leap;
     const void *vox = ctx->vol.voxels;
-    const size_t sy = s->sy, sz = s->sz;
-    const uint32_t vshift = ctx->value_shift, t_stop = s->t_stop;
-    while (left > 0 && !s->stopped) {
-        int32_t c[3] = {qvr__cell_of(pos[0], last[0]), qvr__cell_of(pos[1], last[1]),
-                        qvr__cell_of(pos[2], last[2])};
-        if (leap && ((c[0] >> QVR_BLOCK_LOG2) != blk[0] || (c[1] >> QVR_BLOCK_LOG2) != blk[1] ||
-                     (c[2] >> QVR_BLOCK_LOG2) != blk[2])) {
-            blk[0] = c[0] >> QVR_BLOCK_LOG2;
-            blk[1] = c[1] >> QVR_BLOCK_LOG2;
-            blk[2] = c[2] >> QVR_BLOCK_LOG2;
-            if (qvr__block_skippable(s, c)) {
-                int64_t n = qvr__samples_in_block(pos, step, left, last, blk);
-                left -= n;
-                for (int a = 0; a < 3; a++) pos[a] += qvr__mul_count_i64(n, step[a]);
-                leapt++;
+    const size_t sy = w->sy, sz = w->sz;
+    uint64_t samples = 0, leapt = 0;
+    int64_t pos[3];
+    qvr__pos_at(S, j, pos);
+    qvr__blockwalk B;
+    qvr__blockwalk_init(ctx, S, pos, &B);
+    qvr__acc s = *sp;            /* in locals while the run goes on */
+    while (j < i1 && !s.stopped) {
+        int64_t kn = B.k_next[0];
+        if (B.k_next[1] < kn) kn = B.k_next[1];
+        if (B.k_next[2] < kn) kn = B.k_next[2];
+        if (kn > i1) kn = i1;
+        const uint32_t skip = leap ? qvr__block_skip(ctx, &s, B.blin, mip) : 0;
+        if (skip) {
+            leapt++;
+            int64_t k_exit = kn;
+            if (skip > 1) {
+                k_exit = qvr__cube_exit(S, &B, skip - 1);
+                if (k_exit > i1) k_exit = i1;
+            }
+            if (preint) {
+                /* the segments into and out of a transparent stretch may add light: keep its
+                 * first point, and its last one as the start of the next segment */
+                samples++;
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), u8, f2b, mip, preint);
+                if (k_exit - 1 > j) {
+                    int64_t q[3];
+                    qvr__pos_at(S, k_exit - 1, q);
+                    samples++;
+                    s.f_prev = qvr__value_interior(vox, sy, sz, q, u8);
+                }
+            }
+            if (k_exit >= i1) break;
+            if (k_exit != kn) {
+                j = k_exit;
+                qvr__pos_at(S, j, pos);
+                qvr__blockwalk_init(ctx, S, pos, &B);
                 continue;
             }
-        }
-        size_t cell = (size_t)c[0] + sy * (size_t)c[1] + sz * (size_t)c[2];
-        if (cell != prev_cell) { cells++; prev_cell = cell; }
-        samples++;
-        if (fast) {
-            int32_t f = qvr__trilinear_at(vox, cell, sy, sz, qvr__frac11(pos[0], c[0]),
-                                          qvr__frac11(pos[1], c[1]), qvr__frac11(pos[2], c[2]), u8);
-            uint32_t u = (uint32_t)f >> vshift, i = u >> 11, r = u & 2047u;
-            uint32_t a0 = astep[i], a1 = astep[i + 1];
-            if (a0 | a1) {
-                uint32_t alpha = qvr__lerp_u32(a0, a1, r);
-                uint32_t w = qvr__mul_uq31(T, alpha);
-                const uint16_t *ct = col + 3 * i;
-                T -= w;
-                C0 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[0] + ((((int32_t)ct[3] - (int32_t)ct[0]) * (int32_t)r) >> 11)));
-                C1 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[1] + ((((int32_t)ct[4] - (int32_t)ct[1]) * (int32_t)r) >> 11)));
-                C2 += qvr__mul_uq31_uq15(w, (uint32_t)((int32_t)ct[2] + ((((int32_t)ct[5] - (int32_t)ct[2]) * (int32_t)r) >> 11)));
-                if (T < t_stop) s->stopped = true;
-            }
+            for (int a = 0; a < 3; a++) pos[a] += qvr__mul_count_i64(kn - j, S->inc[a]);
+            j = kn;
+        } else if (f2b && !mip && !preint) {
+            const int64_t done = qvr__run_f2b(ctx, &s, vox, sy, sz, pos, S->inc, kn - j, u8);
+            samples += (uint64_t)done;
+            j += done;
+            if (s.stopped || j >= i1) break;
         } else {
-            qvr__uniform_sample(s, c, cell, pos, true, s->ds, u8);
+            const int64_t i0 = j;
+            for (; j < kn; j++) {
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), u8, f2b, mip, preint);
+                pos[0] += S->inc[0];
+                pos[1] += S->inc[1];
+                pos[2] += S->inc[2];
+                if (!mip && f2b && s.stopped) { j++; break; }
+            }
+            samples += (uint64_t)(j - i0);
+            if (s.stopped || j >= i1) break;
         }
-        left--;
-        pos[0] += step[0];
-        pos[1] += step[1];
-        pos[2] += step[2];
+        qvr__blockwalk_cross(S, &B, j);
     }
-    if (fast) {
-        s->T = T;
-        s->c[0] = C0;
-        s->c[1] = C1;
-        s->c[2] = C2;
-    }
-    if (!backwards && have_tail && !s->stopped) {
-        samples++;
-        qvr__uniform_sample(s, tail_cell, tail_index, tail_pos, false, tail_ds, u8);
-    }
-    s->st->samples += samples;
-    s->st->cells_visited += cells;
-    s->st->blocks_leapt += leapt;
-    if (s->stopped) s->st->rays_terminated_early++;
+    *sp = s;
+    w->st->samples += samples;
+    w->st->blocks_leapt += leapt;
 }
 
-/* The cell scheme: the DDA walk, leaping transparent blocks, one pre-integrated segment per
- * cell. */
-static void qvr__walk_cells(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
+#define QVR__INTERIOR(NAME, U8, F2B, MIP, PREINT)                                             \
+    static QVR__NOINLINE void NAME(const qvr__walk *w, qvr__acc *s, const qvr__samples *S,    \
+                                   int64_t j, int64_t i1)                                    \
+    {                                                                                        \
+        qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT);                            \
+    }
+QVR__INTERIOR(qvr__interior_u8_f2b, true, true, false, false)
+#if QVR_ENABLE_B2F
+QVR__INTERIOR(qvr__interior_u8_b2f, true, false, false, false)
+#endif
+#if QVR_ENABLE_MIP
+QVR__INTERIOR(qvr__interior_u8_mip, true, true, true, false)
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+QVR__INTERIOR(qvr__interior_u8_preint_f2b, true, true, false, true)
+#if QVR_ENABLE_B2F
+QVR__INTERIOR(qvr__interior_u8_preint_b2f, true, false, false, true)
+#endif
+#endif
+#if QVR_ENABLE_U16
+QVR__INTERIOR(qvr__interior_u16_f2b, false, true, false, false)
+#if QVR_ENABLE_B2F
+QVR__INTERIOR(qvr__interior_u16_b2f, false, false, false, false)
+#endif
+#if QVR_ENABLE_MIP
+QVR__INTERIOR(qvr__interior_u16_mip, false, true, true, false)
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+QVR__INTERIOR(qvr__interior_u16_preint_f2b, false, true, false, true)
+#if QVR_ENABLE_B2F
+QVR__INTERIOR(qvr__interior_u16_preint_b2f, false, false, false, true)
+#endif
+#endif
+#endif
+#undef QVR__INTERIOR
+
+typedef void (*qvr__interior_fn)(const qvr__walk *, qvr__acc *, const qvr__samples *, int64_t, int64_t);
+
+/* The specialised interior loop for this walk. */
+static qvr__interior_fn qvr__interior_for(const qvr__walk *w)
 {
+#if QVR_ENABLE_U16
+    if (!w->u8) {
+#if QVR_ENABLE_MIP
+        if (w->mip) return qvr__interior_u16_mip;
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+        if (w->preint) {
+#if QVR_ENABLE_B2F
+            if (!w->f2b) return qvr__interior_u16_preint_b2f;
+#endif
+            return qvr__interior_u16_preint_f2b;
+        }
+#endif
+#if QVR_ENABLE_B2F
+        if (!w->f2b) return qvr__interior_u16_b2f;
+#endif
+        return qvr__interior_u16_f2b;
+    }
+#endif
+#if QVR_ENABLE_MIP
+    if (w->mip) return qvr__interior_u8_mip;
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+    if (w->preint) {
+#if QVR_ENABLE_B2F
+        if (!w->f2b) return qvr__interior_u8_preint_b2f;
+#endif
+        return qvr__interior_u8_preint_f2b;
+    }
+#endif
+#if QVR_ENABLE_B2F
+    if (!w->f2b) return qvr__interior_u8_b2f;
+#endif
+    return qvr__interior_u8_f2b;
+}
+
+/* The uniform walk of one ray: the plan, the clamped points at both ends, the interior run. */
+static void qvr__walk_uniform(const qvr__walk *w, qvr__acc *s, const qvr_ray *ray)
+{
+    qvr__plan P;
+    if (!qvr__plan_ray(w, s, ray, &P)) return;
+    uint64_t edge = 0;
+    if (!w->f2b && P.have_tail) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, true); }
+    int64_t pos[3], j = 0;
+    for (; j < P.i0 && !s->stopped; j++, edge++) {
+        qvr__pos_at(&P.S, j, pos);
+        qvr__point_clamped(w, s, pos);
+    }
+    if (P.i0 < P.i1 && !s->stopped) qvr__interior_for(w)(w, s, &P.S, P.i0, P.i1);
+    for (j = P.i1 > P.i0 ? P.i1 : P.i0; j < P.n && !s->stopped; j++, edge++) {
+        qvr__pos_at(&P.S, j, pos);
+        qvr__point_clamped(w, s, pos);
+    }
+    if (w->f2b && P.have_tail && !s->stopped) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, false); }
+    w->st->samples += edge;
+}
+
+/* ---- the cell scheme: the DDA's own stepping, leaping transparent blocks, one pre-integrated
+ * segment per cell ---- */
 #if QVR_ENABLE_CELL
-    const qvr_ray *ray = s->ray;
-    const bool leap = s->ctx->cfg.leap;
+static inline int32_t qvr__trilinear_cell(const qvr__walk *w, const int32_t cell[3], const int32_t pos[3])
+{
+    const size_t i = (size_t)cell[0] + w->sy * (size_t)cell[1] + w->sz * (size_t)cell[2];
+    const int32_t fx = qvr__frac11_q16(pos[0], cell[0]), fy = qvr__frac11_q16(pos[1], cell[1]),
+                  fz = qvr__frac11_q16(pos[2], cell[2]);
+#if QVR_ENABLE_U16
+    if (w->ctx->vol.type != QVR_VOXEL_U8)
+        return qvr__trilinear_at(w->ctx->vol.voxels, i, w->sy, w->sz, fx, fy, fz, false);
+#endif
+    return qvr__trilinear_at(w->ctx->vol.voxels, i, w->sy, w->sz, fx, fy, fz, true);
+}
+
+static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[3],
+                            const int32_t dir[3], int32_t t_len, qvr__len k)
+{
+    const qvr_context *ctx = w->ctx;
+    const bool leap = ctx->cfg.leap, mip = ctx->cfg.method == QVR_METHOD_MIP;
     qvr_dda d;
-    qvr_dda_init(&d, p_in, dir, ray->t_len, s->n);
+    qvr_dda_init(&d, p_in, dir, t_len, w->n);
     int32_t blk[3] = {-1, -1, -1};
     qvr__integrals integrals;
     integrals.valid = false;
     uint64_t cells = 0, leapt = 0, segments = 0;
+    qvr_dda_segment seg;
     while (!d.done && !s->stopped) {
         if (leap && ((d.cell[0] >> QVR_BLOCK_LOG2) != blk[0] || (d.cell[1] >> QVR_BLOCK_LOG2) != blk[1] ||
                      (d.cell[2] >> QVR_BLOCK_LOG2) != blk[2])) {
-            blk[0] = d.cell[0] >> QVR_BLOCK_LOG2;
-            blk[1] = d.cell[1] >> QVR_BLOCK_LOG2;
-            blk[2] = d.cell[2] >> QVR_BLOCK_LOG2;
-            if (qvr__block_skippable(s, d.cell)) {
-                qvr__leap(&d);
+            for (int a = 0; a < 3; a++) blk[a] = d.cell[a] >> QVR_BLOCK_LOG2;
+            const size_t b = (size_t)blk[0] + ctx->nblk[0] * ((size_t)blk[1] + ctx->nblk[1] * (size_t)blk[2]);
+            const uint32_t skip = qvr__block_skip(ctx, s, b, mip);
+            if (skip) {
+                qvr_dda_leap(&d, QVR_BLOCK_LOG2, skip);
                 leapt++;
                 continue;
             }
         }
-        int a = 0;
-        if (d.t_next[1] < d.t_next[a]) a = 1;
-        if (d.t_next[2] < d.t_next[a]) a = 2;
-        int64_t t_exit = d.t_next[a];
-        /* The cell where the ray leaves the grid is the last one and ends exactly at t_len,
-         * even when rounding put the plane crossing a hair before it. */
-        int32_t next_cell = d.cell[a] + d.step[a];
-        bool last = t_exit >= d.t_end || next_cell < 0 || next_cell > d.last[a];
-        if (last) t_exit = d.t_end;
         cells++;
-        int32_t t0 = (int32_t)(d.t_cur >> 16), t1 = (int32_t)(t_exit >> 16);
-        if (t1 > t0) {
-            /* Both ends are evaluated inside this cell (fractions clamped to it), so both values
-             * lie within the cell's voxel range: a cell of a transparent block adds exactly
-             * nothing, walked or leapt. */
-            int32_t f0, f1, pos[3];
-            for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t0, dir[b]) >> 30);
-            f0 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
-                                qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
-            for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(t1, dir[b]) >> 30);
-            f1 = qvr__trilinear(s, d.cell, qvr__frac11_q16(pos[0], d.cell[0]),
-                                qvr__frac11_q16(pos[1], d.cell[1]), qvr__frac11_q16(pos[2], d.cell[2]));
-            /* ds = (t1 - t0) * k: a Q16.16 length times the ray's normalised scale */
-            qvr__len ds = qvr__len_from_u64(qvr__umul64((uint32_t)(t1 - t0), ray->k.m), ray->k.e + 16);
-            segments++;
-            qvr__cell_segment(s, f0, f1, ds, &integrals);
+        if (!qvr_dda_next(&d, &seg)) break;
+        /* Both ends are evaluated inside this cell (fractions clamped to it), so both values
+         * lie within the cell's voxel range: a cell of a transparent block adds exactly
+         * nothing, walked or leapt. */
+        int32_t pos[3];
+        for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(seg.t0, dir[b]) >> 30);
+        const int32_t f0 = qvr__trilinear_cell(w, seg.cell, pos);
+        for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(seg.t1, dir[b]) >> 30);
+        const int32_t f1 = qvr__trilinear_cell(w, seg.cell, pos);
+        /* ds = (t1 - t0) * k: a Q16.16 length times the ray's normalised scale */
+        const qvr__len ds = qvr__len_from_u64(qvr__umul64((uint32_t)(seg.t1 - seg.t0), k.m), k.e + 16);
+        segments++;
+        s->hit = true;
+        if (mip) {
+            if (f0 > s->mip) s->mip = f0;
+            if (f1 > s->mip) s->mip = f1;
+        } else {
+            qvr__segment(ctx, s, f0, f1, ds, &integrals, w->f2b);
         }
-        if (last) break;
-        d.t_cur = t_exit;
-        d.cell[a] = next_cell;
-        d.t_next[a] += d.t_delta[a];
     }
-    s->st->samples += segments;
-    s->st->cells_visited += cells;
-    s->st->blocks_leapt += leapt;
-    if (s->stopped) s->st->rays_terminated_early++;
-#else
-    (void)s; (void)p_in; (void)dir;
-#endif
-}
-
-static void qvr__walk_uniform_u8(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    qvr__walk_uniform_body(s, p_in, dir, true, false);
-}
-
-static void qvr__walk_uniform_u8_fast(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    qvr__walk_uniform_body(s, p_in, dir, true, true);
-}
-
-#if QVR_ENABLE_U16
-static void qvr__walk_uniform_u16(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    qvr__walk_uniform_body(s, p_in, dir, false, false);
-}
-
-static void qvr__walk_uniform_u16_fast(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    qvr__walk_uniform_body(s, p_in, dir, false, true);
+    w->st->samples += segments;
+    w->st->cells_visited += cells;
+    w->st->blocks_leapt += leapt;
 }
 #endif
-
-static void qvr__walk_uniform(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    const bool fast = s->f2b && s->ctx->cfg.method != QVR_METHOD_MIP;
-#if QVR_ENABLE_U16
-    if (s->ctx->vol.type != QVR_VOXEL_U8) {
-        if (fast) qvr__walk_uniform_u16_fast(s, p_in, dir);
-        else qvr__walk_uniform_u16(s, p_in, dir);
-        return;
-    }
-#endif
-    if (fast) qvr__walk_uniform_u8_fast(s, p_in, dir);
-    else qvr__walk_uniform_u8(s, p_in, dir);
-}
-
-static void qvr__walk(qvr__acc *s, const int32_t p_in[3], const int32_t dir[3])
-{
-    if (s->ctx->cfg.integration == QVR_INTEGRATE_UNIFORM) qvr__walk_uniform(s, p_in, dir);
-    else qvr__walk_cells(s, p_in, dir);
-}
-
-uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg)
-{
-    return ((uint64_t)(uint32_t)cfg->step << 32) / (uint32_t)cfg->unit_distance;
-}
 
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
 {
+    qvr__walk w;
+    w.ctx = ctx;
+    w.st = st;
+    w.n[0] = ctx->vol.nx;
+    w.n[1] = ctx->vol.ny;
+    w.n[2] = ctx->vol.nz;
+    for (int a = 0; a < 3; a++) w.last[a] = (int32_t)w.n[a] - 2;
+    w.sy = ctx->vol.nx;
+    w.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
+    w.ds.m = ctx->uniform_ds_m;
+    w.ds.e = ctx->uniform_ds_e;
+    w.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
+    w.u8 = ctx->vol.type == QVR_VOXEL_U8;
+    w.mip = ctx->cfg.method == QVR_METHOD_MIP;
+    w.grey = ctx->cfg.method == QVR_METHOD_SABELLA;
+    w.preint = ctx->cfg.integration == QVR_INTEGRATE_PREINT;
+#if QVR_ENABLE_CELL
+    qvr__integrals integrals;
+    integrals.valid = false;
+    w.integrals = &integrals;
+#else
+    w.integrals = NULL;
+#endif
     qvr__acc s;
-    s.ctx = ctx;
-    s.ray = ray;
-    s.st = st;
-    s.n[0] = ctx->vol.nx;
-    s.n[1] = ctx->vol.ny;
-    s.n[2] = ctx->vol.nz;
-    s.sy = ctx->vol.nx;
-    s.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
-    s.ds_q32 = ctx->uniform_ds_q32;
-    s.ds = qvr__len_from_u64(s.ds_q32, 32);
-    s.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
+    s.have_prev = false;
+    s.f_prev = 0;
+    s.seg_ds = w.ds;
     /* stop once T <= 1 - ert, i.e. T < 1 - ert + 2^-31; ert = 1 never stops */
-    s.t_stop = ctx->cfg.ert >= 65536u ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15) + 1u;
+    s.t_stop = ctx->cfg.ert >= 65536u || !w.f2b ? 0u : QVR_UQ31_ONE - (ctx->cfg.ert << 15) + 1u;
     s.T = QVR_UQ31_ONE;
     s.A = 0;
     s.c[0] = s.c[1] = s.c[2] = 0;
     s.mip = -1;
     s.stopped = false;
+    s.hit = false;
     st->rays_cast++;
-    if (s.f2b || ctx->cfg.integration == QVR_INTEGRATE_UNIFORM) {
-        /* the uniform scheme walks its samples backwards itself (qvr__walk_uniform_body) */
-        qvr__walk(&s, ray->p_in, ray->dir);
-        if (!s.f2b) s.T = QVR_UQ31_ONE - s.A;
+    if (ctx->cfg.integration != QVR_INTEGRATE_CELL) {
+        /* the uniform walk goes backwards itself */
+        qvr__walk_uniform(&w, &s, ray);
     } else {
-        int32_t p_out[3], back[3];
-        for (int a = 0; a < 3; a++) {
-            int64_t p = (int64_t)ray->p_in[a] + (qvr__smul64(ray->t_len, ray->dir[a]) >> 30);
-            int64_t hi = ((int64_t)s.n[a] - 1) << 16;
-            p_out[a] = (int32_t)(p < 0 ? 0 : p > hi ? hi : p);
-            back[a] = -ray->dir[a];
+#if QVR_ENABLE_CELL
+        if (w.f2b) {
+            qvr__walk_cells(&w, &s, ray->p_in, ray->dir, ray->t_len, ray->k);
+        } else {
+            int32_t p_out[3], back[3];
+            for (int a = 0; a < 3; a++) {
+                int64_t p = (int64_t)ray->p_in[a] + (qvr__smul64(ray->t_len, ray->dir[a]) >> 30);
+                int64_t hi = ((int64_t)w.n[a] - 1) << 16;
+                p_out[a] = (int32_t)(p < 0 ? 0 : p > hi ? hi : p);
+                back[a] = -ray->dir[a];
+            }
+            qvr__walk_cells(&w, &s, p_out, back, ray->t_len, ray->k);
         }
-        qvr__walk(&s, p_out, back);
-        s.T = QVR_UQ31_ONE - s.A;
+#endif
     }
-    out->flags = s.stopped ? QVR__RAY_EARLY : 0;
+    if (!w.f2b) s.T = QVR_UQ31_ONE - s.A;
+    if (s.stopped) st->rays_terminated_early++;
+    out->flags = (s.stopped ? QVR__RAY_EARLY : 0u) | (s.hit ? QVR__RAY_HIT : 0u);
     if (ctx->cfg.method == QVR_METHOD_MIP) {
-        if (s.mip >= 0) out->flags |= QVR__RAY_HIT;
+        out->flags = s.mip >= 0 ? QVR__RAY_HIT : 0u;
         out->T = QVR_UQ31_ONE;
         out->c[0] = out->c[1] = out->c[2] = 0;
         if (s.mip >= 0) {
-            uint32_t u = (uint32_t)s.mip >> ctx->value_shift, i = u >> 11, r = u & 2047u;
+            uint32_t u = (uint32_t)s.mip >> ctx->value_shift, i = u >> QVR__FRAC_BITS, r = u & QVR__FRAC_MASK;
             const uint16_t *at = ctx->tf_alpha + i;
-            uint32_t a16 = (uint32_t)((int32_t)at[0] + ((((int32_t)at[1] - at[0]) * (int32_t)r) >> 11));
+            uint32_t a16 = (uint32_t)((int32_t)at[0] + ((((int32_t)at[1] - at[0]) * (int32_t)r) >> QVR__FRAC_BITS));
             uint32_t a31 = a16 << 15;                                  /* UQ0.16 -> UQ1.31 */
             out->T = QVR_UQ31_ONE - a31;
             for (int ch = 0; ch < 3; ch++) out->c[ch] = qvr__mul_uq31_uq15(a31, qvr__color_at(ctx, u, ch));
@@ -691,4 +979,9 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     out->c[0] = s.c[0];
     out->c[1] = s.c[1];
     out->c[2] = s.c[2];
+}
+
+uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg)
+{
+    return ((uint64_t)(uint32_t)cfg->step << 32) / (uint32_t)cfg->unit_distance;
 }

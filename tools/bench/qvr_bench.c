@@ -9,7 +9,7 @@
  *   qvr-bench ref SCENE VIEW [--method raycast|mip] -o REF.f32
  *       The double-precision reference image (qvr_ref_render).
  *   qvr-bench run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv
- *                 [--stats STATS.csv] [--settings LIST] [--save-dir DIR]
+ *                 [--stats STATS.csv] [--skipped SKIPPED.csv] [--settings LIST] [--save-dir DIR]
  *       For each setting (default: the full list below): qvr_init + qvr_set_tf once (reported
  *       as prep_ms in the stats file), one warm-up frame, N timed frames (qvr_render with a sink
  *       that copies the strips into an RGBA16 image), median; error against REF; one CSV row
@@ -20,9 +20,22 @@
  * VIEW is --size WxH [--azimuth A] [--elevation E] [--view-height-r H] (orthographic; view
  * height in multiples of the bounding radius R, default 2 = qvr's default).
  *
- * Settings are "method/scheme/step/ert/leap", e.g. "raycast/uniform/0.5/0.998/1"; ert 1 means
- * no early termination. Errors use bench_compare(): all four premultiplied RGBA channels, in
- * 8-bit LSB (x 255), against the reference (no background).
+ * Settings are "method/scheme/step/ert/leap[/key=value...]", e.g. "raycast/uniform/0.5/0.998/1";
+ * --settings takes a comma-separated list of them. method: raycast | mip; scheme: uniform | cell |
+ * preint (QVR_INTEGRATE_PREINT: uniform steps, each segment pre-integrated); ert 1 means no early
+ * termination. Optional fields after the fifth, each "/key=value", in any order:
+ *   refine=T    cfg.refine_tol = T (8-bit LSB, decimal, > 0): adaptive image-space refinement
+ *   levels=L    cfg.refine_levels = L (1..6; default 3; only with refine)
+ *   threads=N   N pthreads (1..64) on one context, each with its own qvr_worker_mem_required()
+ *               memory, taking row chunks (a multiple of qvr_row_granule() rows) from a shared
+ *               counter until the frame is done; the frame's wall-clock time is measured
+ * e.g. "raycast/uniform/2/0.998/1/refine=4/levels=3", "raycast/uniform/1/0.998/1/threads=2".
+ * The CSV setting column is "step=S;ert=T;leap=L" (cell: "ert=T;leap=L") followed by
+ * ";refine=T;levels=L" with refinement and ";threads=N" with N > 1. A setting the core refuses
+ * (e.g. QVR_ERR_PARAM from qvr_init for a scheme not landed yet) is reported on stderr and in the
+ * --skipped file (scene,width,height,renderer,setting,status) and skipped; the run goes on.
+ * Errors use bench_compare(): all four premultiplied RGBA channels, in 8-bit LSB (x 255),
+ * against the reference (no background).
  */
 #include "bench_common.h"
 #include "demo_volumes.h"
@@ -33,6 +46,8 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,13 +57,28 @@ static const char *const default_settings[] = {
     "raycast/uniform/0.25/0.998/1", "raycast/uniform/0.5/0.998/1", "raycast/uniform/1/0.998/1",
     "raycast/uniform/2/0.998/1",    "raycast/uniform/1/1/1",       "raycast/uniform/1/0.998/0",
     "raycast/cell/1/0.998/1",       "raycast/cell/1/1/1",          "raycast/cell/1/0.998/0",
+    /* pre-integrated uniform segments */
+    "raycast/preint/0.5/0.998/1", "raycast/preint/1/0.998/1", "raycast/preint/2/0.998/1",
+    /* adaptive image-space refinement (levels 3 = squares of 8x8 pixels) */
+    "raycast/uniform/1/0.998/1/refine=1", "raycast/uniform/1/0.998/1/refine=2",
+    "raycast/uniform/1/0.998/1/refine=4", "raycast/uniform/1/0.998/1/refine=8",
+    "raycast/uniform/2/0.998/1/refine=1", "raycast/uniform/2/0.998/1/refine=2",
+    "raycast/uniform/2/0.998/1/refine=4", "raycast/uniform/2/0.998/1/refine=8",
+    /* coarse and cheap: for VolPack's error level */
+    "raycast/uniform/4/0.998/1", "raycast/uniform/4/0.998/1/refine=8",
+    "raycast/uniform/4/0.998/1/refine=16", "raycast/uniform/4/0.998/1/refine=8/levels=4",
+    "raycast/uniform/4/0.998/1/refine=16/levels=4", "raycast/uniform/2/0.998/1/refine=16/levels=4",
+    "raycast/preint/4/0.998/1/refine=8",
+    /* the default setting on two threads (not part of the one-thread comparison) */
+    "raycast/uniform/1/0.998/1/threads=2",
 };
 
 static int usage(const char *msg)
 {
     fprintf(stderr, "qvr-bench: %s\n", msg);
     fprintf(stderr, "usage: qvr-bench prep DIR | ref SCENE VIEW [--method raycast|mip] -o REF.f32 |\n"
-                    "       run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv [--stats F] [--settings A,B] |\n"
+                    "       run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv [--stats F] [--skipped F]\n"
+                    "           [--settings A,B] (a setting: method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]) |\n"
                     "       score --ref REF.f32 --img IMG.f32 --size WxH [--shift DX,DY]\n"
                     "VIEW: --size WxH [--azimuth A] [--elevation E] [--view-height-r H]\n");
     return 2;
@@ -244,18 +274,40 @@ static int cmd_ref(const char *scene_path, const view_opts *vo, const char *meth
 typedef struct {
     qvr_method method;
     qvr_integration scheme;
-    double step, ert;
-    int leap;
-    char renderer[48], tag[64];
+    double step, ert, refine;
+    int leap, levels, threads;
+    char renderer[48], tag[128];
 } setting;
+
+/* One optional "key=value" field; 0 or -1. */
+static int parse_field(const char *f, setting *st)
+{
+    char *end = NULL;
+    if (!strncmp(f, "refine=", 7)) {
+        st->refine = strtod(f + 7, &end);
+        return end && !*end && end != f + 7 && st->refine > 0 && st->refine <= 255 ? 0 : -1;
+    }
+    if (!strncmp(f, "levels=", 7)) {
+        long v = strtol(f + 7, &end, 10);
+        st->levels = (int)v;
+        return end && !*end && end != f + 7 && v >= 1 && v <= 6 ? 0 : -1;
+    }
+    if (!strncmp(f, "threads=", 8)) {
+        long v = strtol(f + 8, &end, 10);
+        st->threads = (int)v;
+        return end && !*end && end != f + 8 && v >= 1 && v <= 64 ? 0 : -1;
+    }
+    return -1;
+}
 
 static int parse_setting(const char *text, setting *st)
 {
     char m[16], sc[16];
     double step, ert;
-    int leap;
-    char extra;
-    if (sscanf(text, "%15[a-z]/%15[a-z]/%lf/%lf/%d%c", m, sc, &step, &ert, &leap, &extra) != 5)
+    int leap, used = 0;
+    memset(st, 0, sizeof *st);
+    st->levels = 3, st->threads = 1;
+    if (sscanf(text, "%15[a-z]/%15[a-z]/%lf/%lf/%d%n", m, sc, &step, &ert, &leap, &used) != 5)
         return -1;
     if (!strcmp(m, "raycast"))
         st->method = QVR_METHOD_EMISSION_ABSORPTION;
@@ -267,16 +319,42 @@ static int parse_setting(const char *text, setting *st)
         st->scheme = QVR_INTEGRATE_UNIFORM;
     else if (!strcmp(sc, "cell"))
         st->scheme = QVR_INTEGRATE_CELL;
+    else if (!strcmp(sc, "preint"))
+        st->scheme = QVR_INTEGRATE_PREINT;
     else
         return -1;
     if (!(step >= 1.0 / 1024 && step <= 4) || !(ert > 0 && ert <= 1) || (leap != 0 && leap != 1))
         return -1;
     st->step = step, st->ert = ert, st->leap = leap;
+    int have_levels = 0;
+    for (const char *p = text + used; *p;) { /* "/key=value" fields */
+        if (*p != '/')
+            return -1;
+        p++;
+        const char *e = strchr(p, '/');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        char f[48];
+        if (n == 0 || n >= sizeof f)
+            return -1;
+        memcpy(f, p, n);
+        f[n] = 0;
+        if (parse_field(f, st) != 0)
+            return -1;
+        have_levels |= !strncmp(f, "levels=", 7);
+        p += n;
+    }
+    if (have_levels && st->refine == 0)
+        return -1; /* levels without refine means nothing */
     snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
-    if (st->scheme == QVR_INTEGRATE_UNIFORM)
-        snprintf(st->tag, sizeof st->tag, "step=%g;ert=%g;leap=%d", step, ert, leap);
+    size_t len;
+    if (st->scheme != QVR_INTEGRATE_CELL)
+        len = (size_t)snprintf(st->tag, sizeof st->tag, "step=%g;ert=%g;leap=%d", step, ert, leap);
     else
-        snprintf(st->tag, sizeof st->tag, "ert=%g;leap=%d", ert, leap);
+        len = (size_t)snprintf(st->tag, sizeof st->tag, "ert=%g;leap=%d", ert, leap);
+    if (st->refine > 0)
+        len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";refine=%g;levels=%d", st->refine, st->levels);
+    if (st->threads > 1)
+        snprintf(st->tag + len, sizeof st->tag - len, ";threads=%d", st->threads);
     return 0;
 }
 
@@ -297,8 +375,89 @@ static bool copy_rows(void *user, uint32_t y0, uint32_t rows, const void *pixels
     return true;
 }
 
+/* Several threads on one frame: each takes the next chunk of rows (a multiple of
+ * qvr_row_granule(), so refinement squares are not cast twice) from a shared counter and renders
+ * it with qvr_render_rows() into its own worker memory; the sink writes disjoint image rows. */
+typedef struct {
+    const qvr_context *ctx;
+    const qvr_camera *cam;
+    sink_state *ss;
+    uint32_t height, chunk;
+    atomic_uint next_row;
+    atomic_int status; /* first failure, QVR_OK if none */
+} frame_job;
+
+typedef struct {
+    frame_job *job;
+    void *mem;
+    size_t mem_size;
+    qvr_stats stats;
+    pthread_t tid;
+} worker;
+
+static void *worker_main(void *arg)
+{
+    worker *w = arg;
+    frame_job *j = w->job;
+    memset(&w->stats, 0, sizeof w->stats);
+    for (;;) {
+        uint32_t r0 = atomic_fetch_add(&j->next_row, j->chunk);
+        if (r0 >= j->height || atomic_load(&j->status) != QVR_OK)
+            break;
+        uint32_t r1 = r0 + j->chunk < j->height ? r0 + j->chunk : j->height;
+        qvr_stats part;
+        qvr_status q = qvr_render_rows(j->ctx, j->cam, r0, r1, w->mem, w->mem_size, copy_rows, j->ss, &part);
+        if (q != QVR_OK) {
+            int ok = QVR_OK;
+            atomic_compare_exchange_strong(&j->status, &ok, (int)q);
+            break;
+        }
+        w->stats.rays_cast += part.rays_cast;
+        w->stats.pixels_skipped += part.pixels_skipped;
+        w->stats.samples += part.samples;
+        w->stats.cells_visited += part.cells_visited;
+        w->stats.blocks_leapt += part.blocks_leapt;
+        w->stats.rays_terminated_early += part.rays_terminated_early;
+        w->stats.pixels_interpolated += part.pixels_interpolated;
+    }
+    return NULL;
+}
+
+/* One frame on n workers: workers 1..n-1 are new threads, worker 0 is the calling thread. */
+static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam, sink_state *ss, worker *ws, int n,
+                                  uint32_t chunk, qvr_stats *stats)
+{
+    frame_job job;
+    job.ctx = ctx, job.cam = cam, job.ss = ss, job.height = ss->height, job.chunk = chunk;
+    atomic_init(&job.next_row, 0);
+    atomic_init(&job.status, QVR_OK);
+    int started = 1;
+    for (int i = 0; i < n; i++)
+        ws[i].job = &job;
+    for (int i = 1; i < n; i++, started++)
+        if (pthread_create(&ws[i].tid, NULL, worker_main, &ws[i]) != 0)
+            break; /* the threads that started (and worker 0) still finish the frame */
+    worker_main(&ws[0]);
+    for (int i = 1; i < started; i++)
+        pthread_join(ws[i].tid, NULL);
+    memset(stats, 0, sizeof *stats);
+    for (int i = 0; i < started; i++) {
+        stats->rays_cast += ws[i].stats.rays_cast;
+        stats->pixels_skipped += ws[i].stats.pixels_skipped;
+        stats->samples += ws[i].stats.samples;
+        stats->cells_visited += ws[i].stats.cells_visited;
+        stats->blocks_leapt += ws[i].stats.blocks_leapt;
+        stats->rays_terminated_early += ws[i].stats.rays_terminated_early;
+        stats->pixels_interpolated += ws[i].stats.pixels_interpolated;
+    }
+    if (started < n && atomic_load(&job.status) == QVR_OK)
+        fprintf(stderr, "qvr-bench: only %d of %d threads started\n", started, n);
+    return (qvr_status)atomic_load(&job.status);
+}
+
+/* Returns 0 (measured), 1 (the core refused the setting: reported and skipped) or -1 (failure). */
 static int run_setting(const qvr_scene *base, const setting *st, int reps, const float *ref, const char *name,
-                       FILE *csv, FILE *stats, const char *save_dir)
+                       FILE *csv, FILE *stats, FILE *skipped, const char *save_dir)
 {
     qvr_scene s = *base; /* shares the voxels; only cfg changes */
     s.cfg.method = st->method;
@@ -307,23 +466,44 @@ static int run_setting(const qvr_scene *base, const setting *st, int reps, const
         return -1;
     s.cfg.ert = st->ert >= 1 ? 65536u : (uint32_t)floor(st->ert * 65536.0 + 0.5);
     s.cfg.leap = st->leap != 0;
+    s.cfg.refine_tol = st->refine > 0 ? (qvr_q16)floor(st->refine * 65536.0 + 0.5) : 0;
+    s.cfg.refine_levels = (uint32_t)st->levels;
     const unsigned w = s.cfg.width, h = s.cfg.height;
+    const int nthreads = st->threads;
     size_t mem_size = qvr_mem_required(&s.vol, &s.cfg);
+    size_t wmem_size = nthreads > 1 ? qvr_worker_mem_required(&s.cfg) : 1;
     qvr_context *ctx = malloc(qvr_context_size());
     void *mem = malloc(mem_size ? mem_size : 1);
     uint16_t *img = malloc((size_t)w * h * 4 * sizeof *img);
     float *f = malloc((size_t)w * h * 4 * sizeof *f);
     double *times = malloc((size_t)BENCH_MAX_REPS * sizeof *times);
+    worker *ws = calloc((size_t)nthreads, sizeof *ws);
     int rc = -1;
-    if (!mem_size || !ctx || !mem || !img || !f || !times) {
-        fprintf(stderr, "qvr-bench: %s %s: cannot size or allocate working memory\n", name, st->tag);
+    qvr_status q = QVR_OK;
+    if (!mem_size || !wmem_size) {
+        q = QVR_ERR_PARAM; /* the core's sizing refuses this configuration */
+        goto refused;
+    }
+    if (!ctx || !mem || !img || !f || !times || !ws) {
+        fprintf(stderr, "qvr-bench: %s %s: cannot allocate working memory\n", name, st->tag);
         goto done;
     }
+    for (int i = 0; nthreads > 1 && i < nthreads; i++) {
+        ws[i].mem_size = wmem_size;
+        if (!(ws[i].mem = malloc(wmem_size))) {
+            fprintf(stderr, "qvr-bench: %s %s: cannot allocate worker memory\n", name, st->tag);
+            goto done;
+        }
+    }
     double t0 = bench_now();
-    qvr_status q = qvr_init(ctx, mem, mem_size, &s.vol, &s.cfg);
+    q = qvr_init(ctx, mem, mem_size, &s.vol, &s.cfg);
     if (q == QVR_OK)
         q = qvr_set_tf(ctx, s.tf, s.tf_n);
     double prep_ms = (bench_now() - t0) * 1e3;
+    /* Row chunks for the threads: a multiple of the granule, about 8 chunks per thread. */
+    uint32_t g = qvr_row_granule(&s.cfg), chunk = g ? g : 1;
+    while (chunk * 8u * (uint32_t)nthreads < h && chunk < 64)
+        chunk += g ? g : 1;
     sink_state ss = {img, (size_t)w * 8, h};
     qvr_stats qs;
     memset(&qs, 0, sizeof qs);
@@ -331,13 +511,28 @@ static int run_setting(const qvr_scene *base, const setting *st, int reps, const
     double spent = 0;
     for (int r = -1; q == QVR_OK && r < BENCH_MAX_REPS && (r < reps || spent < BENCH_MIN_SECONDS); r++) {
         double t1 = bench_now(); /* r = -1: the warm-up frame */
-        q = qvr_render(ctx, &s.cam, copy_rows, &ss, &qs);
+        if (nthreads > 1)
+            q = render_threaded(ctx, &s.cam, &ss, ws, nthreads, chunk, &qs);
+        else
+            q = qvr_render(ctx, &s.cam, copy_rows, &ss, &qs);
         double dt = bench_now() - t1;
         if (r >= 0)
             times[done++] = dt * 1e3, spent += dt;
     }
+refused:
     if (q != QVR_OK) {
-        fprintf(stderr, "qvr-bench: %s %s %s: %s\n", name, st->renderer, st->tag, qvr_status_str(q));
+        /* The core refuses this setting (not supported, or not landed yet): say so, skip it. */
+        fprintf(stderr, "qvr-bench: %s %ux%u %s %s: refused by the core (%s): skipped\n", name, w, h, st->renderer,
+                st->tag, qvr_status_str(q));
+        if (skipped) {
+            char why[96];
+            snprintf(why, sizeof why, "%s", qvr_status_str(q));
+            for (char *c = why; *c; c++)
+                if (*c == ',')
+                    *c = ';'; /* one CSV field */
+            fprintf(skipped, "%s,%u,%u,%s,%s,%s\n", name, w, h, st->renderer, st->tag, why);
+        }
+        rc = 1;
         goto done;
     }
     for (size_t i = 0; i < (size_t)w * h * 4; i++)
@@ -351,11 +546,11 @@ static int run_setting(const qvr_scene *base, const setting *st, int reps, const
         fprintf(csv, "%s,%u,%u,%s,%s,%.4f,,,\n", name, w, h, st->renderer, st->tag, med);
     }
     if (stats)
-        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u\n", name, w, h, st->renderer, st->tag, prep_ms,
+        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u\n", name, w, h, st->renderer, st->tag, prep_ms,
                 qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples, (unsigned long long)qs.cells_visited,
-                (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early);
+                (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early, qs.pixels_interpolated);
     if (save_dir) {
-        char path[1200], tag[64];
+        char path[1200], tag[128];
         snprintf(tag, sizeof tag, "%s", st->tag);
         for (char *c = tag; *c; c++)
             if (*c == ';' || *c == '=')
@@ -366,6 +561,9 @@ static int run_setting(const qvr_scene *base, const setting *st, int reps, const
     }
     rc = 0;
 done:
+    for (int i = 0; ws && i < nthreads; i++)
+        free(ws[i].mem);
+    free(ws);
     free(times);
     free(f);
     free(img);
@@ -375,7 +573,8 @@ done:
 }
 
 static int cmd_run(const char *scene_path, const view_opts *vo, const char *name, const char *ref_path, int reps,
-                   const char *csv_path, const char *stats_path, const char *settings, const char *save_dir)
+                   const char *csv_path, const char *stats_path, const char *skipped_path, const char *settings,
+                   const char *save_dir)
 {
     setting list[64];
     size_t n = 0;
@@ -384,12 +583,16 @@ static int cmd_run(const char *scene_path, const view_opts *vo, const char *name
         snprintf(buf, sizeof buf, "%s", settings);
         for (char *tok = strtok(buf, ","); tok && n < 64; tok = strtok(NULL, ","))
             if (parse_setting(tok, &list[n++]) != 0) {
-                fprintf(stderr, "qvr-bench: bad setting %s (method/scheme/step/ert/leap)\n", tok);
+                fprintf(stderr, "qvr-bench: bad setting %s (method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N])\n",
+                        tok);
                 return 2;
             }
     } else {
-        for (size_t i = 0; i < sizeof default_settings / sizeof *default_settings; i++)
-            parse_setting(default_settings[i], &list[n++]);
+        for (size_t i = 0; i < sizeof default_settings / sizeof *default_settings && n < 64; i++)
+            if (parse_setting(default_settings[i], &list[n++]) != 0) {
+                fprintf(stderr, "qvr-bench: bad default setting %s\n", default_settings[i]);
+                return 2;
+            }
     }
     qvr_scene s;
     if (load_scene(scene_path, vo, &s) != 0) {
@@ -403,17 +606,20 @@ static int cmd_run(const char *scene_path, const view_opts *vo, const char *name
     }
     FILE *csv = fopen(csv_path, "a");
     FILE *stats = stats_path ? fopen(stats_path, "a") : NULL;
+    FILE *skipped = skipped_path ? fopen(skipped_path, "a") : NULL;
     int rc = 0;
-    if (!csv || (stats_path && !stats)) {
-        fprintf(stderr, "qvr-bench: cannot append to %s\n", !csv ? csv_path : stats_path);
+    if (!csv || (stats_path && !stats) || (skipped_path && !skipped)) {
+        fprintf(stderr, "qvr-bench: cannot append to %s\n", !csv ? csv_path : !stats ? stats_path : skipped_path);
         rc = 1;
     }
     for (size_t i = 0; i < n && rc == 0; i++)
-        if (run_setting(&s, &list[i], reps, ref, name, csv, stats, save_dir) != 0)
-            rc = 1;
+        if (run_setting(&s, &list[i], reps, ref, name, csv, stats, skipped, save_dir) < 0)
+            rc = 1; /* a refused setting (1) is reported and skipped, not a failure */
     if (csv && fclose(csv) != 0)
         rc = 1;
     if (stats && fclose(stats) != 0)
+        rc = 1;
+    if (skipped && fclose(skipped) != 0)
         rc = 1;
     free(ref);
     scene_free(&s);
@@ -464,7 +670,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "prep"))
         return argc == 3 ? (cmd_prep(argv[2]) ? 1 : 0) : usage("prep needs DIR");
     view_opts vo = {0};
-    const char *scene = NULL, *out = NULL, *name = NULL, *ref = NULL, *csv = NULL, *stats = NULL, *settings = NULL,
+    const char *scene = NULL, *out = NULL, *name = NULL, *ref = NULL, *csv = NULL, *stats = NULL, *settings = NULL, *skipped = NULL,
                *img = NULL, *method = "raycast", *save_dir = NULL, *shift = NULL;
     int reps = 5;
     for (int i = 2; i < argc; i++) {
@@ -491,6 +697,8 @@ int main(int argc, char **argv)
             csv = val;
         else if (!strcmp(a, "--stats"))
             stats = val;
+        else if (!strcmp(a, "--skipped"))
+            skipped = val;
         else if (!strcmp(a, "--settings"))
             settings = val;
         else if (!strcmp(a, "--img"))
@@ -528,7 +736,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) {
         if (!name || !ref || !csv)
             return usage("run needs --name, --ref and --csv");
-        return cmd_run(scene, &vo, name, ref, reps, csv, stats, settings, save_dir);
+        return cmd_run(scene, &vo, name, ref, reps, csv, stats, skipped, settings, save_dir);
     }
     return usage("unknown command");
 }

@@ -5,16 +5,36 @@ OUTDIR/scaling.csv it writes
                             measurement as a point and each renderer's Pareto front as a line
                             (gnuplot; the data files it plots are OUTDIR/plot/*.dat);
   OUTDIR/plot-scaling.png   time against image size and against volume size;
-  OUTDIR/summary.md         the summary table (also printed);
+  OUTDIR/summary.md         the summary table and the bar's headline table (also printed);
+  OUTDIR/bar.txt            the bar, every peer setting, as plain text (also printed, last);
 and rewrites the part of README between the lines <!-- bench:begin --> and <!-- bench:end -->
-with that table (nothing else in README is touched; without the markers README is left alone).
+with summary.md (nothing else in README is touched; without the markers README is left alone;
+README "-" leaves every README alone, as bench-smoke does).
+
+The bar (issue 9), per scene and size (64x64 and 256x256; one thread, orthographic), against
+the qvr settings measured on one thread (renderers qvr-raycast-uniform, -cell, -preint; every
+setting without threads=N):
+  VTK bar      for each one-thread VTK row (step=S; the headline is step=1): the fastest qvr
+               setting whose max error AND RMSE are both <= VTK's; met if VTK ms / qvr ms >= 2.
+  VolPack bar  for each VolPack row (headline: mode=classified;ert=1;minop=0): the fastest qvr
+               setting with max and RMSE both <= VolPack's; met if VolPack ms / qvr ms >= 1.
+  RMSE bar     qvr's default setting (uniform step 1, ert 0.998, leap, no refinement): met if
+               VTK step 1's RMSE / qvr's RMSE >= 2.
+Times compared are frame times only: VolPack's excludes vpClassifyVolume (volpack_bench.c,
+"Preprocessing, reported apart"), qvr's excludes qvr_init and qvr_set_tf (qvr_bench.c,
+run_setting: prep_ms, before the timed loop), VTK's is GetTimeToDraw of warm renders.
+"bar: N of M met" counts the three headline bars of every scene and size.
 """
 import csv
 import os
 import subprocess
 import sys
 
-SCENES = ['ml41', 'ml128', 'blobs', 'brainsmall', 'cthead', 'ch2bet']
+SCENES = ['ml41', 'ml128', 'blobs', 'brainsmall', 'cthead', 'cthead-bone', 'ch2bet']
+QVR_EA = ('qvr-raycast-uniform', 'qvr-raycast-cell', 'qvr-raycast-preint')
+QVR_DEFAULT = ('qvr-raycast-uniform', 'step=1;ert=0.998;leap=1')
+VOLPACK_HEADLINE = 'mode=classified;ert=1;minop=0'
+BAR_SIZES = ((64, 64), (256, 256))
 # The rows of the summary: each renderer at its default setting (qvr: qvr.h defaults, step 1;
 # VTK: sample distance 1 voxel as the issue prescribes; VolPack: exact compositing).
 DEFAULTS = [
@@ -42,6 +62,17 @@ def pareto(points):
     return front
 
 
+def threads_of(setting):
+    """N of a ";threads=N" setting field (1 without one)."""
+    for f in setting.split(';'):
+        if f.startswith('threads='):
+            try:
+                return int(f[8:])
+            except ValueError:
+                return 1
+    return 1
+
+
 def fnum(x):
     try:
         return float(x)
@@ -62,6 +93,8 @@ def plots(out, rows):
         for r in srows:
             if r['setting'].startswith('mip;') and not r['renderer'].endswith('(mip)'):
                 r['renderer'] += ' (mip)'
+            if threads_of(r['setting']) > 1:  # not on the one-thread fronts
+                r['renderer'] += ' (%d threads)' % threads_of(r['setting'])
         renderers = sorted({r['renderer'] for r in srows})
         panels = []
         for w, h in sizes:
@@ -71,7 +104,8 @@ def plots(out, rows):
                        for r in srows if r['renderer'] == ren and int(r['width']) == w and int(r['height']) == h]
                 if not pts:
                     continue
-                base = os.path.join(pdir, '%s-%dx%d-%s' % (scene, w, h, ren.replace(' (mip)', '-mip')))
+                base = os.path.join(pdir, '%s-%dx%d-%s' % (scene, w, h, ren.replace(' (mip)', '-mip')
+                                                            .replace(' (', '-').replace(' threads)', 't')))
                 with open(base + '.dat', 'w') as f:
                     f.writelines('%g %g\n' % p for p in pts)
                 with open(base + '.front', 'w') as f:
@@ -85,8 +119,10 @@ def plots(out, rows):
               '(8-bit LSB), lines: Pareto fronts"' % (len(panels), scene),
               'set logscale xy', 'set grid', 'set xlabel "time per frame (ms, median)"',
               'set ylabel "RMSE (8-bit LSB)"', 'set key below horizontal maxrows 2']
-        colours = {'qvr-raycast-uniform': '#0060c0', 'qvr-raycast-cell': '#00a060', 'qvr-mip-uniform': '#8040c0',
-                   'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080', 'volpack': '#a0a000'}
+        colours = {'qvr-raycast-uniform': '#0060c0', 'qvr-raycast-cell': '#00a060', 'qvr-raycast-preint': '#00c0c0',
+                   'qvr-mip-uniform': '#8040c0', 'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080',
+                   'volpack': '#a0a000', 'qvr-raycast-uniform (2 threads)': '#80b0ff',
+                   'vtk-fp (2 threads)': '#ffb080'}
         for (w, h), series in panels:
             gp.append('set title "%dx%d"' % (w, h))
             parts = []
@@ -154,7 +190,7 @@ def find(rows, scene, w, h, ren, st):
     return None
 
 
-def summary(rows, srows):
+def summary(rows, srows, skipped=()):
     lines = ['Measured by `make bench` (one thread, orthographic, azimuth 30, elevation 20; '
              'median of at least 5 frames, and of at least 0.2 s of frames, after a warm-up; '
              'renderers interleaved per scene and size; errors against `qvr reference` over the four '
@@ -172,7 +208,7 @@ def summary(rows, srows):
             if vtk:
                 cands = [r for r in rows if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h
                          and r['renderer'].startswith('qvr-raycast') and fnum(r['rmse']) is not None
-                         and float(r['rmse']) <= float(vtk['rmse'])]
+                         and threads_of(r['setting']) == 1 and float(r['rmse']) <= float(vtk['rmse'])]
                 if cands:
                     best = min(cands, key=lambda r: float(r['time_ms_median']))
                     if best not in picked:
@@ -185,6 +221,7 @@ def summary(rows, srows):
                 lines.append('| %s | %dx%d | %s | %s | %.3g | %s | %.1f | %.2f | %.1f |' % (
                     scene, w, h, r['renderer'], r['setting'], t, ratio, float(r['max_lsb']), float(r['rmse']),
                     float(r['psnr_db'])))
+    lines += bar_markdown(bar(rows), rows, skipped)
     lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',
               '| scene | size | renderer | setting | ms | vs VTK | max LSB | RMSE | PSNR dB |',
               '|---|---|---|---|---:|---:|---:|---:|---:|']
@@ -225,6 +262,118 @@ def summary(rows, srows):
     return '\n'.join(lines).rstrip() + '\n'
 
 
+def qvr_one_thread(rows, scene, w, h):
+    return [r for r in rows if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h
+            and r['renderer'] in QVR_EA and threads_of(r['setting']) == 1
+            and fnum(r['rmse']) is not None and fnum(r['max_lsb']) is not None and fnum(r['time_ms_median'])]
+
+
+def fastest_at(cands, peer):
+    """The fastest qvr row whose max error and RMSE are both <= the peer's."""
+    ok = [r for r in cands if float(r['max_lsb']) <= float(peer['max_lsb']) and float(r['rmse']) <= float(peer['rmse'])]
+    return min(ok, key=lambda r: float(r['time_ms_median'])) if ok else None
+
+
+def bar(rows):
+    """Every bar item: dicts with scene, size, kind (vtk, volpack, rmse), peer row, qvr row,
+    ratio, need, met, headline."""
+    items = []
+    for scene in SCENES:
+        for w, h in BAR_SIZES:
+            cands = qvr_one_thread(rows, scene, w, h)
+            here = [r for r in rows if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h
+                    and fnum(r['rmse']) is not None]
+            vtks = sorted([r for r in here if r['renderer'] == 'vtk-fp' and not r['setting'].startswith('mip')
+                           and threads_of(r['setting']) == 1], key=lambda r: float(r['setting'].split('=')[1]))
+            vps = [r for r in here if r['renderer'] == 'volpack']
+            for kind, peers, need, head in (('vtk', vtks, 2.0, 'step=1'), ('volpack', vps, 1.0, VOLPACK_HEADLINE)):
+                for p in peers:
+                    q = fastest_at(cands, p)
+                    ratio = float(p['time_ms_median']) / float(q['time_ms_median']) if q else None
+                    items.append(dict(scene=scene, w=w, h=h, kind=kind, peer=p, qvr=q, ratio=ratio, need=need,
+                                      met=ratio is not None and ratio >= need, headline=p['setting'] == head))
+            vtk1 = find(rows, scene, w, h, 'vtk-fp', 'step=1')
+            qd = find(rows, scene, w, h, *QVR_DEFAULT)
+            if vtk1 and qd and fnum(qd['rmse']) is not None and fnum(vtk1['rmse']) is not None:
+                ratio = float(vtk1['rmse']) / float(qd['rmse']) if float(qd['rmse']) > 0 else float('inf')
+                items.append(dict(scene=scene, w=w, h=h, kind='rmse', peer=vtk1, qvr=qd, ratio=ratio, need=2.0,
+                                  met=ratio >= 2.0, headline=True))
+    return items
+
+
+def short(r):
+    return '%s %s' % (r['renderer'].replace('qvr-raycast-', ''), r['setting'])
+
+
+def bar_markdown(items, rows, skipped=()):
+    lines = ['', 'The bar, at equal or lower error (one thread; the qvr setting is the fastest one-thread '
+             'qvr setting whose max error and RMSE are both at most the peer\'s; VTK bar: VTK step 1 '
+             'time / qvr time >= 2; VolPack bar: VolPack (classified, exact) time / qvr time >= 1; '
+             'RMSE bar: at qvr\'s default setting, VTK step 1 RMSE / qvr RMSE >= 2):', '',
+             '| scene | size | bar | peer: setting, ms, max, RMSE | qvr: setting, ms, max, RMSE | ratio | result |',
+             '|---|---|---|---|---|---:|---|']
+    names = {'vtk': 'VTK >= 2x', 'volpack': 'VolPack >= 1x', 'rmse': 'RMSE >= 2x'}
+    for it in items:
+        if not it['headline']:
+            continue
+        p, q = it['peer'], it['qvr']
+        ps = '%s %s, %.3g, %.1f, %.2f' % (p['renderer'], p['setting'], float(p['time_ms_median']),
+                                         float(p['max_lsb']), float(p['rmse']))
+        qs = ('%s, %.3g, %.1f, %.2f' % (short(q), float(q['time_ms_median']), float(q['max_lsb']), float(q['rmse']))
+              if q else 'none at that error')
+        lines.append('| %s | %dx%d | %s | %s | %s | %s | %s |' % (
+            it['scene'], it['w'], it['h'], names[it['kind']], ps, qs,
+            '%.2f' % it['ratio'] if it['ratio'] is not None else '-', 'PASS' if it['met'] else 'MISS'))
+    head = [it for it in items if it['headline']]
+    every = [it for it in items if it['kind'] != 'rmse']
+    lines += ['', '**bar: %d of %d met** (headline bars); at every VTK step and VolPack setting: %d of %d.' % (
+        sum(it['met'] for it in head), len(head), sum(it['met'] for it in every), len(every))]
+    if skipped:
+        lines += ['', 'qvr settings refused by the core and skipped: ' + ', '.join(
+            sorted({'%s %s (%s)' % (r['renderer'], r['setting'], r['status']) for r in skipped})) + '.']
+    # Two threads, for context (not part of the bar): qvr's default setting against VTK step 1.
+    thr = []
+    for scene in SCENES:
+        for w, h in BAR_SIZES:
+            q2 = find(rows, scene, w, h, QVR_DEFAULT[0], QVR_DEFAULT[1] + ';threads=2')
+            v2 = find(rows, scene, w, h, 'vtk-fp', 'step=1;threads=2')
+            if q2 and v2:
+                thr.append('%s %dx%d %.2f' % (scene, w, h, float(v2['time_ms_median']) / float(q2['time_ms_median'])))
+    if thr:
+        lines += ['', 'Two threads (context, not the bar): VTK step 1 on 2 threads / qvr default on 2 threads: ' +
+                  ', '.join(thr) + '.']
+    return lines
+
+
+def bar_text(items, skipped):
+    out = ['', 'bar: qvr against the peers at equal or lower error (one thread, orthographic)']
+    for it in items:
+        p, q = it['peer'], it['qvr']
+        tag = 'PASS' if it['met'] else 'MISS'
+        where = '%s %dx%d' % (it['scene'], it['w'], it['h'])
+        if it['kind'] == 'rmse':
+            out.append('%s %-22s RMSE  at qvr default: VTK step=1 RMSE %.3f / qvr %.3f = %.2f (need >= 2)' % (
+                tag, where, float(p['rmse']), float(q['rmse']), it['ratio']))
+            continue
+        peer = '%s %s' % ('VTK' if it['kind'] == 'vtk' else 'VolPack', p['setting'])
+        pe = '%.3g ms, max %.1f, rmse %.2f' % (float(p['time_ms_median']), float(p['max_lsb']), float(p['rmse']))
+        if not q:
+            out.append('%s %-22s %s (%s): no one-thread qvr setting at that error' % (tag, where, peer, pe))
+            continue
+        out.append('%s %-22s %s (%s) / %s (%.3g ms, max %.1f, rmse %.2f) = %.2f (need >= %g)%s' % (
+            tag, where, peer, pe, short(q), float(q['time_ms_median']), float(q['max_lsb']), float(q['rmse']),
+            it['ratio'], it['need'], '' if it['headline'] else '  [not headline]'))
+    head = [it for it in items if it['headline']]
+    every = [it for it in items if it['kind'] != 'rmse']
+    if skipped:
+        out.append('settings refused by the core and skipped: ' +
+                   ', '.join(sorted({'%s %s (%s)' % (r['renderer'], r['setting'], r['status']) for r in skipped})))
+    out.append('bar (every VTK step and VolPack setting): %d of %d met' % (
+        sum(it['met'] for it in every), len(every)))
+    out.append('bar: %d of %d met' % (sum(it['met'] for it in head), len(head)))
+    return '\n'.join(out) + '\n'
+
+
 def rewrite_readme(readme, table):
     try:
         with open(readme) as f:
@@ -254,13 +403,19 @@ def main():
     srows = load(sp) if os.path.exists(sp) else []
     made = plots(out, rows)
     sc = scaling_plot(out, srows)
-    table = summary(rows, srows)
+    kp = os.path.join(out, 'skipped.csv')
+    skipped = load(kp) if os.path.exists(kp) else []
+    table = summary(rows, srows, skipped)
     with open(os.path.join(out, 'summary.md'), 'w') as f:
         f.write(table)
+    text = bar_text(bar(rows), skipped)
+    with open(os.path.join(out, 'bar.txt'), 'w') as f:
+        f.write(text)
     sys.stdout.write(table)
+    sys.stdout.write(text)
     for p in made + ([sc] if sc else []):
         sys.stderr.write('report: wrote %s\n' % p)
-    if rewrite_readme(readme, table):
+    if readme != '-' and rewrite_readme(readme, table):
         sys.stderr.write('report: README table updated\n')
 
 

@@ -2,16 +2,21 @@
 # run_bench.sh MODE BUILD - the bench (owner: bench). Called by `make bench` (MODE full) and
 # `make bench-smoke` (MODE smoke); BUILD is the build directory (build, or build-san).
 #
-# full:  every scene (ml41 ml128 blobs brainsmall cthead ch2bet) at 64x64, 160x120 and 256x256,
-#        orthographic orbit camera azimuth 30, elevation 20, default view height (the bounding
-#        sphere's diameter); qvr at every setting of qvr-bench's list, VTK's fixed-point ray
-#        caster at sample distances 0.5, 1, 2 voxels, VolPack at four settings; MIP for qvr and
-#        VTK (against the MIP reference); the scaling runs;
-#        then build/bench/results.csv, scaling.csv, stats.csv, prep.csv, the plots and the README
-#        table (tools/bench/report.py).
+# full:  every scene (ml41 ml128 blobs brainsmall cthead cthead-bone ch2bet) at 64x64, 160x120 and
+#        256x256, orthographic orbit camera azimuth 30, elevation 20, default view height (the
+#        bounding sphere's diameter); qvr at every setting of qvr-bench's list (one thread, and the
+#        default setting on two), VTK's fixed-point ray caster at sample distances 0.5, 1, 2 voxels
+#        on one thread and at 1 voxel on two, VolPack at four settings; MIP for qvr and VTK
+#        (against the MIP reference); the scaling runs;
+#        then build/bench/results.csv, scaling.csv, stats.csv, prep.csv, skipped.csv, the plots,
+#        the bar (qvr against VTK and VolPack at equal error) and the README table
+#        (tools/bench/report.py).
 # smoke: ml41 and blobs at 64x64, one timed frame each, no timing assertions; the peer-alignment
 #        test (each peer's blobs image against the qvr reference, with a one-pixel-shift control);
-#        writes into BUILD/bench-smoke/ so it never overwrites a full run.
+#        the check that qvr on two threads gives the one-thread image; the report without the
+#        README; writes into BUILD/bench-smoke/ so it never overwrites a full run.
+# A qvr setting the core refuses (a scheme or option not landed yet) is reported, listed in
+# skipped.csv and skipped; the run goes on.
 # A missing peer (no VTK, no Xvfb, no VolPack) is reported and skipped, not an error.
 set -euo pipefail
 MODE=${1:?usage: run_bench.sh full|smoke BUILD}
@@ -70,7 +75,10 @@ if [ "$MODE" = full ]; then
             rm -rf "$tmp"
         fi
         scene_file cthead cthead.raw "256 256 108" "0.9570312 0.9570312 1.5" ct-skin
-        SCENES="$SCENES cthead"
+        # The sparse scene: the same CT with ct-bone (opacity 0 below u8 110 = 290 HU), so air and
+        # soft tissue are transparent and only the skull, a thin shell, and the spine remain.
+        scene_file cthead-bone cthead.raw "256 256 108" "0.9570312 0.9570312 1.5" ct-bone
+        SCENES="$SCENES cthead cthead-bone"
     else log "Cranium.inv3 not found (invesalius-examples): scene skipped"; fi
     if nii=$(find_data mricron-data usr/share/mricron/templates/ch2bet.nii.gz); then
         [ -f "$VOL/ch2bet.raw" ] && [ -f "$VOL/ch2bet.hdr" ] || "$VC" nifti "$nii" "$VOL/ch2bet.raw" > "$VOL/ch2bet.hdr"
@@ -81,10 +89,11 @@ if [ "$MODE" = full ]; then
 fi
 
 if [ "$MODE" = smoke ]; then SIZES="64x64"; REPS=1; else SIZES="64x64 160x120 256x256"; REPS=5; fi
-CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part
+CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part SKIP=$OUT/skipped.csv.part
 echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
-echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early" > "$STATS"
+echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated" > "$STATS"
 echo "scene,renderer,setting,what,ms" > "$PREP"
+echo "scene,width,height,renderer,setting,status" > "$SKIP"
 
 # ---- references (cached: they only depend on the scene, the view and qvr-bench) ----------------
 ref_of() { echo "$REF/$1-$2-${3:-raycast}.f32"; } # scene size [method]
@@ -107,10 +116,15 @@ SETTINGS="" MIP_SETTINGS="mip/uniform/0.5/1/1,mip/uniform/1/1/1,mip/uniform/2/1/
 # that plus its suggested minimum voxel opacity (0.05), and the unclassified volume with a min-max
 # octree (classification per frame). ert = VP_MAX_RAY_OPACITY, minop = VP_MIN_VOXEL_OPACITY.
 VP_SETTINGS="classified:1:0 classified:0.95:0 classified:0.95:0.05 octree:1:0"
-VTK_STEPS="0.5 1 2" VTK_MIP_STEPS="0.5 1 2"
+# VTK jobs STEP:THREADS (one thread is the comparison; step 1 on two threads matches qvr's
+# threads=2 row).
+VTK_STEPS="0.5:1 1:1 2:1 1:2" VTK_MIP_STEPS="0.5 1 2"
 if [ "$MODE" = smoke ]; then
-    SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1" MIP_SETTINGS="mip/uniform/1/1/1"
-    VP_SETTINGS="classified:1:0" VTK_STEPS="1" VTK_MIP_STEPS="1"
+    # Every kind of setting once (the new ones may be refused by the core: then reported, skipped).
+    SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1,raycast/preint/1/0.998/1"
+    SETTINGS="$SETTINGS,raycast/uniform/2/0.998/1/refine=4/levels=3,raycast/uniform/1/0.998/1/threads=2"
+    MIP_SETTINGS="mip/uniform/1/1/1"
+    VP_SETTINGS="classified:1:0" VTK_STEPS="1:1 1:2" VTK_MIP_STEPS="1"
 fi
 
 # One VTK process for the whole run (its start and each scene's first render are paid once), fed
@@ -140,9 +154,9 @@ for s in $SCENES; do
         log "$s $z"
         # qvr: emission-absorption against the reference, MIP against the MIP reference.
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
-            --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" $SETTINGS
+            --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" --skipped "$SKIP" $SETTINGS
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
-            --ref "$(ref_of "$s" "$z" mip)" --reps $REPS --csv "$CSV" --stats "$STATS" \
+            --ref "$(ref_of "$s" "$z" mip)" --reps $REPS --csv "$CSV" --stats "$STATS" --skipped "$SKIP" \
             --settings "$MIP_SETTINGS"
         if [ $HAVE_VOLPACK = 1 ]; then # no MIP in VolPack
             for st in $VP_SETTINGS; do
@@ -160,19 +174,27 @@ for s in $SCENES; do
             done
         fi
         if [ $HAVE_VTK = 1 ]; then
-            for job in $(for st in $VTK_STEPS; do echo "ea:$st"; done; for st in $VTK_MIP_STEPS; do echo "mip:$st"; done); do
-                blend=${job%%:*} step=${job#*:}
+            for job in $(for st in $VTK_STEPS; do echo "ea:$st"; done; for st in $VTK_MIP_STEPS; do echo "mip:$st:1"; done); do
+                IFS=: read -r blend step th <<< "$job"
                 if [ "$blend" = mip ]; then
                     img=$IMG/$s-$z-vtk-mip-$step.f32 ref=$(ref_of "$s" "$z" mip) tag="mip;step=$step"
-                else
+                elif [ "$th" = 1 ]; then
                     img=$IMG/$s-$z-vtk-$step.f32 ref=$(ref_of "$s" "$z") tag="step=$step"
+                else
+                    img=$IMG/$s-$z-vtk-$step-t$th.f32 ref=$(ref_of "$s" "$z") tag="step=$step;threads=$th"
                 fi
-                reply=$(vtk_job "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $img $s:$z:$step:$blend $blend")
-                read -r _ first med <<< "$reply"
-                t=${med#time_ms_median=} f=${first#first_ms=}
+                reply=$(vtk_job "$VOL/$s.scene ${z%x*} ${z#*x} $AZ $EL 0 $step $REPS $img $s:$z:$step:$blend $blend $th")
+                t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$reply")
+                f=$(sed -n 's/.*first_ms=\([-0-9.]*\).*/\1/p' <<< "$reply")
+                cpw=$(sed -n 's/.*cpu_per_wall=\([0-9.]*\).*/\1/p' <<< "$reply")
+                # A one-thread job must have used one core (the VTK rows are the one-thread claim).
+                if [ "$th" = 1 ] && awk -v c="$cpw" 'BEGIN { exit !(c > 1.3) }'; then
+                    log "WARNING: VTK $s $z $tag used $cpw cores' worth of CPU time on one thread"
+                fi
                 read -r ml rm ps <<< "$(score "$ref" "$img" "$z")"
                 echo "$s,${z%x*},${z#*x},vtk-fp,$tag,$t,$ml,$rm,$ps" >> "$CSV"
                 if [ "$f" != "-1.000" ]; then echo "$s,vtk-fp,$tag,first-render,$f" >> "$PREP"; fi
+                echo "$s,vtk-fp,$tag,cpu-per-wall-$z,$cpw" >> "$PREP"
             done
         fi
     done
@@ -197,6 +219,18 @@ if [ "$MODE" = smoke ]; then
     }
     if [ $HAVE_VOLPACK = 1 ]; then check volpack "$IMG/blobs-64x64-volpack-classified-1-0.f32"; fi
     if [ $HAVE_VTK = 1 ]; then check vtk-fp "$IMG/blobs-64x64-vtk-1.f32"; fi
+    # qvr on two threads (row chunks on one context) must give the one-thread image: the same
+    # error numbers to the last digit.
+    for s in $SCENES; do
+        one=$(awk -F, -v s="$s" '$1 == s && $4 == "qvr-raycast-uniform" && $5 == "step=1;ert=0.998;leap=1" { print $7, $8 }' "$CSV")
+        two=$(awk -F, -v s="$s" '$1 == s && $4 == "qvr-raycast-uniform" && $5 == "step=1;ert=0.998;leap=1;threads=2" { print $7, $8 }' "$CSV")
+        if [ -n "$two" ]; then
+            [ "$one" = "$two" ] || { log "FAIL: $s: qvr on two threads: error $two, on one: $one"; exit 1; }
+            log "threads: $s two-thread image = one-thread image (max, rmse $one)"
+        else
+            log "threads: $s: no two-thread row (refused by the core?)"
+        fi
+    done
 fi
 
 # ---- scaling runs (full) ---------------------------------------------------------------------------
@@ -219,9 +253,9 @@ if [ "$MODE" = full ]; then
     add_vtk() { # kind volume size scene view-height-r
         [ $HAVE_VTK = 1 ] || return 0
         local reply med
-        reply=$(vtk_job "$4 ${3%x*} ${3#*x} $AZ $EL $5 1 $REPS $IMG/scale-$1-$2-$3.f32 $1:$2:$3 ea")
-        read -r _ _ med <<< "$reply"
-        echo "$1,$2,${3%x*},${3#*x},vtk-fp,step=1,${med#time_ms_median=}" >> "$SC"
+        reply=$(vtk_job "$4 ${3%x*} ${3#*x} $AZ $EL $5 1 $REPS $IMG/scale-$1-$2-$3.f32 $1:$2:$3 ea 1")
+        med=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$reply")
+        echo "$1,$2,${3%x*},${3#*x},vtk-fp,step=1,$med" >> "$SC"
     }
     QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1"
     # Time against image size: ml128, square images 64..512.
@@ -255,11 +289,19 @@ fi
 mv "$CSV" "$OUT/results.csv"
 mv "$STATS" "$OUT/stats.csv"
 mv "$PREP" "$OUT/prep.csv"
+mv "$SKIP" "$OUT/skipped.csv"
 log "wrote $OUT/results.csv ($(($(wc -l < "$OUT/results.csv") - 1)) rows)"
-if [ "$MODE" = full ]; then
-    if [ -x /usr/bin/python3 ]; then
+nskip=$(($(wc -l < "$OUT/skipped.csv") - 1))
+if [ "$nskip" -gt 0 ]; then
+    log "$nskip qvr measurements refused by the core and skipped (see $OUT/skipped.csv):"
+    tail -n +2 "$OUT/skipped.csv" | awk -F, '{ print $4 " " $5 ": " $6 }' | sort | uniq -c | sed 's/^/bench:   /' >&2
+fi
+if [ -x /usr/bin/python3 ]; then
+    if [ "$MODE" = full ]; then
         /usr/bin/python3 "$HERE/report.py" "$OUT" README.md
-    else
-        log "no /usr/bin/python3: plots and README table not made"
+    else # the report's code runs too, but the README stays as it is
+        /usr/bin/python3 "$HERE/report.py" "$OUT" - > "$OUT/report.txt"
     fi
+else
+    log "no /usr/bin/python3: plots and README table not made"
 fi

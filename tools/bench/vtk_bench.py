@@ -4,12 +4,16 @@ qvr's conventions, times them and writes their exact images.
 
 Run with /usr/bin/python3 (Debian's python3-vtk9) under Xvfb (this VTK build has only an X
 window class):  xvfb-run -a /usr/bin/python3 vtk_bench.py JOBS
-JOBS (a file, or - for stdin): one job per line, "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND]"
+JOBS (a file, or - for stdin): one job per line,
+"SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND [THREADS]]"
 (VIEW_HEIGHT_R 0 = qvr's default 2, the bounding sphere's diameter; BLEND ea, the default,
-for emission-absorption compositing, or mip for maximum intensity projection). For every job one line on
-stdout: "TAG first_ms=<first render of this scene, which builds gradients and the min-max
-volume; -1 if the scene was already warm> time_ms_median=<median GetTimeToDraw of at least REPS
-renders, and of at least MIN_SECONDS of them, after a warm-up>". A bad job line is one message on stderr and exit status 2.
+for emission-absorption compositing, or mip for maximum intensity projection; THREADS, default 1,
+the mapper's SetNumberOfThreads, 1..MAX_THREADS). For every job one line on stdout:
+"TAG first_ms=<first render of this scene, which builds gradients and the min-max volume; -1 if
+the scene was already warm> time_ms_median=<median GetTimeToDraw of at least REPS renders, and of
+at least MIN_SECONDS of them, after a warm-up> cpu_per_wall=<process CPU time / wall time over
+the timed renders: about 1 on one thread, up to THREADS with more>". A bad job line is one
+message on stderr and exit status 2.
 
 Mapping qvr's scene (src/qvr.h) onto VTK:
  - vtkImageData origin -(n-1)/2*s per axis, so voxel centres are at qvr's world positions.
@@ -20,7 +24,10 @@ Mapping qvr's scene (src/qvr.h) onto VTK:
  - MIP: SetBlendModeToMaximumIntensity; VTK maps the ray's maximum through the colour and
    opacity functions and premultiplies, as qvr.h's MIP (colour c(m)*a(m), alpha a(m)).
  - Linear interpolation, unshaded, sample distance STEP x smallest spacing,
-   AutoAdjustSampleDistancesOff, image sample distance 1, one thread.
+   AutoAdjustSampleDistancesOff, image sample distance 1, THREADS threads (default one): the
+   global thread cap (vtkMultiThreader.SetGlobalMaximumNumberOfThreads) is MAX_THREADS, and each
+   job sets the mapper's own thread count (its vtkMultiThreader, which splits the image rows);
+   cpu_per_wall in the reply shows that a one-thread job really ran on one core.
  - The image is the mapper's own ray-cast image (GetRayCastImage: premultiplied RGBA,
    0..32767 = 0..1, rows bottom-up, placed at its image origin in the viewport), not the window's
    8-bit pixels, which went through a linearly filtered textured quad.
@@ -31,10 +38,12 @@ import os
 import re
 import struct
 import sys
+import time
 
 import vtkmodules.all as vtk
 
 MIN_SECONDS, MAX_REPS = 0.2, 1000  # as BENCH_MIN_SECONDS, BENCH_MAX_REPS in bench_common.h
+MAX_THREADS = 2  # the machine's cores; one-thread jobs set the mapper to 1
 
 
 def fail(msg):
@@ -128,8 +137,9 @@ class Scene:
         sq = sum(((n - 1) * sp) ** 2 for n, sp in zip(s['dims'], s['spacing']))
         self.radius = 0.5 * math.sqrt(sq) if sq > 0 else 0.5 * max(s['spacing'])
 
-    def setup(self, w, h, az, el, vh_r, step, blend):
+    def setup(self, w, h, az, el, vh_r, step, blend, threads):
         self.rw.SetSize(w, h)
+        self.mapper.SetNumberOfThreads(threads)
         if blend == 'mip':
             self.mapper.SetBlendModeToMaximumIntensity()
         else:
@@ -178,7 +188,7 @@ class Scene:
 def main():
     if len(sys.argv) != 2:
         fail("usage: vtk_bench.py JOBS")
-    vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(1)
+    vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(MAX_THREADS)
     vtk.vtkObject.GlobalWarningDisplayOff()
     scenes = {}
     # JOBS "-": read jobs from stdin one line at a time and answer each at once (run_bench.sh
@@ -191,18 +201,22 @@ def main():
             continue
         if len(job) == 10:
             job.append('ea')
-        if len(job) != 11 or job[10] not in ('ea', 'mip'):
+        if len(job) == 11:
+            job.append('1')
+        if len(job) != 12 or job[10] not in ('ea', 'mip'):
             fail("bad job line: %s" % ' '.join(job))
-        path, w, h, az, el, vh, step, reps, out, tag, blend = job
+        path, w, h, az, el, vh, step, reps, out, tag, blend, threads = job
         try:
-            w, h, reps = int(w), int(h), int(reps)
+            w, h, reps, threads = int(w), int(h), int(reps), int(threads)
             az, el, vh, step = float(az), float(el), float(vh), float(step)
         except ValueError:
             fail("bad job line: %s" % ' '.join(job))
+        if not 1 <= threads <= MAX_THREADS:
+            fail("bad thread count %d (1..%d): %s" % (threads, MAX_THREADS, ' '.join(job)))
         if path not in scenes:
             scenes[path] = Scene(path)
         sc = scenes[path]
-        sc.setup(w, h, az, el, vh, step, blend)
+        sc.setup(w, h, az, el, vh, step, blend, threads)
         first_ms = -1.0
         sc.rw.Render()  # warm-up; the scene's first render also builds gradients and min-max
         if not sc.warm:
@@ -210,9 +224,11 @@ def main():
             sc.warm = True
             sc.rw.Render()
         times = []  # at least REPS frames and MIN_SECONDS of them, as bench_common.h
+        cpu0, wall0 = time.process_time(), time.perf_counter()
         while len(times) < MAX_REPS and (len(times) < reps or sum(times) < 1e3 * MIN_SECONDS):
             sc.rw.Render()
             times.append(sc.mapper.GetTimeToDraw() * 1e3)
+        cpu_per_wall = (time.process_time() - cpu0) / max(time.perf_counter() - wall0, 1e-9)
         times.sort()
         n = len(times)
         med = times[n // 2] if n % 2 else 0.5 * (times[n // 2 - 1] + times[n // 2])
@@ -221,7 +237,8 @@ def main():
         with open(tmp, 'wb') as f:
             f.write(struct.pack('<%df' % len(pix), *pix))
         os.replace(tmp, out)
-        print("%s first_ms=%.3f time_ms_median=%.3f" % (tag, first_ms, med), flush=True)
+        print("%s first_ms=%.3f time_ms_median=%.3f cpu_per_wall=%.2f" % (tag, first_ms, med, cpu_per_wall),
+              flush=True)
 
 
 if __name__ == '__main__':
