@@ -154,3 +154,34 @@ int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s)
     if (hi || lo > (uint64_t)INT64_MAX) return neg ? -INT64_MAX : INT64_MAX;
     return neg ? -(int64_t)lo : (int64_t)lo;
 }
+
+/* ---- lengths (qvr_fixed.h) ---- */
+
+qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits)
+{
+    qvr__len l = {0, 0};
+    if (v == 0) return l;
+    int b = qvr__bitlen64(v);
+    if (b > 32) {
+        uint64_t m = (v >> (b - 32)) + ((v >> (b - 33)) & 1u);
+        if (m >> 32) { m >>= 1; b++; }
+        l.m = (uint32_t)m;
+        l.e = frac_bits - (b - 32);
+    } else {
+        l.m = (uint32_t)(v << (32 - b));
+        l.e = frac_bits + (32 - b);
+    }
+    return l;
+}
+
+uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len)
+{
+    /* tau_q26 = sigma_raw 2^-28 * m 2^-e * 2^26 = (sigma_raw * m) >> (e + 2) */
+    uint64_t p = qvr__umul64(sigma_q28, len.m);
+    int32_t sh = len.e + 2;
+    if (sh >= 64) return 0;
+    if (sh <= 0) return p ? 0xFFFFFFFFu : 0;
+    uint64_t t = (p >> sh) + ((p >> (sh - 1)) & 1u);
+    return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
+}
+

@@ -30,36 +30,6 @@
 #define QVR__FRAC_MASK (QVR__FRAC_ONE - 1)             /* fraction bits of a Q.11 value */
 #define QVR__DIST_MAX 255u      /* block distance map: "no light within 254 blocks" */
 
-/* A positive length (in unit distances) or scale factor as m * 2^-e, m normalised to
- * [2^31, 2^32) (or 0): full 32-bit relative precision at any size, so neither a tiny step nor a
- * huge unit distance loses the optical depth. */
-typedef struct {
-    uint32_t m;
-    int32_t e;
-} qvr__len;
-
-/* v * 2^-frac_bits as a qvr__len (rounded to 32 significant bits). */
-qvr__len qvr__len_from_u64(uint64_t v, int32_t frac_bits);
-
-/* Optical depth sigma * len in UQ6.26, rounded to nearest, saturating. sigma: UQ4.28. */
-uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len);
-
-/* Opacity 1 - exp(-sigma ds) of a segment (UQ1.31): sigma UQ4.28. A thin segment
- * (tau < 2^-10) takes 1 - e^-tau = tau - tau^2/2 (+ tau^3/6 < 2^-31) straight from the
- * product sigma*ds at 2^-31 resolution, so that millions of faint steps do not add up the
- * UQ6.26 rounding of tau; a thicker one goes through the exponential table. */
-static inline uint32_t qvr__alpha(uint32_t sigma, qvr__len ds)
-{
-    uint64_t p = qvr__umul64(sigma, ds.m);
-    int32_t sh = ds.e - 3;             /* tau_q31 = sigma_raw 2^-28 m 2^-e 2^31 */
-    if (sh >= 64) return 0;
-    if (sh >= 1) {
-        uint64_t t31 = (p >> sh) + ((p >> (sh - 1)) & 1u);
-        if (t31 < (1u << 21)) return (uint32_t)t31 - (uint32_t)(qvr__umul64((uint32_t)t31, (uint32_t)t31) >> 32);
-    }
-    return QVR_UQ31_ONE - qvr_exp_neg_uq26(qvr__tau(sigma, ds));
-}
-
 /* The samples of a ray in walk order: sample j at base + j*inc (Q16.32). What parallel rays
  * share (the step and its divisors) is made once per frame. */
 typedef struct {

@@ -133,6 +133,8 @@ typedef struct {
     uint32_t S, L;              /* square size 2^L */
     uint32_t tol31;             /* tolerance, UQ1.31 */
     qvr_ray_result *grid;       /* (S+1)^2 results of the current square, row-major */
+    qvr_ray_result *top, *next; /* grid rows at the band's top and bottom, Wg + 1 results each */
+    bool top_valid;             /* top holds the previous band's bottom row */
     uint32_t gx0, gy0;          /* the square's top-left pixel */
 } qvr__refiner;
 
@@ -255,9 +257,17 @@ static void qvr__refine_band(qvr__refiner *R, uint32_t y0)
                 for (uint32_t i = 1; i <= S; i++) qvr__grid_at(R, i, j)->flags = 0;
             }
         }
+        /* the top row: the rays the band above cast on its bottom row */
+        if (R->top_valid)
+            for (uint32_t i = 0; i <= S; i++) *qvr__grid_at(R, i, 0) = R->top[x0 + i];
         R->gx0 = x0;
         qvr__refine_square(R, 0, 0, R->L);
+        for (uint32_t i = 0; i <= S; i++) R->next[x0 + i] = *qvr__grid_at(R, i, S);
     }
+    qvr_ray_result *t = R->top;
+    R->top = R->next;
+    R->next = t;
+    R->top_valid = true;
 }
 #endif
 
@@ -276,8 +286,9 @@ size_t qvr__worker_bytes(const qvr_render_config *c)
     if (c->refine_tol > 0) {
         const size_t S = (size_t)1 << c->refine_levels;
         rows += S - 1;
-        /* the square's grid of results after the pixels (results are 4-byte aligned) */
-        return ((row * rows + 7u) & ~(size_t)7u) + (S + 1) * (S + 1) * sizeof(qvr_ray_result);
+        /* after the pixels: the square's grid of results and two grid rows of the band */
+        const size_t wg = ((size_t)c->width + S - 1) / S * S + 1;
+        return ((row * rows + 7u) & ~(size_t)7u) + ((S + 1) * (S + 1) + 2 * wg) * sizeof(qvr_ray_result);
     }
 #endif
     return row * rows;
@@ -323,6 +334,10 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
         R.S = 1u << R.L;
         R.tol31 = (uint32_t)(((uint64_t)(uint32_t)cfg->refine_tol << 31) / (255u << 16));
         R.grid = (qvr_ray_result *)(void *)(mem + ((J.stride * (strip + R.S - 1) + 7u) & ~(size_t)7u));
+        const size_t wg = ((size_t)cfg->width + R.S - 1) / R.S * R.S + 1;
+        R.top = R.grid + (size_t)(R.S + 1) * (R.S + 1);
+        R.next = R.top + wg;
+        R.top_valid = false;
         /* Bands of S rows on the frame's grid; rows [pix_y0, next) are rendered and waiting. */
         uint32_t next = row0;
         for (uint32_t y0 = row0 - row0 % R.S; y0 < row1; y0 += R.S) {

@@ -199,6 +199,8 @@ static const scheme schemes[] = {
     {"uniform step 1 b2f", QVR_INTEGRATE_UNIFORM, QVR_ORDER_BACK_TO_FRONT, 1.0},
     {"cell f2b", QVR_INTEGRATE_CELL, QVR_ORDER_FRONT_TO_BACK, 1.0},
     {"cell b2f", QVR_INTEGRATE_CELL, QVR_ORDER_BACK_TO_FRONT, 1.0},
+    {"preint step 1 f2b", QVR_INTEGRATE_PREINT, QVR_ORDER_FRONT_TO_BACK, 1.0},
+    {"preint step 0.37 b2f", QVR_INTEGRATE_PREINT, QVR_ORDER_BACK_TO_FRONT, 0.37},
 };
 #define N_SCHEMES (sizeof schemes / sizeof schemes[0])
 
@@ -572,6 +574,7 @@ static void test_mip(void **state)
     const double R = vol_radius(&tv.vol);
     unsigned long checked = 0;
     for (size_t si = 0; si < N_SCHEMES; si++) {
+        if (schemes[si].integ == QVR_INTEGRATE_PREINT) continue; /* refused for MIP: below */
         qvr_render_config cfg = rgba16_config(N, N);
         apply_scheme(&cfg, &schemes[si]);
         cfg.method = QVR_METHOD_MIP;
@@ -685,6 +688,159 @@ static void test_leap_changes_nothing(void **state)
         }
     free(tv.data);
     check_failures();
+}
+
+
+/* ---- row ranges and adaptive refinement ---- */
+
+typedef struct {
+    uint8_t *img;
+    uint32_t width, bpp;
+} rows_sink;
+
+static bool rows_sink_fn(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride)
+{
+    rows_sink *s = user;
+    for (uint32_t r = 0; r < rows; r++)
+        memcpy(s->img + ((size_t)(y0 + r) * s->width) * s->bpp, (const uint8_t *)pixels + r * stride,
+               (size_t)s->width * s->bpp);
+    return true;
+}
+
+/* Renders the frame through qvr_render_rows in the given row ranges (cuts ascending, ending at
+ * H), each range with fresh worker memory, all on one context. */
+static void *render_in_ranges(const qvr_volume *vol, const qvr_tf_point *tf, size_t n,
+                              const qvr_camera *cam, const qvr_render_config *cfg, const uint32_t *cuts,
+                              size_t ncuts, qvr_stats *total)
+{
+    size_t need = qvr_mem_required(vol, cfg), wneed = qvr_worker_mem_required(cfg);
+    assert_true(need > 0 && wneed > 0);
+    void *mem = malloc(need);
+    qvr_context *ctx = malloc(qvr_context_size());
+    assert_int_equal(qvr_init(ctx, mem, need, vol, cfg), QVR_OK);
+    assert_int_equal(qvr_set_tf(ctx, tf, n), QVR_OK);
+    rows_sink s = {calloc((size_t)cfg->width * cfg->height, qvr_pixel_bytes(cfg->format)), cfg->width,
+                   qvr_pixel_bytes(cfg->format)};
+    memset(total, 0, sizeof *total);
+    uint32_t y = 0;
+    for (size_t c = 0; c < ncuts; c++) {
+        void *wm = malloc(wneed);
+        qvr_stats st;
+        assert_int_equal(qvr_render_rows(ctx, cam, y, cuts[c], wm, wneed, rows_sink_fn, &s, &st), QVR_OK);
+        total->rays_cast += st.rays_cast;
+        total->pixels_interpolated += st.pixels_interpolated;
+        free(wm);
+        y = cuts[c];
+    }
+    free(mem);
+    free(ctx);
+    return s.img;
+}
+
+static void test_rows_and_refinement(void **state)
+{
+    (void)state;
+    test_volume tv = sparse_volume();
+    const uint32_t W = 45, H = 37;
+    const uint32_t cuts_a[] = {H}, cuts_b[] = {5, 6, 19, 24, H}, cuts_c[] = {8, 16, 32, H};
+    const struct { qvr_integration integ; qvr_method method; } ms[] = {
+        {QVR_INTEGRATE_UNIFORM, QVR_METHOD_EMISSION_ABSORPTION}, {QVR_INTEGRATE_CELL, QVR_METHOD_EMISSION_ABSORPTION},
+        {QVR_INTEGRATE_PREINT, QVR_METHOD_EMISSION_ABSORPTION}, {QVR_INTEGRATE_UNIFORM, QVR_METHOD_MIP}};
+    for (size_t m = 0; m < sizeof ms / sizeof ms[0]; m++)
+        for (int refine = 0; refine < 3; refine++) {
+            qvr_render_config cfg = rgba16_config(W, H);
+            cfg.integration = ms[m].integ;
+            cfg.method = ms[m].method;
+            cfg.strip_rows = 3;
+            if (refine) {
+                cfg.refine_tol = refine == 1 ? 65536 : 8 * 65536;
+                cfg.refine_levels = refine == 1 ? 2 : 4;
+            }
+            qvr_camera cam = camera(QVR_ORTHOGRAPHIC, 35, 25);
+            void *full;
+            qvr_stats sf;
+            assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &cfg, &full, &sf), QVR_OK);
+            qvr_stats sa, sb, sc;
+            void *a = render_in_ranges(&tv.vol, sparse_tf_init, 4, &cam, &cfg, cuts_a, 1, &sa);
+            void *b = render_in_ranges(&tv.vol, sparse_tf_init, 4, &cam, &cfg, cuts_b, 5, &sb);
+            void *c = render_in_ranges(&tv.vol, sparse_tf_init, 4, &cam, &cfg, cuts_c, 4, &sc);
+            /* any split of the rows gives the bytes of the whole frame */
+            const size_t bytes = (size_t)W * H * 8;
+            assert_memory_equal(full, a, bytes);
+            assert_memory_equal(full, b, bytes);
+            assert_memory_equal(full, c, bytes);
+            assert_int_equal(sa.pixels_interpolated, sf.pixels_interpolated);
+            if (!refine) {
+                assert_int_equal(sf.pixels_interpolated, 0);
+            } else {
+                /* refinement really skipped rays, and the rest of the frame is cast */
+                assert_true(sf.pixels_interpolated > 0);
+                qvr_render_config c0 = cfg;
+                c0.refine_tol = 0;
+                void *exact;
+                qvr_stats se;
+                assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &c0, &exact, &se), QVR_OK);
+                assert_true(sf.rays_cast <= se.rays_cast + (W / 4 + H / 4 + 2) * 2);
+                printf("    refine %s tol %u levels %u: rays %u of %u, interpolated %u, max diff %u LSB16\n",
+                       ms[m].method == QVR_METHOD_MIP ? "mip" : ms[m].integ == QVR_INTEGRATE_CELL ? "cell" :
+                       ms[m].integ == QVR_INTEGRATE_PREINT ? "preint" : "uniform",
+                       (unsigned)(cfg.refine_tol >> 16), cfg.refine_levels, sf.rays_cast, se.rays_cast,
+                       sf.pixels_interpolated, max_diff16(full, exact, (size_t)W * H * 4));
+                free(exact);
+            }
+            free(full);
+            free(a);
+            free(b);
+            free(c);
+        }
+    /* refinement off is the old path, bit for bit; bad refinement settings are refused */
+    qvr_render_config bad = rgba16_config(W, H);
+    bad.refine_tol = 256 * 65536;
+    assert_int_equal(qvr_mem_required(&tv.vol, &bad), 0);
+    bad.refine_tol = 65536;
+    bad.refine_levels = 0;
+    assert_int_equal(qvr_mem_required(&tv.vol, &bad), 0);
+    bad.refine_levels = QVR_MAX_REFINE_LEVELS + 1;
+    assert_int_equal(qvr_worker_mem_required(&bad), 0);
+    bad.refine_levels = 3;
+    bad.refine_tol = 0;
+    bad.integration = QVR_INTEGRATE_PREINT;
+    bad.method = QVR_METHOD_MIP;
+    assert_int_equal(qvr_mem_required(&tv.vol, &bad), 0);
+    free(tv.data);
+}
+
+/* Smooth content: with a tolerance below one 8-bit LSB and small squares, the interpolated
+ * pixels stay within a few LSB of the cast image (bilinear interpolation of a smooth image
+ * between corners that agree within the tolerance). */
+static void test_refinement_smooth(void **state)
+{
+    (void)state;
+    test_volume tv = make_volume(32, 32, 32, QVR_VOXEL_U8, NULL);
+    for (uint32_t k = 0; k < 32; k++)
+        for (uint32_t j = 0; j < 32; j++)
+            for (uint32_t i = 0; i < 32; i++) {
+                double x = i - 15.5, y = j - 15.5, z = k - 15.5;
+                ((uint8_t *)tv.data)[i + 32 * (j + 32 * k)] =
+                    (uint8_t)floor(255 * exp(-(x * x + y * y + z * z) / (2 * 6.0 * 6.0)) + 0.5);
+            }
+    qvr_tf_point tf[2] = {tf_point(0, 1, 0.6, 0.2, 0.0), tf_point(255, 0.3, 0.8, 1.0, 0.9)};
+    qvr_render_config cfg = rgba16_config(64, 64);
+    qvr_camera cam = camera(QVR_ORTHOGRAPHIC, 20, 10);
+    void *exact, *ref;
+    qvr_stats se, sr;
+    assert_int_equal(test_render(&tv.vol, tf, 2, &cam, &cfg, &exact, &se), QVR_OK);
+    cfg.refine_tol = 32768; /* 0.5 LSB */
+    cfg.refine_levels = 2;
+    assert_int_equal(test_render(&tv.vol, tf, 2, &cam, &cfg, &ref, &sr), QVR_OK);
+    unsigned d = max_diff16(exact, ref, 64 * 64 * 4);
+    printf("    smooth blob, refine 0.5 LSB levels 2: rays %u of %u, max diff %u LSB16 (%.2f LSB8)\n",
+           sr.rays_cast, se.rays_cast, d, d / 257.0);
+    assert_true(sr.pixels_interpolated > 0);
+    assert_true(d <= 4 * 257);
+    free(exact);
+    free(ref);
+    free(tv.data);
 }
 
 static void test_ert_changes_nothing_beyond_tolerance(void **state)
@@ -1045,6 +1201,8 @@ int main(void)
         cmocka_unit_test(test_sabella_box),
         cmocka_unit_test(test_mip),
         cmocka_unit_test(test_leap_changes_nothing),
+        cmocka_unit_test(test_rows_and_refinement),
+        cmocka_unit_test(test_refinement_smooth),
         cmocka_unit_test(test_ert_changes_nothing_beyond_tolerance),
         cmocka_unit_test(test_f2b_equals_b2f),
         cmocka_unit_test(test_strip_height_invariance),

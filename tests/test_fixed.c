@@ -35,6 +35,20 @@ int64_t m0_smul64(int32_t a, int32_t b) { return qvr__smul64(a, b); }
 int32_t m0_mul_q16(int32_t a, int32_t b) { return qvr__mul_q16(a, b); }
 int32_t m0_mul_q30(int32_t a, int32_t b) { return qvr__mul_q30(a, b); }
 uint32_t m0_mul_uq31(uint32_t a, uint32_t b) { return qvr__mul_uq31(a, b); }
+uint64_t m0_mulhi_u64(uint64_t a, uint64_t b);
+uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem);
+uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r);
+uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b);
+int64_t m0_mul_count_i64(int64_t n, int64_t a);
+uint64_t m0_mulhi_u64(uint64_t a, uint64_t b) { return qvr__mulhi_u64(a, b); }
+uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem)
+{
+    qvr__divisor d = qvr__divisor_make(m);
+    return qvr__divisor_divmod(&d, n, rem);
+}
+uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_u32(a, b, r); }
+uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b) { return qvr__mul_uq31_uq15(a, b); }
+int64_t m0_mul_count_i64(int64_t n, int64_t a) { return qvr__mul_count_i64(n, a); }
 #else /* the test program */
 /* ------------------------------------------------------------------------------------------ */
 
@@ -47,6 +61,11 @@ int64_t m0_smul64(int32_t a, int32_t b);
 int32_t m0_mul_q16(int32_t a, int32_t b);
 int32_t m0_mul_q30(int32_t a, int32_t b);
 uint32_t m0_mul_uq31(uint32_t a, uint32_t b);
+uint64_t m0_mulhi_u64(uint64_t a, uint64_t b);
+uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem);
+uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r);
+uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b);
+int64_t m0_mul_count_i64(int64_t n, int64_t a);
 
 #define RANDOM_PAIRS 2000000 /* per primitive; about 0.1 s natively, a few s under ASan */
 
@@ -570,6 +589,146 @@ static void test_udiv64(void **state)
         check_udiv(n, d & 0xFFFFFFFFull ? d & 0xFFFFFFFFull : 7);
     }
 }
+
+/* ---- the primitives the ray walk calls (issue 9): against exact 128-bit integer arithmetic
+ * and double, on edge and random inputs, native and Cortex-M0 (16-bit halves) paths ---------- */
+
+static uint64_t rnd_bits(test_rng *r) { return rng_u64(r) >> (rng_u32(r) % 64); }
+
+static void test_mulhi_u64(void **state)
+{
+    (void)state;
+    const uint64_t e[] = {0, 1, 2, 0xFFFFFFFFull, 0x100000000ull, 0x7FFFFFFFFFFFFFFFull,
+                          0x8000000000000000ull, UINT64_MAX, UINT64_MAX - 1, 0x123456789ABCDEFull};
+    test_rng r = {test_seed(21)};
+    for (int k = 0; k < 400000; k++) {
+        uint64_t a = k < 100 ? e[k % 10] : rnd_bits(&r), b = k < 100 ? e[k / 10] : rnd_bits(&r);
+        uint64_t want = (uint64_t)(((unsigned __int128)a * b) >> 64);
+        uint64_t got = qvr__mulhi_u64(a, b), got_m0 = m0_mulhi_u64(a, b);
+        if (got != want || got_m0 != want)
+            fail_msg("mulhi(%#llx, %#llx) = %#llx (M0 %#llx), want %#llx", (unsigned long long)a,
+                     (unsigned long long)b, (unsigned long long)got, (unsigned long long)got_m0,
+                     (unsigned long long)want);
+    }
+}
+
+/* qvr__divisor_divmod must be C's floor division exactly for every n < 2^63 and m in
+ * [1, 2^63): the walk's plane tests depend on it being exact. */
+static void test_divisor(void **state)
+{
+    (void)state;
+    const uint64_t em[] = {1, 2, 3, 7, 1ull << 31, (1ull << 32) - 1, 1ull << 32, (1ull << 32) + 1,
+                           (1ull << 34) + 12345, 1ull << 62, (1ull << 63) - 1};
+    const uint64_t en[] = {0, 1, 2, (1ull << 35) - 1, 1ull << 35, 1ull << 44, (1ull << 63) - 1,
+                           (1ull << 62) + 1};
+    test_rng r = {test_seed(22)};
+    for (int k = 0; k < 600000; k++) {
+        uint64_t m, n;
+        if (k < (int)(sizeof em / sizeof em[0] * sizeof en / sizeof en[0])) {
+            m = em[k % (sizeof em / sizeof em[0])];
+            n = en[k / (sizeof em / sizeof em[0])];
+        } else {
+            m = rnd_bits(&r) >> 1;
+            n = rnd_bits(&r) >> 1;
+            if (m == 0) m = 1 + (rng_u32(&r) & 7);
+        }
+        qvr__divisor d = qvr__divisor_make(m);
+        uint64_t rem, rem_m0;
+        uint64_t q = qvr__divisor_divmod(&d, n, &rem), q_m0 = m0_divisor_divmod(n, m, &rem_m0);
+        if (q != n / m || rem != n % m || q_m0 != q || rem_m0 != rem)
+            fail_msg("divmod(%llu, %llu) = %llu r %llu (M0 %llu r %llu), want %llu r %llu",
+                     (unsigned long long)n, (unsigned long long)m, (unsigned long long)q,
+                     (unsigned long long)rem, (unsigned long long)q_m0, (unsigned long long)rem_m0,
+                     (unsigned long long)(n / m), (unsigned long long)(n % m));
+        if (qvr__divisor_div(&d, n) != q) fail_msg("divisor_div disagrees with divmod");
+    }
+}
+
+/* a + (b - a) r / 2048, truncated toward a: exact integer reference, and within 1 LSB of double. */
+static void test_lerp_u32(void **state)
+{
+    (void)state;
+    test_rng r = {test_seed(23)};
+    for (int k = 0; k < 1000000; k++) {
+        uint32_t a = k < 729 ? edge_u32[k % 27] : rng_u32(&r), b = k < 729 ? edge_u32[(k / 27) % 27] : rng_u32(&r);
+        uint32_t f = k < 729 ? (uint32_t)(k % 3) * 1024u : rng_u32(&r) % 2049u;
+        int64_t d = (int64_t)b - (int64_t)a, p = d * (int64_t)f;
+        int64_t want = (int64_t)a + (p >= 0 ? p / 2048 : -((-p) / 2048));
+        uint32_t got = qvr__lerp_u32(a, b, f), got_m0 = m0_lerp_u32(a, b, f);
+        double exact = (double)a + ((double)b - (double)a) * f / 2048.0;
+        if ((int64_t)got != want || got_m0 != got || fabs((double)got - exact) >= 1.0)
+            fail_msg("lerp_u32(%u, %u, %u) = %u (M0 %u), want %lld", a, b, f, got, got_m0, (long long)want);
+        if ((got < a && got < b) || (got > a && got > b)) fail_msg("lerp_u32 left [a, b]");
+    }
+}
+
+static void test_mul_count_and_shr(void **state)
+{
+    (void)state;
+    test_rng r = {test_seed(24)};
+    for (int k = 0; k < 600000; k++) {
+        /* qvr__mul_count_i64: n >= 0 and a product that fits int64 */
+        int64_t n = (int64_t)(rnd_bits(&r) >> 33), a = (int64_t)(rnd_bits(&r) >> 33);
+        if (rng_u32(&r) & 1) a = -a;
+        int64_t want = n * a;
+        if (qvr__mul_count_i64(n, a) != want || m0_mul_count_i64(n, a) != want)
+            fail_msg("mul_count(%lld, %lld) = %lld, want %lld", (long long)n, (long long)a,
+                     (long long)qvr__mul_count_i64(n, a), (long long)want);
+        /* qvr_mul_shr_i64: any a, b, shift; toward zero, saturating */
+        int64_t x = (int64_t)rng_u64(&r) >> (rng_u32(&r) % 64), y = (int64_t)rng_u64(&r) >> (rng_u32(&r) % 64);
+        unsigned sh = rng_u32(&r) % 64;
+        __int128 p = (__int128)x * y;
+        __int128 q = p >= 0 ? p >> sh : -((-p) >> sh);
+        int64_t w = q > INT64_MAX ? INT64_MAX : q < -INT64_MAX ? -INT64_MAX : (int64_t)q;
+        if (qvr_mul_shr_i64(x, y, sh) != w)
+            fail_msg("mul_shr(%lld, %lld, %u) = %lld, want %lld", (long long)x, (long long)y, sh,
+                     (long long)qvr_mul_shr_i64(x, y, sh), (long long)w);
+        /* qvr_muldiv_u64: floor(a b / c), saturating */
+        uint64_t ua = rnd_bits(&r), ub = rnd_bits(&r), uc = rnd_bits(&r);
+        if (uc == 0) uc = 1;
+        unsigned __int128 m = (unsigned __int128)ua * ub / uc;
+        uint64_t mw = m > UINT64_MAX ? UINT64_MAX : (uint64_t)m;
+        if (qvr_muldiv_u64(ua, ub, uc) != mw) fail_msg("muldiv(%llu, %llu, %llu)", (unsigned long long)ua,
+                                                       (unsigned long long)ub, (unsigned long long)uc);
+    }
+}
+
+static void test_bitlen_len_alpha(void **state)
+{
+    (void)state;
+    for (int b = 0; b < 64; b++) {
+        assert_int_equal(qvr__bitlen64((uint64_t)1 << b), b + 1);
+        assert_int_equal(qvr__bitlen64(((uint64_t)1 << b) | 1u), b + 1 + (b == 0 ? 0 : 0));
+    }
+    assert_int_equal(qvr__bitlen64(0), 0);
+    test_rng r = {test_seed(25)};
+    double worst_len = 0, worst_alpha = 0;
+    for (int k = 0; k < 300000; k++) {
+        /* qvr__len_from_u64: v 2^-f to 32 significant bits, rounded: relative error <= 2^-32 */
+        uint64_t v = rnd_bits(&r);
+        int32_t f = (int32_t)(rng_u32(&r) % 64);
+        qvr__len l = qvr__len_from_u64(v, f);
+        if (v == 0) { assert_int_equal(l.m, 0); continue; }
+        double exact = ldexp((double)v, -f), got = ldexp((double)l.m, -l.e);
+        double rel = fabs(got - exact) / exact;
+        if (rel > worst_len) worst_len = rel;
+        if (l.m < 0x80000000u) fail_msg("len mantissa not normalised");
+        /* qvr__alpha: 1 - exp(-sigma ds), sigma UQ4.28 up to 16 ln 2, ds in [2^-12, 2^6] */
+        uint32_t sigma = rng_u32(&r) % 0xB17217F9u;
+        qvr__len ds = qvr__len_from_u64(rng_u64(&r) >> (rng_u32(&r) % 40 + 6), 32);
+        double dsd = ldexp((double)ds.m, -ds.e);
+        if (dsd > 64 || ds.m == 0) continue;
+        double want = -expm1(-(sigma / 268435456.0) * dsd) * 2147483648.0;
+        double err = fabs((double)qvr__alpha(sigma, ds) - want);
+        if (err > worst_alpha) worst_alpha = err;
+    }
+    printf("    len_from_u64 worst relative error %.3g (bound 2^-32 = %.3g); alpha worst %.2f LSB of 2^-31\n",
+           worst_len, ldexp(1, -32), worst_alpha);
+    /* len: one rounding to 32 bits; alpha: tau rounded to 2^-26 (at most 2^-27 of optical depth,
+     * i.e. 16 LSB of 2^-31 in 1 - e^-tau) plus the exponential's QVR_EXP_MAX_ERR_LSB */
+    assert_true(worst_len <= ldexp(1, -32));
+    assert_true(worst_alpha <= 16.0 + QVR_EXP_MAX_ERR_LSB + 1.0);
+}
 #endif /* QVR_TEST_HAVE_CORE */
 
 int main(void)
@@ -590,6 +749,11 @@ int main(void)
         cmocka_unit_test(test_sincos),
         cmocka_unit_test(test_isqrt64),
         cmocka_unit_test(test_udiv64),
+        cmocka_unit_test(test_mulhi_u64),
+        cmocka_unit_test(test_divisor),
+        cmocka_unit_test(test_lerp_u32),
+        cmocka_unit_test(test_mul_count_and_shr),
+        cmocka_unit_test(test_bitlen_len_alpha),
 #endif
     };
 #ifndef QVR_TEST_HAVE_CORE
