@@ -86,7 +86,7 @@ TFREE_cortex-m := -ffreestanding -fno-builtin
 TFREE_riscv    := -ffreestanding -fno-builtin
 
 # ---- feature configurations (the build matrix) ----------------------------------------------
-PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER
+PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE
 lc = $(shell echo $(1) | tr A-Z a-z)
 MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
 CFGDEF_default :=

@@ -143,6 +143,7 @@ uint64_t qvr_muldiv_u64(uint64_t a, uint64_t b, uint64_t c)
 #endif
 }
 
+#undef qvr_mul_shr_i64
 int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s)
 {
     bool neg = (a < 0) != (b < 0);

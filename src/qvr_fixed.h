@@ -106,10 +106,35 @@ static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
     return a + ((p ^ m) - m);
 }
 
+/**
+ * qvr__lerp_u32 for a, b in [0, 2^31] (UQ1.31 opacities): the same result (truncated toward a),
+ * in signed arithmetic without a branch: d = b - a fits int32 (|d| <= 2^31 - 1 for a, b < 2^31;
+ * 2^31 only when {a, b} = {0, 2^31}, handled as unsigned), the product d r is exact in int64,
+ * and adding 2047 before the arithmetic shift turns floor into truncation for negative d.
+ */
+static inline uint32_t qvr__lerp_uq31(uint32_t a, uint32_t b, uint32_t r)
+{
+    const int64_t p = (int64_t)((int64_t)b - (int64_t)a) * (int64_t)r;
+    return (uint32_t)((int64_t)a + ((p + ((p >> 63) & 2047)) >> 11));
+}
+
 /** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
  *  rounded toward zero (symmetric, so mirrored scenes stay mirrored); saturates at the int64
  *  range. */
 int64_t qvr_mul_shr_i64(int64_t a, int64_t b, unsigned s);
+
+#if defined(__SIZEOF_INT128__) && QVR_HAVE_MUL64
+/* The same function inline where the compiler has 128-bit products (64-bit hosts): the ray
+ * set-up calls it a dozen times per ray. Bit-identical to qvr_fixed.c's version (tested). */
+static inline int64_t qvr__mul_shr_i64_fast(int64_t a, int64_t b, unsigned s)
+{
+    const __int128 p = (__int128)a * b;
+    const unsigned __int128 m = (unsigned __int128)(p < 0 ? -p : p) >> s;
+    if (m > (unsigned __int128)INT64_MAX) return (p < 0) ? -INT64_MAX : INT64_MAX;
+    return p < 0 ? -(int64_t)m : (int64_t)m;
+}
+#define qvr_mul_shr_i64(a, b, s) qvr__mul_shr_i64_fast((a), (b), (s))
+#endif
 
 /**
  * n * a for a count n >= 0 and a signed 64-bit a whose product fits int64 (exact). Two 32x32->64

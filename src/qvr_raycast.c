@@ -188,7 +188,7 @@ QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f
     const uint32_t *t = ctx->tf_alpha_step + i;
     const uint32_t a0 = t[0], a1 = t[1];
     if ((a0 | a1) == 0) return;
-    const uint32_t alpha = qvr__lerp_u32(a0, a1, (uint32_t)r);
+    const uint32_t alpha = qvr__lerp_uq31(a0, a1, (uint32_t)r);
     uint32_t c[3] = {0, 0, 0};
     if (!grey) {
         const uint16_t *ct = ctx->tf_color + 3 * i;
@@ -610,6 +610,14 @@ static inline void qvr__pos_at(const qvr__samples *S, int64_t j, int64_t pos[3])
     for (int a = 0; a < 3; a++) pos[a] = S->base[a] + qvr__mul_count_i64(j, S->inc[a]);
 }
 
+/* The hot loops keep three positions in scalar registers; GCC's vectoriser would pack two of
+ * them into one SSE register and pay more to take them apart than it saves. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define QVR__HOT __attribute__((optimize("no-tree-vectorize")))
+#else
+#define QVR__HOT
+#endif
+
 /* A run of count interior samples from pos, front to back, emission-absorption (also Sabella,
  * whose table colours are 0): the same arithmetic as qvr__sample_full and qvr__composite,
  * written with the accumulation and the positions in scalar locals so that the loop keeps them
@@ -638,7 +646,7 @@ QVR__INLINE int64_t qvr__run_f2b(const qvr_context *ctx, qvr__acc *s, const void
         const int32_t r = (int32_t)(u & QVR__FRAC_MASK);
         const uint32_t a0 = astep[i], a1 = astep[i + 1];
         if ((a0 | a1) == 0) continue;
-        const uint32_t w = qvr__mul_uq31(T, qvr__lerp_u32(a0, a1, (uint32_t)r));
+        const uint32_t w = qvr__mul_uq31(T, qvr__lerp_uq31(a0, a1, (uint32_t)r));
         const uint16_t *ct = col + 3 * i;
         const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
         T -= w;
@@ -738,7 +746,7 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
 }
 
 #define QVR__INTERIOR(NAME, U8, F2B, MIP, PREINT)                                             \
-    static QVR__NOINLINE void NAME(const qvr__walk *w, qvr__acc *s, const qvr__samples *S,    \
+    static QVR__NOINLINE QVR__HOT void NAME(const qvr__walk *w, qvr__acc *s, const qvr__samples *S,    \
                                    int64_t j, int64_t i1)                                    \
     {                                                                                        \
         qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT);                            \

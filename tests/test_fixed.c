@@ -659,6 +659,11 @@ static void test_lerp_u32(void **state)
         if ((int64_t)got != want || got_m0 != got || fabs((double)got - exact) >= 1.0)
             fail_msg("lerp_u32(%u, %u, %u) = %u (M0 %u), want %lld", a, b, f, got, got_m0, (long long)want);
         if ((got < a && got < b) || (got > a && got > b)) fail_msg("lerp_u32 left [a, b]");
+        /* the signed form for opacities: the same bits wherever both ends are <= 2^31 */
+        const uint32_t a31 = a >> 1, b31 = k % 7 == 0 ? 0x80000000u : b >> 1;
+        if (qvr__lerp_uq31(a31, b31, f) != qvr__lerp_u32(a31, b31, f))
+            fail_msg("lerp_uq31(%u, %u, %u) = %u, lerp_u32 %u", a31, b31, f, qvr__lerp_uq31(a31, b31, f),
+                     qvr__lerp_u32(a31, b31, f));
     }
 }
 
@@ -680,7 +685,7 @@ static void test_mul_count_and_shr(void **state)
         __int128 p = (__int128)x * y;
         __int128 q = p >= 0 ? p >> sh : -((-p) >> sh);
         int64_t w = q > INT64_MAX ? INT64_MAX : q < -INT64_MAX ? -INT64_MAX : (int64_t)q;
-        if (qvr_mul_shr_i64(x, y, sh) != w)
+        if (qvr_mul_shr_i64(x, y, sh) != w || (qvr_mul_shr_i64)(x, y, sh) != w)
             fail_msg("mul_shr(%lld, %lld, %u) = %lld, want %lld", (long long)x, (long long)y, sh,
                      (long long)qvr_mul_shr_i64(x, y, sh), (long long)w);
         /* qvr_muldiv_u64: floor(a b / c), saturating */
