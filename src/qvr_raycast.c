@@ -60,6 +60,13 @@ typedef struct {
     void *integrals;           /* pre-integration: the integrals at the previous point */
 } qvr__walk;
 
+/* The walk's flags, folded to constants where a feature is not built, so the shared code drops
+ * its branches. */
+#define QVR__W_MIP(w) (QVR_ENABLE_MIP && (w)->mip)
+#define QVR__W_PREINT(w) (QVR_ENABLE_PREINT && QVR_ENABLE_CELL && (w)->preint)
+#define QVR__W_F2B(w) (!QVR_ENABLE_B2F || (w)->f2b)
+#define QVR__W_U8(w) (!QVR_ENABLE_U16 || (w)->u8)
+
 /* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
  * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. The
  * eight voxels are read from two rows of two planes (q = p + dz), so the loads need only p, q and
@@ -332,18 +339,21 @@ QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, bool u8,
     }
 }
 
+/* The value at any position of the ray (clamped), for the few points outside the interior
+ * run: one copy, not inlined. */
+static QVR__NOINLINE int32_t qvr__value_any(const qvr__walk *w, const int64_t pos[3])
+{
+#if QVR_ENABLE_U16
+    if (!QVR__W_U8(w)) return qvr__value_clamped(w, pos, false);
+#endif
+    return qvr__value_clamped(w, pos, true);
+}
+
 /* A point outside the interior run (cell and fraction clamped to the grid): the walk's own
  * model, not specialised (a few per ray). */
 static QVR__NOINLINE void qvr__point_clamped(const qvr__walk *w, qvr__acc *s, const int64_t pos[3])
 {
-    const bool u8 = w->u8;
-    const int32_t f = u8 ? qvr__value_clamped(w, pos, true) :
-#if QVR_ENABLE_U16
-                         qvr__value_clamped(w, pos, false);
-#else
-                         0;
-#endif
-    qvr__point(w, s, f, u8, w->f2b, w->mip, w->preint);
+    qvr__point(w, s, qvr__value_any(w, pos), QVR__W_U8(w), QVR__W_F2B(w), QVR__W_MIP(w), QVR__W_PREINT(w));
 }
 
 /* The ray's short last interval [K h, t_len]: its midpoint sample with opacity
@@ -352,17 +362,12 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
                                     bool first)
 {
     const qvr_context *ctx = w->ctx;
-    const int32_t f = w->u8 ? qvr__value_clamped(w, pos, true) :
-#if QVR_ENABLE_U16
-                            qvr__value_clamped(w, pos, false);
-#else
-                            0;
-#endif
-    if (w->mip) {
+    const int32_t f = qvr__value_any(w, pos);
+    if (QVR__W_MIP(w)) {
         if (f > s->mip) s->mip = f;
         return;
     }
-    if (w->preint) {
+    if (QVR__W_PREINT(w)) {
         if (first) {
             s->f_prev = f;
             s->have_prev = true;
@@ -380,7 +385,7 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
     if (sigma == 0) return;
     uint32_t c[3];
     for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, u, ch);
-    qvr__composite(s, qvr__alpha(sigma, ds), c, w->f2b, false);
+    qvr__composite(s, qvr__alpha(sigma, ds), c, QVR__W_F2B(w), false);
 }
 
 /* ---- the uniform walk ---- */
@@ -531,7 +536,7 @@ static QVR__NOINLINE bool qvr__plan_ray(const qvr__walk *w, qvr__acc *s, const q
                                         qvr__plan *P)
 {
     const qvr_context *ctx = w->ctx;
-    const bool preint = w->preint, mip = w->mip, f2b = w->f2b;
+    const bool preint = QVR__W_PREINT(w), mip = QVR__W_MIP(w), f2b = QVR__W_F2B(w);
     const qvr__ray_steps *shared = ray->shared;
     const int64_t h = ray->h_q32, t_end = (int64_t)ray->t_len << 16;
     if (w->last[0] < 0 || w->last[1] < 0 || w->last[2] < 0 || t_end <= 0) return false;
@@ -786,6 +791,7 @@ typedef void (*qvr__interior_fn)(const qvr__walk *, qvr__acc *, const qvr__sampl
 /* The specialised interior loop for this walk. */
 static qvr__interior_fn qvr__interior_for(const qvr__walk *w)
 {
+    (void)w; /* unused when every optional feature is left out */
 #if QVR_ENABLE_U16
     if (!w->u8) {
 #if QVR_ENABLE_MIP
@@ -828,7 +834,7 @@ static void qvr__walk_uniform(const qvr__walk *w, qvr__acc *s, const qvr_ray *ra
     qvr__plan P;
     if (!qvr__plan_ray(w, s, ray, &P)) return;
     uint64_t edge = 0;
-    if (!w->f2b && P.have_tail) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, true); }
+    if (!QVR__W_F2B(w) && P.have_tail) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, true); }
     int64_t pos[3], j = 0;
     for (; j < P.i0 && !s->stopped; j++, edge++) {
         qvr__pos_at(&P.S, j, pos);
@@ -839,7 +845,7 @@ static void qvr__walk_uniform(const qvr__walk *w, qvr__acc *s, const qvr_ray *ra
         qvr__pos_at(&P.S, j, pos);
         qvr__point_clamped(w, s, pos);
     }
-    if (w->f2b && P.have_tail && !s->stopped) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, false); }
+    if (QVR__W_F2B(w) && P.have_tail && !s->stopped) { edge++; qvr__tail(w, s, P.tail_pos, P.tail_ds, false); }
     w->st->samples += edge;
 }
 
@@ -922,11 +928,11 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     w.sz = (size_t)ctx->vol.nx * ctx->vol.ny;
     w.ds.m = ctx->uniform_ds_m;
     w.ds.e = ctx->uniform_ds_e;
-    w.f2b = ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
-    w.u8 = ctx->vol.type == QVR_VOXEL_U8;
-    w.mip = ctx->cfg.method == QVR_METHOD_MIP;
+    w.f2b = !QVR_ENABLE_B2F || ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
+    w.u8 = !QVR_ENABLE_U16 || ctx->vol.type == QVR_VOXEL_U8;
+    w.mip = QVR_ENABLE_MIP && ctx->cfg.method == QVR_METHOD_MIP;
     w.grey = ctx->cfg.method == QVR_METHOD_SABELLA;
-    w.preint = ctx->cfg.integration == QVR_INTEGRATE_PREINT;
+    w.preint = QVR_ENABLE_PREINT && QVR_ENABLE_CELL && ctx->cfg.integration == QVR_INTEGRATE_PREINT;
 #if QVR_ENABLE_CELL
     qvr__integrals integrals;
     integrals.valid = false;
@@ -969,7 +975,7 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     if (!w.f2b) s.T = QVR_UQ31_ONE - s.A;
     if (s.stopped) st->rays_terminated_early++;
     out->flags = (s.stopped ? QVR__RAY_EARLY : 0u) | (s.hit ? QVR__RAY_HIT : 0u);
-    if (ctx->cfg.method == QVR_METHOD_MIP) {
+    if (QVR__W_MIP(&w)) {
         out->flags = s.mip >= 0 ? QVR__RAY_HIT : 0u;
         out->T = QVR_UQ31_ONE;
         out->c[0] = out->c[1] = out->c[2] = 0;

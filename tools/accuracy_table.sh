@@ -22,17 +22,23 @@ settings=(
   "MIP uniform|--method mip"
   "MIP cell|--method mip --integrate cell"
   "Sabella|--method sabella --gamma 2 --tau 2"
+  "preint step 1|--integrate preint|--integrate uniform"
+  "preint step 0.5|--integrate preint --step 0.5|--integrate uniform --step 0.5"
+  "uniform step 1, refine 1 LSB|--integrate uniform --refine 1|--integrate uniform"
 )
 table="| scene | setting | max LSB | RMSE (LSB) | PSNR dB |
 | --- | --- | ---: | ---: | ---: |"
 for sc in "${scenes[@]}"; do
   name=${sc%%|*}; vol=${sc#*|}
   for st in "${settings[@]}"; do
-    label=${st%%|*}; opts=${st#*|}
+    # label|render options[|reference options]: the reference computes the exact integral and
+    # has no pre-integration or refinement knob, so those rows name its own options
+    label=${st%%|*}; opts=${st#*|}; ref_opts=$opts
+    case $opts in *"|"*) ref_opts=${opts#*|}; opts=${opts%%|*} ;; esac
     # shellcheck disable=SC2086
     $QVR render $vol $cam $opts --size $size -o "$out/a.png" --raw16 "$out/a.rgba" >/dev/null
     # shellcheck disable=SC2086
-    $QVR reference $vol $cam $opts --size $size -o "$out/b.png" --raw16 "$out/b.rgba" >/dev/null
+    $QVR reference $vol $cam $ref_opts --size $size -o "$out/b.png" --raw16 "$out/b.rgba" >/dev/null
     line=$($QVR compare "$out/a.rgba" "$out/b.rgba" --size $size | awk '$1=="all"{print $2, $3, $4}')
     read -r mx rmse psnr <<<"$line"
     table+="
@@ -48,7 +54,9 @@ body = ("## Accuracy: the fixed-point core against the double reference\n\n"
         f"`make accuracy` ({size}, orthographic azimuth 30, elevation 20 unless noted, TF vtk-ramp;\n"
         "errors of the premultiplied RGBA in 8-bit LSB). The uniform scheme's error is the\n"
         "step's discretisation of the Marschner-Lobb signal (it falls with the step); the cell\n"
-        "scheme takes the field linear across each cell.\n\n" + table + "\n")
+        "scheme takes the field linear across each cell; preint takes it linear between the uniform\n"
+        "steps' points and integrates each segment through the TF's pre-integration tables;\n"
+        "refine 1 LSB interpolates the pixels whose 8x8 squares' corner rays agree within 1 LSB.\n\n" + table + "\n")
 s = open("README.md").read()
 s = re.sub(r"<!-- accuracy:begin -->.*?<!-- accuracy:end -->",
            "<!-- accuracy:begin -->\n" + body + "<!-- accuracy:end -->", s, flags=re.S)
