@@ -788,44 +788,48 @@ QVR__INTERIOR(qvr__interior_u16_preint_b2f, false, false, false, true)
 
 typedef void (*qvr__interior_fn)(const qvr__walk *, qvr__acc *, const qvr__samples *, int64_t, int64_t);
 
-/* The specialised interior loop for this walk. */
+/* The specialised interior loops per voxel type (NULL where a feature is not built). */
+typedef struct {
+    qvr__interior_fn f2b, b2f, mip, preint_f2b, preint_b2f;
+} qvr__interior_set;
+
+#if QVR_ENABLE_B2F
+#define QVR__IF_B2F(f) f
+#else
+#define QVR__IF_B2F(f) NULL
+#endif
+#if QVR_ENABLE_MIP
+#define QVR__IF_MIP(f) f
+#else
+#define QVR__IF_MIP(f) NULL
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+#define QVR__IF_PREINT(f) f
+#if QVR_ENABLE_B2F
+#define QVR__IF_PREINT_B2F(f) f
+#else
+#define QVR__IF_PREINT_B2F(f) NULL
+#endif
+#else
+#define QVR__IF_PREINT(f) NULL
+#define QVR__IF_PREINT_B2F(f) NULL
+#endif
+static const qvr__interior_set qvr__interiors[] = {
+    {qvr__interior_u8_f2b, QVR__IF_B2F(qvr__interior_u8_b2f), QVR__IF_MIP(qvr__interior_u8_mip),
+     QVR__IF_PREINT(qvr__interior_u8_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u8_preint_b2f)},
+#if QVR_ENABLE_U16
+    {qvr__interior_u16_f2b, QVR__IF_B2F(qvr__interior_u16_b2f), QVR__IF_MIP(qvr__interior_u16_mip),
+     QVR__IF_PREINT(qvr__interior_u16_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u16_preint_b2f)},
+#endif
+};
+
+/* The specialised interior loop for this walk (qvr__config_check refuses what is not built). */
 static qvr__interior_fn qvr__interior_for(const qvr__walk *w)
 {
-    (void)w; /* unused when every optional feature is left out */
-#if QVR_ENABLE_U16
-    if (!w->u8) {
-#if QVR_ENABLE_MIP
-        if (w->mip) return qvr__interior_u16_mip;
-#endif
-#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
-        if (w->preint) {
-#if QVR_ENABLE_B2F
-            if (!w->f2b) return qvr__interior_u16_preint_b2f;
-#endif
-            return qvr__interior_u16_preint_f2b;
-        }
-#endif
-#if QVR_ENABLE_B2F
-        if (!w->f2b) return qvr__interior_u16_b2f;
-#endif
-        return qvr__interior_u16_f2b;
-    }
-#endif
-#if QVR_ENABLE_MIP
-    if (w->mip) return qvr__interior_u8_mip;
-#endif
-#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
-    if (w->preint) {
-#if QVR_ENABLE_B2F
-        if (!w->f2b) return qvr__interior_u8_preint_b2f;
-#endif
-        return qvr__interior_u8_preint_f2b;
-    }
-#endif
-#if QVR_ENABLE_B2F
-    if (!w->f2b) return qvr__interior_u8_b2f;
-#endif
-    return qvr__interior_u8_f2b;
+    const qvr__interior_set *set = &qvr__interiors[QVR__W_U8(w) ? 0 : 1];
+    if (QVR__W_MIP(w)) return set->mip;
+    if (QVR__W_PREINT(w)) return QVR__W_F2B(w) ? set->preint_f2b : set->preint_b2f;
+    return QVR__W_F2B(w) ? set->f2b : set->b2f;
 }
 
 /* The uniform walk of one ray: the plan, the clamped points at both ends, the interior run. */
