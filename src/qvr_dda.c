@@ -98,7 +98,7 @@ void qvr_dda_leap(qvr_dda *d, unsigned block_log2, uint32_t radius)
         int64_t t = d->t_next[a];
         if (more > 0 && t < QVR_DDA_T_NEVER) {
             if (d->t_delta[a] >= (QVR_DDA_T_NEVER - t) / more) t = QVR_DDA_T_NEVER;
-            else t += more * d->t_delta[a];
+            else t += qvr__mul_count_i64(more, d->t_delta[a]);
         }
         if (t < t_exit) t_exit = t;
     }
@@ -108,7 +108,7 @@ void qvr_dda_leap(qvr_dda *d, unsigned block_log2, uint32_t radius)
             /* the crossings at or before t_exit: 1 + (t_exit - t_next) / t_delta of them */
             const int64_t c = 1 + (t_exit - d->t_next[a]) / d->t_delta[a];
             d->cell[a] += (int32_t)c * d->step[a];
-            d->t_next[a] += c * d->t_delta[a];
+            d->t_next[a] += qvr__mul_count_i64(c, d->t_delta[a]);
         }
         if (d->cell[a] < 0 || d->cell[a] > d->last[a]) d->done = true;
     }

@@ -176,6 +176,17 @@ static inline uint64_t qvr__mulhi_u64(uint64_t a, uint64_t b)
 #endif
 }
 
+/** Low 64 bits of a * b, from three 32x32->64 products (no __aeabi_lmul on the Cortex-M0). */
+static inline uint64_t qvr__mul_lo_u64(uint64_t a, uint64_t b)
+{
+#if QVR_HAVE_MUL64
+    return a * b;
+#else
+    const uint32_t a0 = (uint32_t)a, a1 = (uint32_t)(a >> 32), b0 = (uint32_t)b, b1 = (uint32_t)(b >> 32);
+    return qvr__umul64(a0, b0) + ((uint64_t)(a0 * b1 + a1 * b0) << 32);
+#endif
+}
+
 /**
  * A divisor with its reciprocal, for exact divisions without a division instruction (one
  * per frame or per ray to make it, then a few multiplies per quotient): m in [1, 2^63), recip =
@@ -203,7 +214,7 @@ static inline qvr__divisor qvr__divisor_make(uint64_t m)
 static inline uint64_t qvr__divisor_divmod(const qvr__divisor *d, uint64_t n, uint64_t *rem)
 {
     uint64_t q = qvr__mulhi_u64(n, d->recip);
-    uint64_t r = n - q * d->m;
+    uint64_t r = n - qvr__mul_lo_u64(q, d->m);
     if (r >= d->m) { q++; r -= d->m; }
     *rem = r;
     return q;

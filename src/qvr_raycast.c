@@ -500,8 +500,8 @@ static QVR__NOINLINE int64_t qvr__cube_exit(const qvr__samples *S, const qvr__bl
     for (int a = 0; a < 3; a++) {
         if (B->bstride[a] == 0) continue;
         /* M + r 2^35 = (k_next - 1 + r q8) D + rem + r r8 */
-        uint64_t rr, q = qvr__divisor_divmod(&S->D[a], (uint64_t)r * S->r8[a] + B->rem[a], &rr);
-        int64_t ka = B->k_next[a] + (int64_t)((uint64_t)r * S->q8[a] + q);
+        uint64_t rr, q = qvr__divisor_divmod(&S->D[a], (uint64_t)qvr__mul_count_i64(r, (int64_t)S->r8[a]) + B->rem[a], &rr);
+        int64_t ka = B->k_next[a] + qvr__mul_count_i64(r, (int64_t)S->q8[a]) + (int64_t)q;
         if (ka < k) k = ka;
     }
     return k;

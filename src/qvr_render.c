@@ -196,15 +196,18 @@ static void qvr__fill(const qvr__refiner *R, const qvr_ray_result *const q[4], u
                 qvr__put(R->J, q[0], px, py);
                 continue;
             }
-            const uint64_t w00 = (uint64_t)(s - dx) * (s - dy), w10 = (uint64_t)dx * (s - dy);
-            const uint64_t w01 = (uint64_t)(s - dx) * dy, w11 = (uint64_t)dx * dy;
+            /* weights below 2^12 and channels below 2^32: exact 32x32->64 products */
+            const uint32_t w00 = (s - dx) * (s - dy), w10 = dx * (s - dy);
+            const uint32_t w01 = (s - dx) * dy, w11 = dx * dy;
             qvr_ray_result r;
             for (int ch = 0; ch < 4; ch++) {
                 uint64_t v;
                 if (ch < 3)
-                    v = w00 * q[0]->c[ch] + w10 * q[1]->c[ch] + w01 * q[2]->c[ch] + w11 * q[3]->c[ch];
+                    v = qvr__umul64(w00, q[0]->c[ch]) + qvr__umul64(w10, q[1]->c[ch]) +
+                        qvr__umul64(w01, q[2]->c[ch]) + qvr__umul64(w11, q[3]->c[ch]);
                 else
-                    v = w00 * q[0]->T + w10 * q[1]->T + w01 * q[2]->T + w11 * q[3]->T;
+                    v = qvr__umul64(w00, q[0]->T) + qvr__umul64(w10, q[1]->T) +
+                        qvr__umul64(w01, q[2]->T) + qvr__umul64(w11, q[3]->T);
                 v = (v + half) >> (2 * l);
                 if (ch < 3) r.c[ch] = (uint32_t)v;
                 else r.T = (uint32_t)v;
