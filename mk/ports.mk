@@ -94,11 +94,17 @@ CFGDEF_minimal := $(foreach f,$(PORT_FEATURES),-DQVR_ENABLE_$(f)=0)
 $(foreach f,$(PORT_FEATURES),$(eval CFGDEF_no-$(call lc,$(f)) := -DQVR_ENABLE_$(f)=0))
 # Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
 # emission-absorption, front to back, orthographic, u8: the minimal set).
-SIZE_CONFIGS := os-full os-raycast
+# os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
+# feature's flash (QVR_ENABLE_PREINT, QVR_ENABLE_REFINE; their RAM is in qvr_mem_required).
+SIZE_CONFIGS := os-full os-raycast os-no-preint os-no-refine
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
+CFGDEF_os-no-preint := -DQVR_ENABLE_PREINT=0
+CFGDEF_os-no-refine := -DQVR_ENABLE_REFINE=0
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
+CFGOPT_os-no-preint := -Os
+CFGOPT_os-no-refine := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8

@@ -185,8 +185,11 @@ typedef struct {
 typedef struct {
     uint32_t rays_cast;        /**< rays that entered the volume's box */
     uint32_t pixels_skipped;   /**< pixels outside the projected bounding box: no ray cast */
-    uint64_t samples;          /**< uniform samples or cell segments integrated */
-    uint64_t cells_visited;    /**< DDA cells entered (including those of empty blocks walked) */
+    uint64_t samples;          /**< uniform samples (points, with pre-integration) or cell
+                                    segments evaluated */
+    uint64_t cells_visited;    /**< cell scheme: DDA cells entered (including those of empty
+                                    blocks walked); 0 for the uniform walks, which do not count
+                                    cells per sample */
     uint64_t blocks_leapt;     /**< transparent blocks crossed without visiting their cells */
     uint32_t rays_terminated_early;
     uint32_t pixels_interpolated; /**< pixels filled by refinement instead of a ray */

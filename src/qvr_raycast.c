@@ -454,7 +454,7 @@ typedef struct {
 static QVR__NOINLINE void qvr__blockwalk_init(const qvr_context *ctx, const qvr__samples *S,
                                               const int64_t pos[3], qvr__blockwalk *B)
 {
-    const int64_t stride[3] = {1, (int64_t)ctx->nblk[0], (int64_t)ctx->nblk[0] * (int64_t)ctx->nblk[1]};
+    const int64_t stride[3] = {1, (int64_t)ctx->nblk[0], (int64_t)qvr__umul64(ctx->nblk[0], ctx->nblk[1])};
     B->blin = 0;
     for (int a = 0; a < 3; a++) {
         const int32_t blk = (int32_t)(pos[a] >> QVR__BLOCK_Q32_LOG2);

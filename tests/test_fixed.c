@@ -47,6 +47,8 @@ uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem)
     return qvr__divisor_divmod(&d, n, rem);
 }
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_u32(a, b, r); }
+uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r);
+uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_uq31(a, b, r); }
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b) { return qvr__mul_uq31_uq15(a, b); }
 int64_t m0_mul_count_i64(int64_t n, int64_t a) { return qvr__mul_count_i64(n, a); }
 #else /* the test program */
@@ -64,6 +66,7 @@ uint32_t m0_mul_uq31(uint32_t a, uint32_t b);
 uint64_t m0_mulhi_u64(uint64_t a, uint64_t b);
 uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem);
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r);
+uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r);
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b);
 int64_t m0_mul_count_i64(int64_t n, int64_t a);
 
@@ -660,10 +663,11 @@ static void test_lerp_u32(void **state)
             fail_msg("lerp_u32(%u, %u, %u) = %u (M0 %u), want %lld", a, b, f, got, got_m0, (long long)want);
         if ((got < a && got < b) || (got > a && got > b)) fail_msg("lerp_u32 left [a, b]");
         /* the signed form for opacities: the same bits wherever both ends are <= 2^31 */
-        const uint32_t a31 = a >> 1, b31 = k % 7 == 0 ? 0x80000000u : b >> 1;
+        const uint32_t a31 = a >> 1, b31 = k % 7 == 0 ? 0x7FFFFFFFu : b >> 1;
         if (qvr__lerp_uq31(a31, b31, f) != qvr__lerp_u32(a31, b31, f))
             fail_msg("lerp_uq31(%u, %u, %u) = %u, lerp_u32 %u", a31, b31, f, qvr__lerp_uq31(a31, b31, f),
                      qvr__lerp_u32(a31, b31, f));
+        if (m0_lerp_uq31(a31, b31, f) != qvr__lerp_u32(a31, b31, f)) fail_msg("lerp_uq31 M0 path differs");
     }
 }
 
