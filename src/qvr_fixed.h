@@ -106,19 +106,6 @@ static inline uint32_t qvr__lerp_u32(uint32_t a, uint32_t b, uint32_t r)
     return a + ((p ^ m) - m);
 }
 
-/**
- * qvr__lerp_u32 for a, b in [0, 2^31) (UQ1.31 opacities below 1, as every opacity table entry
- * is): the same result (truncated toward a), in signed arithmetic without a branch: d = b - a
- * fits int32, the product d r is exact (one 32x32->64 product, no __aeabi_lmul on the
- * Cortex-M0), and adding 2047 before the arithmetic shift turns floor into truncation for
- * negative d.
- */
-static inline uint32_t qvr__lerp_uq31(uint32_t a, uint32_t b, uint32_t r)
-{
-    const int64_t p = qvr__smul64((int32_t)(b - a), (int32_t)r);
-    return (uint32_t)((int64_t)a + ((p + ((p >> 63) & 2047)) >> 11));
-}
-
 /** (a * b) >> s for signed 64-bit a, b and s in 0..63, exact through a 128-bit intermediate,
  *  rounded toward zero (symmetric, so mirrored scenes stay mirrored); saturates at the int64
  *  range. */

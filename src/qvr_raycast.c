@@ -195,7 +195,7 @@ QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f
     const uint32_t *t = ctx->tf_alpha_step + i;
     const uint32_t a0 = t[0], a1 = t[1];
     if ((a0 | a1) == 0) return;
-    const uint32_t alpha = qvr__lerp_uq31(a0, a1, (uint32_t)r);
+    const uint32_t alpha = qvr__lerp_u32(a0, a1, (uint32_t)r);
     uint32_t c[3] = {0, 0, 0};
     if (!grey) {
         const uint16_t *ct = ctx->tf_color + 3 * i;
@@ -651,7 +651,7 @@ QVR__INLINE int64_t qvr__run_f2b(const qvr_context *ctx, qvr__acc *s, const void
         const int32_t r = (int32_t)(u & QVR__FRAC_MASK);
         const uint32_t a0 = astep[i], a1 = astep[i + 1];
         if ((a0 | a1) == 0) continue;
-        const uint32_t w = qvr__mul_uq31(T, qvr__lerp_uq31(a0, a1, (uint32_t)r));
+        const uint32_t w = qvr__mul_uq31(T, qvr__lerp_u32(a0, a1, (uint32_t)r));
         const uint16_t *ct = col + 3 * i;
         const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
         T -= w;

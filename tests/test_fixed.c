@@ -47,8 +47,6 @@ uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem)
     return qvr__divisor_divmod(&d, n, rem);
 }
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_u32(a, b, r); }
-uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r);
-uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_uq31(a, b, r); }
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b) { return qvr__mul_uq31_uq15(a, b); }
 int64_t m0_mul_count_i64(int64_t n, int64_t a) { return qvr__mul_count_i64(n, a); }
 #else /* the test program */
@@ -66,7 +64,6 @@ uint32_t m0_mul_uq31(uint32_t a, uint32_t b);
 uint64_t m0_mulhi_u64(uint64_t a, uint64_t b);
 uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem);
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r);
-uint32_t m0_lerp_uq31(uint32_t a, uint32_t b, uint32_t r);
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b);
 int64_t m0_mul_count_i64(int64_t n, int64_t a);
 
@@ -662,12 +659,13 @@ static void test_lerp_u32(void **state)
         if ((int64_t)got != want || got_m0 != got || fabs((double)got - exact) >= 1.0)
             fail_msg("lerp_u32(%u, %u, %u) = %u (M0 %u), want %lld", a, b, f, got, got_m0, (long long)want);
         if ((got < a && got < b) || (got > a && got > b)) fail_msg("lerp_u32 left [a, b]");
-        /* the signed form for opacities: the same bits wherever both ends are <= 2^31 */
-        const uint32_t a31 = a >> 1, b31 = k % 7 == 0 ? 0x7FFFFFFFu : b >> 1;
-        if (qvr__lerp_uq31(a31, b31, f) != qvr__lerp_u32(a31, b31, f))
-            fail_msg("lerp_uq31(%u, %u, %u) = %u, lerp_u32 %u", a31, b31, f, qvr__lerp_uq31(a31, b31, f),
-                     qvr__lerp_u32(a31, b31, f));
-        if (m0_lerp_uq31(a31, b31, f) != qvr__lerp_u32(a31, b31, f)) fail_msg("lerp_uq31 M0 path differs");
+        /* opacity tables hold exactly 2^31 for alpha = 1 (the stress campaign's scene 93599 once
+         * broke a signed form of this lerp at a = 0, b = 2^31): every r between 0 and 2^31 */
+        if (k < 2049) {
+            uint32_t up = qvr__lerp_u32(0, 0x80000000u, (uint32_t)k), down = qvr__lerp_u32(0x80000000u, 0, (uint32_t)k);
+            if (up != (uint32_t)(((uint64_t)k << 31) >> 11) || down != 0x80000000u - up)
+                fail_msg("lerp_u32 between 0 and 2^31 at r = %d: %u, %u", k, up, down);
+        }
     }
 }
 
