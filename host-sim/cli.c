@@ -153,6 +153,16 @@ static int parse_u64(const char *s, uint64_t *out)
     return 0;
 }
 
+/* An integer option in [lo, hi]: 0, or -1 for anything else. */
+static int parse_u32_in(const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
+{
+    uint64_t v;
+    if (parse_u64(s, &v) != 0 || v < lo || v > hi)
+        return -1;
+    *out = (uint32_t)v;
+    return 0;
+}
+
 static int parse_dims(const char *s, uint64_t d[3])
 {
     char buf[128];
@@ -315,10 +325,8 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
             BAD("--tau %s: expected a Sabella extinction in [0.001, 1000]", val);
         o->have_tau = true;
     } else if (!strcmp(name, "--strip-rows")) {
-        uint64_t r;
-        if (parse_u64(val, &r) != 0 || r < 1 || r > QVR_MAX_IMAGE_DIM)
+        if (parse_u32_in(val, 1, QVR_MAX_IMAGE_DIM, &o->strip_rows) != 0)
             BAD("--strip-rows %s: expected an integer in 1..%d", val, QVR_MAX_IMAGE_DIM);
-        o->strip_rows = (uint32_t)r;
         o->have_strip_rows = true;
     } else if (!strcmp(name, "--fov")) {
         if (parse_double(val, &o->fov) != 0 || !(o->fov >= 1.0 && o->fov <= 170.0))
@@ -360,22 +368,16 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
             BAD("--refine %s: expected a tolerance in [0, 255] (8-bit LSB; 0 = off)", val);
         o->have_refine = true;
     } else if (!strcmp(name, "--refine-levels")) {
-        uint64_t l;
-        if (parse_u64(val, &l) != 0 || l < 1 || l > QVR_MAX_REFINE_LEVELS)
+        if (parse_u32_in(val, 1, QVR_MAX_REFINE_LEVELS, &o->refine_levels) != 0)
             BAD("--refine-levels %s: expected an integer in 1..%d", val, QVR_MAX_REFINE_LEVELS);
-        o->refine_levels = (uint32_t)l;
         o->have_refine_levels = true;
     } else if (!strcmp(name, "--threads")) {
-        uint64_t t;
-        if (parse_u64(val, &t) != 0 || t < 1 || t > POOL_MAX_THREADS)
+        if (parse_u32_in(val, 1, POOL_MAX_THREADS, &o->threads) != 0)
             BAD("--threads %s: expected an integer in 1..%d", val, POOL_MAX_THREADS);
-        o->threads = (uint32_t)t;
         o->have_threads = true;
     } else if (!strcmp(name, "--repeat")) {
-        uint64_t r;
-        if (parse_u64(val, &r) != 0 || r < 1 || r > 100000)
+        if (parse_u32_in(val, 1, 100000, &o->repeat) != 0)
             BAD("--repeat %s: expected an integer in 1..100000", val);
-        o->repeat = (uint32_t)r;
         o->have_repeat = true;
     } else if (!strcmp(name, "--tolerance")) {
         if (parse_double(val, &o->tolerance) != 0 || !(o->tolerance > 0.0 && o->tolerance < 1.0))

@@ -56,7 +56,7 @@ typedef struct {
     uint32_t n[3];
     int32_t last[3];           /* last cell per axis (n - 2) */
     qvr__len ds;               /* unit distances per full uniform step */
-    bool f2b, u8, mip, grey, preint;
+    bool f2b, u8, mip, preint;
     void *integrals;           /* pre-integration: the integrals at the previous point */
 } qvr__walk;
 
@@ -67,35 +67,37 @@ typedef struct {
 #define QVR__W_F2B(w) (!QVR_ENABLE_B2F || (w)->f2b)
 #define QVR__W_U8(w) (!QVR_ENABLE_U16 || (w)->u8)
 
+/* a + (b - a) f / 2048 (floor), f UQ0.11, for Q.11 values of u8 data (the product fits int32)
+ * or of u16 data (an exact 64-bit product). */
+QVR__INLINE int32_t qvr__lerp11(int32_t a, int32_t b, int32_t f, bool u8)
+{
+    return a + (u8 ? ((b - a) * f) >> QVR__FRAC_BITS : (int32_t)(qvr__smul64(b - a, f) >> QVR__FRAC_BITS));
+}
+
+/* Voxel k of a u8 or u16 volume. */
+QVR__INLINE int32_t qvr__voxel_at(const void *voxels, size_t k, bool u8)
+{
+    return u8 ? ((const uint8_t *)voxels)[k] : ((const uint16_t *)voxels)[k];
+}
+
 /* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
  * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. The
- * eight voxels are read from two rows of two planes (q = p + dz), so the loads need only p, q and
- * dy in registers. */
+ * eight voxels are read from two rows of two planes (q = i + dz). */
 QVR__INLINE int32_t qvr__trilinear_at(const void *voxels, size_t i, size_t dy, size_t dz,
                                       int32_t fx, int32_t fy, int32_t fz, bool u8)
 {
-    if (u8) {
-        const uint8_t *p = (const uint8_t *)voxels + i, *q = p + dz;
-        const int32_t v000 = p[0], v100 = p[1], v010 = p[dy], v110 = p[dy + 1];
-        const int32_t v001 = q[0], v101 = q[1], v011 = q[dy], v111 = q[dy + 1];
-        int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
-        int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
-        int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
-        int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
-        int32_t b0 = a00 + (((a10 - a00) * fy) >> QVR__FRAC_BITS);
-        int32_t b1 = a01 + (((a11 - a01) * fy) >> QVR__FRAC_BITS);
-        return b0 + (((b1 - b0) * fz) >> QVR__FRAC_BITS);
-    }
-    const uint16_t *p = (const uint16_t *)voxels + i, *q = p + dz;
-    const int32_t v000 = p[0], v100 = p[1], v010 = p[dy], v110 = p[dy + 1];
-    const int32_t v001 = q[0], v101 = q[1], v011 = q[dy], v111 = q[dy + 1];
-    int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
-    int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
-    int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
-    int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
-    int32_t b0 = a00 + (int32_t)(qvr__smul64(a10 - a00, fy) >> QVR__FRAC_BITS);
-    int32_t b1 = a01 + (int32_t)(qvr__smul64(a11 - a01, fy) >> QVR__FRAC_BITS);
-    return b0 + (int32_t)(qvr__smul64(b1 - b0, fz) >> QVR__FRAC_BITS);
+    const size_t q = i + dz;
+    const int32_t v000 = qvr__voxel_at(voxels, i, u8), v100 = qvr__voxel_at(voxels, i + 1, u8);
+    const int32_t v010 = qvr__voxel_at(voxels, i + dy, u8), v110 = qvr__voxel_at(voxels, i + dy + 1, u8);
+    const int32_t v001 = qvr__voxel_at(voxels, q, u8), v101 = qvr__voxel_at(voxels, q + 1, u8);
+    const int32_t v011 = qvr__voxel_at(voxels, q + dy, u8), v111 = qvr__voxel_at(voxels, q + dy + 1, u8);
+    /* along x the products fit int32 for both types: at most 65535 * 2048 */
+    const int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
+    const int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
+    const int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
+    const int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
+    const int32_t b0 = qvr__lerp11(a00, a10, fy, u8), b1 = qvr__lerp11(a01, a11, fy, u8);
+    return qvr__lerp11(b0, b1, fz, u8);
 }
 
 /* Fraction (UQ0.11) of a Q16.32 position inside a cell whose index is its high word. */
@@ -159,35 +161,29 @@ QVR__INLINE uint32_t qvr__color_at(const qvr_context *ctx, uint32_t u, int ch)
     return (uint32_t)((int32_t)t[0] + ((((int32_t)t[3] - (int32_t)t[0]) * (int32_t)r) >> QVR__FRAC_BITS));
 }
 
-/* Composites one sample or segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each);
- * grey (Sabella) has no colour to add. The one compositor of the ray caster. */
-QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3], bool f2b, bool grey)
+/* Composites one sample or segment of opacity alpha (UQ1.31) and colour c (UQ1.15 each): the
+ * one compositor of the ray caster (Sabella's table colours are 0, so it adds no colour). */
+QVR__INLINE void qvr__composite(qvr__acc *s, uint32_t alpha, const uint32_t c[3], bool f2b)
 {
     if (f2b) {
         uint32_t w = qvr__mul_uq31(s->T, alpha);
         s->T -= w;
-        if (!grey) {
-            s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
-            s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
-            s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
-        }
+        s->c[0] += qvr__mul_uq31_uq15(w, c[0]);
+        s->c[1] += qvr__mul_uq31_uq15(w, c[1]);
+        s->c[2] += qvr__mul_uq31_uq15(w, c[2]);
         if (s->T < s->t_stop) s->stopped = true;
     } else {
         uint32_t keep = QVR_UQ31_ONE - alpha;
         s->A = qvr__mul_uq31(s->A, keep) + alpha;
-        if (!grey) {
-            s->c[0] = qvr__mul_uq31(s->c[0], keep) + qvr__mul_uq31_uq15(alpha, c[0]);
-            s->c[1] = qvr__mul_uq31(s->c[1], keep) + qvr__mul_uq31_uq15(alpha, c[1]);
-            s->c[2] = qvr__mul_uq31(s->c[2], keep) + qvr__mul_uq31_uq15(alpha, c[2]);
-        }
+        s->c[0] = qvr__mul_uq31(s->c[0], keep) + qvr__mul_uq31_uq15(alpha, c[0]);
+        s->c[1] = qvr__mul_uq31(s->c[1], keep) + qvr__mul_uq31_uq15(alpha, c[1]);
+        s->c[2] = qvr__mul_uq31(s->c[2], keep) + qvr__mul_uq31_uq15(alpha, c[2]);
     }
 }
 
 /* One full uniform step at value f (Q.11): the context's opacity table for the step, linear
- * between entries, and the TF colour there (three scalars, so the loop keeps them in
- * registers). */
-QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f, bool u8, bool f2b,
-                                  bool grey)
+ * between entries, and the TF colour there. */
+QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f, bool u8, bool f2b)
 {
     const uint32_t u = u8 ? (uint32_t)f : (uint32_t)f >> ctx->value_shift;
     const uint32_t i = u >> QVR__FRAC_BITS;
@@ -196,15 +192,12 @@ QVR__INLINE void qvr__sample_full(const qvr_context *ctx, qvr__acc *s, int32_t f
     const uint32_t a0 = t[0], a1 = t[1];
     if ((a0 | a1) == 0) return;
     const uint32_t alpha = qvr__lerp_u32(a0, a1, (uint32_t)r);
-    uint32_t c[3] = {0, 0, 0};
-    if (!grey) {
-        const uint16_t *ct = ctx->tf_color + 3 * i;
-        const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
-        c[0] = (uint32_t)(c0 + (((ct[3] - c0) * r) >> QVR__FRAC_BITS));
-        c[1] = (uint32_t)(c1 + (((ct[4] - c1) * r) >> QVR__FRAC_BITS));
-        c[2] = (uint32_t)(c2 + (((ct[5] - c2) * r) >> QVR__FRAC_BITS));
-    }
-    qvr__composite(s, alpha, c, f2b, grey);
+    const uint16_t *ct = ctx->tf_color + 3 * i;
+    const int32_t c0 = ct[0], c1 = ct[1], c2 = ct[2];
+    const uint32_t c[3] = {(uint32_t)(c0 + (((ct[3] - c0) * r) >> QVR__FRAC_BITS)),
+                           (uint32_t)(c1 + (((ct[4] - c1) * r) >> QVR__FRAC_BITS)),
+                           (uint32_t)(c2 + (((ct[5] - c2) * r) >> QVR__FRAC_BITS))};
+    qvr__composite(s, alpha, c, f2b);
 }
 
 /* ---- pre-integrated segments (cell scheme, and uniform steps with QVR_INTEGRATE_PREINT) ---- */
@@ -315,7 +308,7 @@ QVR__INLINE void qvr__segment(const qvr_context *ctx, qvr__acc *s, int32_t f0, i
 {
     uint32_t sigma, c[3];
     if (qvr__segment_eval(ctx, f0, f1, (qvr__integrals *)integrals, &sigma, c))
-        qvr__composite(s, qvr__alpha(sigma, ds), c, f2b, false);
+        qvr__composite(s, qvr__alpha(sigma, ds), c, f2b);
 }
 #endif
 
@@ -328,7 +321,7 @@ QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, bool u8,
     if (mip) {
         if (f > s->mip) s->mip = f;
     } else if (!preint) {
-        qvr__sample_full(w->ctx, s, f, u8, f2b, false);
+        qvr__sample_full(w->ctx, s, f, u8, f2b);
     } else {
 #if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
         if (s->have_prev) qvr__segment(w->ctx, s, s->f_prev, f, s->seg_ds, w->integrals, f2b);
@@ -385,7 +378,7 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
     if (sigma == 0) return;
     uint32_t c[3];
     for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, u, ch);
-    qvr__composite(s, qvr__alpha(sigma, ds), c, QVR__W_F2B(w), false);
+    qvr__composite(s, qvr__alpha(sigma, ds), c, QVR__W_F2B(w));
 }
 
 /* ---- the uniform walk ---- */
@@ -756,34 +749,38 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
     {                                                                                        \
         qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT);                            \
     }
-QVR__INTERIOR(qvr__interior_u8_f2b, true, true, false, false)
+/* One set of specialised interior loops per voxel type T (u8, u16); NAME_b2f / NAME_preint_b2f
+ * are the back-to-front twins. */
 #if QVR_ENABLE_B2F
-QVR__INTERIOR(qvr__interior_u8_b2f, true, false, false, false)
+#define QVR__INTERIOR_B2F(NAME, U8, PREINT) QVR__INTERIOR(NAME, U8, false, false, PREINT)
+#else
+#define QVR__INTERIOR_B2F(NAME, U8, PREINT)
 #endif
 #if QVR_ENABLE_MIP
-QVR__INTERIOR(qvr__interior_u8_mip, true, true, true, false)
+#define QVR__INTERIOR_MIP(NAME, U8) QVR__INTERIOR(NAME, U8, true, true, false)
+#else
+#define QVR__INTERIOR_MIP(NAME, U8)
 #endif
 #if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
-QVR__INTERIOR(qvr__interior_u8_preint_f2b, true, true, false, true)
-#if QVR_ENABLE_B2F
-QVR__INTERIOR(qvr__interior_u8_preint_b2f, true, false, false, true)
+#define QVR__INTERIOR_PREINT(F2B_NAME, B2F_NAME, U8)                                          \
+    QVR__INTERIOR(F2B_NAME, U8, true, false, true)                                            \
+    QVR__INTERIOR_B2F(B2F_NAME, U8, true)
+#else
+#define QVR__INTERIOR_PREINT(F2B_NAME, B2F_NAME, U8)
 #endif
-#endif
+#define QVR__INTERIORS(T, U8)                                                                 \
+    QVR__INTERIOR(qvr__interior_##T##_f2b, U8, true, false, false)                            \
+    QVR__INTERIOR_B2F(qvr__interior_##T##_b2f, U8, false)                                     \
+    QVR__INTERIOR_MIP(qvr__interior_##T##_mip, U8)                                            \
+    QVR__INTERIOR_PREINT(qvr__interior_##T##_preint_f2b, qvr__interior_##T##_preint_b2f, U8)
+QVR__INTERIORS(u8, true)
 #if QVR_ENABLE_U16
-QVR__INTERIOR(qvr__interior_u16_f2b, false, true, false, false)
-#if QVR_ENABLE_B2F
-QVR__INTERIOR(qvr__interior_u16_b2f, false, false, false, false)
+QVR__INTERIORS(u16, false)
 #endif
-#if QVR_ENABLE_MIP
-QVR__INTERIOR(qvr__interior_u16_mip, false, true, true, false)
-#endif
-#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
-QVR__INTERIOR(qvr__interior_u16_preint_f2b, false, true, false, true)
-#if QVR_ENABLE_B2F
-QVR__INTERIOR(qvr__interior_u16_preint_b2f, false, false, false, true)
-#endif
-#endif
-#endif
+#undef QVR__INTERIORS
+#undef QVR__INTERIOR_PREINT
+#undef QVR__INTERIOR_MIP
+#undef QVR__INTERIOR_B2F
 #undef QVR__INTERIOR
 
 typedef void (*qvr__interior_fn)(const qvr__walk *, qvr__acc *, const qvr__samples *, int64_t, int64_t);
@@ -935,7 +932,6 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     w.f2b = !QVR_ENABLE_B2F || ctx->cfg.order == QVR_ORDER_FRONT_TO_BACK || ctx->cfg.method == QVR_METHOD_MIP;
     w.u8 = !QVR_ENABLE_U16 || ctx->vol.type == QVR_VOXEL_U8;
     w.mip = QVR_ENABLE_MIP && ctx->cfg.method == QVR_METHOD_MIP;
-    w.grey = ctx->cfg.method == QVR_METHOD_SABELLA;
     w.preint = QVR_ENABLE_PREINT && QVR_ENABLE_CELL && ctx->cfg.integration == QVR_INTEGRATE_PREINT;
 #if QVR_ENABLE_CELL
     qvr__integrals integrals;
