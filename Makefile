@@ -33,13 +33,13 @@ endif
 all: $(BUILD)/qvr
 
 include mk/core.mk
-include $(wildcard mk/host.mk)
-include $(wildcard mk/tests.mk)
-include $(wildcard mk/ports.mk)
-include $(wildcard mk/v4l2.mk)
-include $(wildcard mk/bench.mk)
-include $(wildcard mk/stress.mk)
-include $(wildcard mk/host-tests.mk)
+include mk/host.mk
+include mk/tests.mk
+include mk/ports.mk
+include mk/v4l2.mk
+include mk/bench.mk
+include mk/stress.mk
+include mk/host-tests.mk
 
 # The test command the README names and CI runs.
 test: $(TEST_TARGETS)

@@ -17,7 +17,7 @@
 BENCH_DIR    := $(BUILD)/bench
 BENCH_CFLAGS := $(HOST_CFLAGS) -Itools/bench
 BENCH_COMMON := tools/bench/bench_common.c
-BENCH_HDRS   := tools/bench/bench_common.h $(wildcard src/*.h) $(wildcard host-sim/*.h)
+BENCH_HDRS   := tools/bench/bench_common.h $(wildcard src/*.h) $(HOST_HDRS)
 # VolPack is optional: its harness is built only where its header is installed.
 BENCH_VOLPACK := $(if $(wildcard /usr/include/volpack.h),$(BENCH_DIR)/volpack-bench)
 BENCH_TOOLS  := $(BENCH_DIR)/qvr-bench $(BENCH_DIR)/volconv $(BENCH_VOLPACK)

@@ -1,28 +1,38 @@
-# The host program build/qvr: every host-sim/*.c (other areas' files such as reference.c and
-# stream*.c join automatically), linked with the core library, libpng and Teem.
-HOST_SRCS := $(wildcard host-sim/*.c)
-HOST_OBJS := $(patsubst host-sim/%.c,$(BUILD)/host/%.o,$(HOST_SRCS))
-# Everything but main.o, for tests that call the host code (scene, loaders, TF, pixels):
+# The host program build/qvr: every host-sim/<room>/*.c and *.cc (cli/, io/, ref/, render/,
+# video/, ...), linked with the core library and the host libraries below. C++ appears only
+# where a dependency is C++ (GDCM), behind a file with a C interface.
+HOST_SRCS   := $(wildcard host-sim/*/*.c)
+HOST_CXX_SRCS := $(wildcard host-sim/*/*.cc)
+HOST_HDRS   := $(wildcard host-sim/*/*.h)
+HOST_OBJS   := $(patsubst host-sim/%.c,$(BUILD)/host/%.o,$(HOST_SRCS)) \
+               $(patsubst host-sim/%.cc,$(BUILD)/host/%.o,$(HOST_CXX_SRCS))
+# Everything but cli/main.o, for tests that call the host code (scene, loaders, TF, pixels):
 # link $(HOST_LIB) $(CORE_LIB) $(HOST_LIBS).
 HOST_LIB  := $(BUILD)/libqvrhost.a
-PNG_CFLAGS := $(shell pkg-config --cflags libpng 2>/dev/null)
+CXX       ?= c++
+HOST_PKGS := libpng zlib
+HOST_PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)
 # Teem has no pkg-config file on Debian: its headers are <teem/*.h>, its library /usr/lib/libteem.so.
-# -pthread: the render pool (host-sim/render_pool.c).
-HOST_LIBS := $(shell pkg-config --libs libpng 2>/dev/null || echo -lpng) -lteem -lm -pthread
+# -pthread: the render pool (host-sim/render/render_pool.c).
+HOST_LIBS := $(shell pkg-config --libs $(HOST_PKGS) 2>/dev/null || echo -lpng -lz) -lteem -lm -pthread
+# C++ objects in the archive need the C++ runtime when a C program links it.
+HOST_LIBS += $(if $(HOST_CXX_SRCS),-lstdc++)
+HOST_CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim $(SANFLAGS)
+HOST_LINK := $(if $(HOST_CXX_SRCS),$(CXX),$(CC))
 
-$(BUILD)/host/%.o: host-sim/%.c $(wildcard host-sim/*.h) $(wildcard src/*.h) | $(BUILD)/host
-	$(CC) $(HOST_CFLAGS) $(PNG_CFLAGS) -pthread -c $< -o $@
+$(BUILD)/host/%.o: host-sim/%.c $(HOST_HDRS) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) $(HOST_PKG_CFLAGS) -pthread -c $< -o $@
 
-# Linked from the objects, not the archive, so main.o's weak hooks (qvr_stream_main,
-# qvr_ref_render) pick up stream*.c and reference.c when those files exist.
+$(BUILD)/host/%.o: host-sim/%.cc $(HOST_HDRS)
+	@mkdir -p $(dir $@)
+	$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
+
 $(BUILD)/qvr: $(HOST_OBJS) $(CORE_LIB)
-	$(CC) $(HOST_LDFLAGS) $(HOST_OBJS) $(CORE_LIB) $(HOST_LIBS) -o $@
+	$(HOST_LINK) $(HOST_LDFLAGS) $(HOST_OBJS) $(CORE_LIB) $(HOST_LIBS) -o $@
 
-$(HOST_LIB): $(filter-out $(BUILD)/host/main.o,$(HOST_OBJS))
+$(HOST_LIB): $(filter-out $(BUILD)/host/cli/main.o,$(HOST_OBJS))
 	rm -f $@ && ar rcs $@ $^
-
-$(BUILD)/host:
-	mkdir -p $@
 
 # The built-in Marschner-Lobb volume, an oblique view, with the render statistics.
 demo: $(BUILD)/qvr

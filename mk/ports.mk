@@ -132,8 +132,8 @@ $(TGT_TOOLS) $(TGT_VOL):
 $(TGT_TOOLS)/vol2c: tools/vol2c.c | $(TGT_TOOLS)
 	gcc -std=c11 -O2 -Wall -Wextra $< -lm -o $@
 
-$(TGT_TOOLS)/demo2raw: tools/demo2raw.c host-sim/demo_volumes.c host-sim/demo_volumes.h | $(TGT_TOOLS)
-	gcc -std=c11 -O2 -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim tools/demo2raw.c host-sim/demo_volumes.c -lm -o $@
+$(TGT_TOOLS)/demo2raw: tools/demo2raw.c host-sim/io/demo_volumes.c host-sim/io/demo_volumes.h | $(TGT_TOOLS)
+	gcc -std=c11 -O2 -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim tools/demo2raw.c host-sim/io/demo_volumes.c -lm -o $@
 
 $(TGT_TOOLS)/framecmp: tests/targets/framecmp.c | $(TGT_TOOLS)
 	gcc -std=c11 -O2 -Wall -Wextra $< -o $@

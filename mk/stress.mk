@@ -13,7 +13,7 @@
 
 STRESS_DIR    := $(BUILD)/stress
 STRESS_SRCS   := $(wildcard tests/stress/*.c)
-STRESS_HDRS   := $(wildcard tests/stress/*.h) $(wildcard src/*.h) host-sim/reference.h
+STRESS_HDRS   := $(wildcard tests/stress/*.h) $(wildcard src/*.h) host-sim/ref/reference.h
 STRESS_CFLAGS := $(HOST_CFLAGS) -Itests/stress
 STRESS_COUNT  ?= 100000
 STRESS_SEED   ?= 1
@@ -32,8 +32,8 @@ STRESS_KNOWN ?=
 $(STRESS_DIR) $(STRESS_DIR)/O0 $(STRESS_DIR)/O2 $(STRESS_DIR)/O3 $(STRESS_DIR)/san:
 	mkdir -p $@
 
-$(STRESS_DIR)/stress: $(STRESS_SRCS) host-sim/reference.c $(CORE_LIB) $(STRESS_HDRS) | $(STRESS_DIR)
-	$(CC) $(STRESS_CFLAGS) $(STRESS_SRCS) host-sim/reference.c $(CORE_LIB) $(HOST_LDFLAGS) -lm -o $@
+$(STRESS_DIR)/stress: $(STRESS_SRCS) host-sim/ref/reference.c $(CORE_LIB) $(STRESS_HDRS) | $(STRESS_DIR)
+	$(CC) $(STRESS_CFLAGS) $(STRESS_SRCS) host-sim/ref/reference.c $(CORE_LIB) $(HOST_LDFLAGS) -lm -o $@
 
 # Build variants for the determinism check: the core and the harness compiled again with other
 # optimisation levels / sanitizers (independent of SAN=1 and of the main build's flags).
@@ -41,10 +41,10 @@ STRESS_SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-o
 stress_strip = $(filter-out -O% -fsanitize% -fno-sanitize% -fno-omit-frame-pointer,$(1))
 # $(1) variant dir, $(2) extra flags
 define STRESS_VARIANT
-$(STRESS_DIR)/$(1)/stress: $(CORE_SRCS) $(STRESS_SRCS) host-sim/reference.c $(STRESS_HDRS) | $(STRESS_DIR)/$(1)
+$(STRESS_DIR)/$(1)/stress: $(CORE_SRCS) $(STRESS_SRCS) host-sim/ref/reference.c $(STRESS_HDRS) | $(STRESS_DIR)/$(1)
 	@set -e; for f in $(CORE_SRCS); do \
 	  $(CC) $$(call stress_strip,$(CORE_CFLAGS)) $(2) -c $$$$f -o $(STRESS_DIR)/$(1)/core_$$$$(basename $$$$f .c).o; done
-	$(CC) $$(call stress_strip,$(STRESS_CFLAGS)) $(2) $(STRESS_SRCS) host-sim/reference.c \
+	$(CC) $$(call stress_strip,$(STRESS_CFLAGS)) $(2) $(STRESS_SRCS) host-sim/ref/reference.c \
 	  $(patsubst src/%.c,$(STRESS_DIR)/$(1)/core_%.o,$(CORE_SRCS)) $(2) -lm -o $$@
 endef
 $(eval $(call STRESS_VARIANT,O0,-O0))

@@ -6,12 +6,11 @@
 #   make update-golden  re-render tests/golden/ (then review and commit the diff)
 #   make SAN=1 ...      the same under ASan+UBSan, built into build-san/
 #
-# Tests are only built from sources that exist, so the suite grows with the code.
 
 TEST_DIR    := $(BUILD)/tests
 TEST_CFLAGS := $(HOST_CFLAGS) -Itests
 TEST_LIBS   := -lcmocka -lm
-TEST_HDRS   := mk/tests.mk tests/test_common.h $(wildcard src/*.h) $(wildcard host-sim/*.h)
+TEST_HDRS   := mk/tests.mk tests/test_common.h $(wildcard src/*.h) $(HOST_HDRS)
 # Real data (never committed): fetched by tests/data/fetch-brainsmall.sh, shared by build and
 # build-san (it is data, not a build product).
 TEST_DATA   := build/data
@@ -58,25 +57,19 @@ $(TEST_DIR)/test_fixed: tests/test_fixed.c $(TEST_DIR)/test_fixed_m0shim.o $(FIX
 TEST_UNIT_BINS += $(TEST_DIR)/test_fixed
 
 # ---- tests of core internals that link the core library ------------------------------------
-ifneq ($(wildcard src/qvr_dda.c),)
 $(TEST_DIR)/test_dda: tests/test_dda.c $(CORE_LIB) $(TEST_HDRS) | $(TEST_DIR)
 	$(CC) $(TEST_CFLAGS) $< $(CORE_LIB) $(HOST_LDFLAGS) $(TEST_LIBS) -o $@
 TEST_UNIT_BINS += $(TEST_DIR)/test_dda
-endif
 
-# ---- tests through the public API (once the core defines qvr_render) -----------------------
-HAVE_QVR_RENDER := yes
-ifneq ($(strip $(HAVE_QVR_RENDER)),)
+# ---- tests through the public API -----------------------------------------------------------
 # Known core bugs (as for test_fixed): -DQVR_TEST_KNOWN_BUG_SABELLA_RHO or _CELL_LOW_DENSITY
 # would print "KNOWN CORE BUG" instead of failing; both bugs are fixed, so none is set.
 COMPOSITE_KNOWN_BUGS :=
 $(TEST_DIR)/test_composite: tests/test_composite.c tests/test_render_util.h $(CORE_LIB) $(TEST_HDRS) | $(TEST_DIR)
 	$(CC) $(TEST_CFLAGS) $(COMPOSITE_KNOWN_BUGS) $< $(CORE_LIB) $(HOST_LDFLAGS) $(TEST_LIBS) -o $@
 TEST_UNIT_BINS += $(TEST_DIR)/test_composite
-endif
 
-# ---- fixed point against the double reference (needs host-sim/reference.c and the core) ----
-ifneq ($(and $(strip $(HAVE_QVR_RENDER)),$(wildcard host-sim/reference.c)),)
+# ---- fixed point against the double reference (host-sim/ref/reference.c) ------------------
 $(TEST_DIR)/test_render: tests/test_render.c tests/test_render_util.h $(HOST_LIB) $(CORE_LIB) $(TEST_HDRS) | $(TEST_DIR)
 	$(CC) $(TEST_CFLAGS) $< $(HOST_LIB) $(CORE_LIB) $(HOST_LDFLAGS) $(HOST_LIBS) $(TEST_LIBS) -o $@
 
@@ -87,23 +80,17 @@ test-render: $(TEST_DIR)/test_render test-data
 	QVR_BRAINSMALL=$(BRAINSMALL) $(TEST_DIR)/test_render
 	@echo "test-render: passed"
 TEST_TARGETS += test-render
-endif
 
 # ---- golden images: tests/golden.sh renders a small scene set with $(BUILD)/qvr -------------
-ifneq ($(and $(strip $(HAVE_QVR_RENDER)),$(wildcard mk/host.mk)),)
 test-golden: $(BUILD)/qvr
 	@bash tests/golden.sh check $(BUILD)/qvr $(TEST_DIR)/golden
 
 # Re-renders tests/golden/ after an intended change of the core's output; review, then commit.
 update-golden: $(BUILD)/qvr
 	@bash tests/golden.sh update $(BUILD)/qvr $(TEST_DIR)/golden
-ifneq ($(wildcard tests/golden/*.rgba),)
 TEST_TARGETS += test-golden
-endif
-endif
 
 # ---- generated tables: tools/gen_tables must reproduce src/qvr_tables.c byte for byte ------
-ifneq ($(wildcard tools/gen_tables.c),)
 $(TEST_DIR)/gen_tables: tools/gen_tables.c | $(TEST_DIR)
 	$(CC) $(HOST_CFLAGS) $< $(HOST_LDFLAGS) -lm -o $@
 
@@ -116,18 +103,14 @@ test-tables: $(TEST_DIR)/gen_tables
 	  diff -u src/qvr_tables.c $(TEST_DIR)/qvr_tables.c.gen | head -20; exit 1; \
 	fi
 TEST_UNIT_DEPS += test-tables
-endif
 
-# ---- test_reference (written by the reference helper) -------------------------------------
-ifneq ($(wildcard tests/test_reference.c),)
-$(TEST_DIR)/test_reference: tests/test_reference.c host-sim/reference.c $(TEST_HDRS) | $(TEST_DIR)
-	$(CC) $(HOST_CFLAGS) tests/test_reference.c host-sim/reference.c $(HOST_LDFLAGS) -lcmocka -lm -o $@
+# ---- the double reference's own tests ---------------------------------------------------------
+$(TEST_DIR)/test_reference: tests/test_reference.c host-sim/ref/reference.c $(TEST_HDRS) | $(TEST_DIR)
+	$(CC) $(HOST_CFLAGS) tests/test_reference.c host-sim/ref/reference.c $(HOST_LDFLAGS) -lcmocka -lm -o $@
 TEST_UNIT_BINS += $(TEST_DIR)/test_reference
-endif
 
 # Builds every test program without running anything (CI runs it with -j2 first).
-test-build: $(TEST_UNIT_BINS) $(if $(filter test-render,$(TEST_TARGETS)),$(TEST_DIR)/test_render) \
-            $(if $(filter test-tables,$(TEST_UNIT_DEPS)),$(TEST_DIR)/gen_tables)
+test-build: $(TEST_UNIT_BINS) $(TEST_DIR)/test_render $(TEST_DIR)/gen_tables
 
 test-unit: $(TEST_UNIT_BINS) $(TEST_UNIT_DEPS)
 	@set -e; for t in $(TEST_UNIT_BINS); do echo "== $$t"; $$t; done

@@ -27,12 +27,12 @@ $(V4L2_DIR):
 $(V4L2_DIR)/check-frames: tests/v4l2/check-frames.c | $(V4L2_DIR)
 	$(CC) $(HOST_CFLAGS) $< $(HOST_LDFLAGS) -o $@
 
-$(V4L2_DIR)/test-writer: tests/v4l2/test-writer.c host-sim/v4l2_out.c host-sim/yuv.c \
-		host-sim/v4l2_out.h host-sim/yuv.h | $(V4L2_DIR)
-	$(CC) $(HOST_CFLAGS) tests/v4l2/test-writer.c host-sim/v4l2_out.c host-sim/yuv.c $(HOST_LDFLAGS) -o $@
+$(V4L2_DIR)/test-writer: tests/v4l2/test-writer.c host-sim/video/v4l2_out.c host-sim/video/yuv.c \
+		host-sim/video/v4l2_out.h host-sim/video/yuv.h | $(V4L2_DIR)
+	$(CC) $(HOST_CFLAGS) tests/v4l2/test-writer.c host-sim/video/v4l2_out.c host-sim/video/yuv.c $(HOST_LDFLAGS) -o $@
 
 $(V4L2_DIR)/test_stream_units: tests/v4l2/test_stream_units.c $(HOST_LIB) $(CORE_LIB) \
-		$(wildcard host-sim/*.h) | $(V4L2_DIR)
+		$(HOST_HDRS) | $(V4L2_DIR)
 	$(CC) $(HOST_CFLAGS) $< $(HOST_LIB) $(CORE_LIB) $(HOST_LDFLAGS) $(HOST_LIBS) -lcmocka -lm -o $@
 
 test-v4l2-units: $(V4L2_DIR)/test_stream_units

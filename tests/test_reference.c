@@ -1,8 +1,8 @@
 /*
- * test_reference.c - the double-precision reference renderer (host-sim/reference.c) against
+ * test_reference.c - the double-precision reference renderer (host-sim/ref/reference.c) against
  * closed forms and against an independent brute-force integrator written here.
  *
- * Build: cc $(HOST_CFLAGS) tests/test_reference.c host-sim/reference.c -lcmocka -lm
+ * Build: cc $(HOST_CFLAGS) tests/test_reference.c host-sim/ref/reference.c -lcmocka -lm
  * (needs no core library: the reference shares no code with the core).
  *
  * The test has its own implementation of the qvr.h camera and of ray/box clipping (plain
@@ -14,7 +14,7 @@
 
 #include "test_common.h"
 
-#include "reference.h"
+#include "ref/reference.h"
 
 #define PI 3.14159265358979323846
 #define Q16(x) ((qvr_q16)lround((x) * 65536.0))
@@ -121,8 +121,8 @@ static double *render(const test_vol *v, const qvr_tf_point *tf, size_t n, const
 {
     double *img = malloc(sizeof(double) * 4 * cfg->width * cfg->height);
     assert_non_null(img);
-    qvr_ref_options o = { tol, 0, 0 };
-    assert_int_equal(qvr_ref_render(&v->vol, tf, n, cam, cfg, img, &o), QVR_OK);
+    ref_options o = { tol, 0, 0 };
+    assert_int_equal(ref_render(&v->vol, tf, n, cam, cfg, img, &o), QVR_OK);
     assert_true(o.evaluations > 0);
     return img;
 }
@@ -136,7 +136,7 @@ static void expect_empty_image(const test_vol *v, const qvr_camera *cam, qvr_met
     double *img = malloc(sizeof(double) * 4 * 16 * 16);
     assert_non_null(img);
     for (size_t i = 0; i < 4 * 16 * 16; i++) img[i] = -1.0;
-    assert_int_equal(qvr_ref_render(&v->vol, tf, 2, cam, &cfg, img, NULL), QVR_OK);
+    assert_int_equal(ref_render(&v->vol, tf, 2, cam, &cfg, img, NULL), QVR_OK);
     for (size_t i = 0; i < 4 * 16 * 16; i++)
         if (img[i] != 0.0) fail_msg("flat volume: channel %zu is %g, not 0", i, img[i]);
     free(img);
@@ -1154,7 +1154,7 @@ static void test_tolerance_honoured(void **state)
         qvr_camera cam = cam_new(pr ? QVR_PERSPECTIVE : QVR_ORTHOGRAPHIC, 30, 20, 0);
         double *lo = malloc(sizeof(double) * 4 * 64 * 64);
         assert_non_null(lo);
-        assert_int_equal(qvr_ref_render(&v.vol, tf, n, &cam, &cfg, lo, NULL), QVR_OK);
+        assert_int_equal(ref_render(&v.vol, tf, n, &cam, &cfg, lo, NULL), QVR_OK);
         double *hi = render(&v, tf, n, &cam, &cfg, 1e-11);
         double worst = 0.0;
         for (size_t i = 0; i < 4u * 64 * 64; i++) worst = fmax(worst, fabs(lo[i] - hi[i]));
@@ -1176,7 +1176,7 @@ static void test_validation(void **state)
     qvr_render_config cfg = cfg_new(4, 4, QVR_METHOD_EMISSION_ABSORPTION);
     qvr_camera cam = cam_new(QVR_ORTHOGRAPHIC, 0, 0, 0);
     double img[64];
-#define EXPECT(st, ...) assert_int_equal(qvr_ref_render(__VA_ARGS__), st)
+#define EXPECT(st, ...) assert_int_equal(ref_render(__VA_ARGS__), st)
     EXPECT(QVR_OK, &v.vol, tf, 2, &cam, &cfg, img, NULL);
     EXPECT(QVR_ERR_NULL, NULL, tf, 2, &cam, &cfg, img, NULL);
     EXPECT(QVR_ERR_NULL, &v.vol, NULL, 2, &cam, &cfg, img, NULL);
@@ -1293,7 +1293,7 @@ static void test_validation(void **state)
     bcam = cam; bcam.projection = (qvr_projection)5;
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
 
-    qvr_ref_options o = { -1.0, 0, 0 };
+    ref_options o = { -1.0, 0, 0 };
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);
     o.tolerance = NAN;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);

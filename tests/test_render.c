@@ -1,6 +1,6 @@
 /*
  * test_render.c - fixed-point renders against the double-precision reference
- * (host-sim/reference.c, qvr_ref_render) for the demo volumes ml41 and blobs and the real MRI
+ * (host-sim/ref/reference.c, ref_render) for the demo volumes ml41 and blobs and the real MRI
  * head brainsmall (VolPack's example, fetched by tests/data/fetch-brainsmall.sh): both
  * integration schemes, both orders, orthographic and perspective, plus Sabella and MIP.
  *
@@ -14,9 +14,9 @@
  */
 #include "test_render_util.h"
 
-#include "cli.h"
-#include "reference.h"
-#include "scene.h"
+#include "cli/cli.h"
+#include "ref/reference.h"
+#include "render/scene.h"
 
 typedef struct {
     double max_lsb8, psnr_db;
@@ -44,7 +44,7 @@ static err_metrics compare_to_ref(const uint16_t *core, const double *ref, uint3
     return m;
 }
 
-static int build_scene(const char *opts, qvr_scene *s)
+static int build_scene(const char *opts, scene_desc *s)
 {
     char buf[1024];
     char *argv[64];
@@ -53,7 +53,7 @@ static int build_scene(const char *opts, qvr_scene *s)
     argv[argc++] = "render";
     for (char *tok = strtok(buf, " "); tok && argc < 63; tok = strtok(NULL, " ")) argv[argc++] = tok;
     argv[argc] = NULL;
-    qvr_cli o;
+    cli_options o;
     cli_defaults(&o);
     char err[256] = "";
     memset(s, 0, sizeof *s);
@@ -99,7 +99,7 @@ static void run_volume(const volume_case *vc)
             const render_case *rc = &vc->cases[c];
             char opts[1024];
             snprintf(opts, sizeof opts, "%s %s %s", vc->volume_opts, projections[pj], rc->opts);
-            qvr_scene s;
+            scene_desc s;
             if (build_scene(opts, &s) != 0) fail_msg("cannot build scene %s", opts);
             s.cfg.format = QVR_PIXEL_RGBA16;
             W = s.cfg.width, H = s.cfg.height;
@@ -107,8 +107,8 @@ static void run_volume(const volume_case *vc)
                 free(ref);
                 ref = malloc((size_t)W * H * 4 * sizeof *ref);
                 assert_non_null(ref);
-                qvr_ref_options ro = {ref_tolerance(), 0, 0};
-                qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, ref, &ro);
+                ref_options ro = {ref_tolerance(), 0, 0};
+                qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, ref, &ro);
                 if (st != QVR_OK) fail_msg("reference: %s", qvr_status_str(st));
                 ref_method = (int)s.cfg.method;
             }

@@ -1,5 +1,5 @@
 /*
- * demo2raw - writes one of the host program's built-in demo volumes (host-sim/demo_volumes.c, the
+ * demo2raw - writes one of the host program's built-in demo volumes (host-sim/io/demo_volumes.c, the
  * very generator `qvr --demo NAME` uses) as a raw file, voxels x fastest, u16 little-endian.
  * Run once on the build host: tools/vol2c turns the file into the C array compiled into firmware,
  * so every target gets exactly the host program's voxels, whatever its floating point does.
@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "demo_volumes.h"
+#include "io/demo_volumes.h"
 
 int main(int argc, char **argv)
 {

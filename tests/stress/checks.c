@@ -9,7 +9,7 @@
 #include <time.h>
 
 #include "qvr_internal.h"
-#include "reference.h"
+#include "ref/reference.h"
 #include "stress.h"
 
 enum {
@@ -240,7 +240,7 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
         if (s->expect_status != QVR_OK && o->with_reference) {
             /* the reference must refuse the same scene with the same status (reference.h) */
             double *rr = malloc(sizeof(double) * 4 * np);
-            qvr_status rs = qvr_ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, rr, NULL);
+            qvr_status rs = ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, rr, NULL);
             if (rs != s->expect_status)
                 violation(&c, INV_REF_STATUS, "reference returned %d (%s) where the core refuses with %d (%s)",
                           (int)rs, qvr_status_str(rs), (int)s->expect_status, qvr_status_str(s->expect_status));
@@ -290,9 +290,9 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
     double *ref = NULL;
     if (o->with_reference) {
         ref = malloc(sizeof(double) * 4 * np);
-        qvr_ref_options ro = {o->ref_tolerance, 0, 0};
+        ref_options ro = {o->ref_tolerance, 0, 0};
         double t0 = now_s();
-        qvr_status rs = qvr_ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, ref, &ro);
+        qvr_status rs = ref_render(&s->vol, s->tf, s->tf_n, &s->cam, cfg, ref, &ro);
         t->ref_seconds += now_s() - t0;
         if (rs != QVR_OK) {
             violation(&c, INV_REF_STATUS, "reference returned %d (%s)", (int)rs, qvr_status_str(rs));

@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "stress.h"
-#include "reference.h"
+#include "ref/reference.h"
 
 double stress_radius(const qvr_volume *v)
 {
@@ -34,7 +34,7 @@ double stress_unit_world(const qvr_volume *v, const qvr_render_config *cfg)
  * exactly axis-parallel) */
 static void sincos_deg(int32_t deg, double *s, double *c)
 {
-    qvr_ref_sincos_deg_q16(deg, s, c);
+    ref_sincos_deg_q16(deg, s, c);
 }
 
 static void cross(const double a[3], const double b[3], double o[3])

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "reference.h"
+#include "ref/reference.h"
 #include "stress.h"
 
 typedef struct { double max, rms; } err_stat;

@@ -2,7 +2,7 @@
  * stress.h - the randomized numerical-stability campaign (issue 6): shared declarations.
  *
  * A scene is a pure function of its 64-bit seed (gen.c). Every scene is rendered by the core in
- * several configurations and by the double-precision reference (host-sim/reference.c), and the
+ * several configurations and by the double-precision reference (host-sim/ref/reference.c), and the
  * invariants of checks.c are asserted; a violation prints the seed and the scene.
  */
 #ifndef QVR_STRESS_H
@@ -136,10 +136,10 @@ typedef struct {
 } stress_totals;
 
 typedef struct {
-    bool with_reference;       /* compare with qvr_ref_render */
+    bool with_reference;       /* compare with ref_render */
     bool verbose;              /* print the scene and every check */
     bool hash_only;            /* determinism mode: render and hash, no checks */
-    double ref_tolerance;      /* qvr_ref_options.tolerance */
+    double ref_tolerance;      /* ref_options.tolerance */
     int max_reports;           /* violations printed per scene */
 } stress_options;
 

@@ -15,8 +15,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "v4l2_out.h"
-#include "yuv.h"
+#include "video/v4l2_out.h"
+#include "video/yuv.h"
 
 static volatile sig_atomic_t stop_requested;
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }

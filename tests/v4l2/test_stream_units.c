@@ -17,10 +17,10 @@
 
 #include <cmocka.h>
 
-#include "animate.h"
-#include "tf.h"
-#include "v4l2_out.h"
-#include "yuv.h"
+#include "video/animate.h"
+#include "io/tf.h"
+#include "video/v4l2_out.h"
+#include "video/yuv.h"
 
 /* Every 24-bit colour: Y, Cb, Cr within 1 LSB of the exact BT.601 limited-range values.
  * Tolerance: the 1/256 integer coefficients are off the exact ones by at most 0.5/256 each
@@ -94,9 +94,9 @@ static void formats_and_sizes(void **state)
     assert_memory_equal(yuyv, ((uint8_t[]){235, 128, 235, 128, 16, 128, 16, 128}), 8);
 }
 
-static qvr_scene small_scene(void)
+static scene_desc small_scene(void)
 {
-    qvr_scene s;
+    scene_desc s;
     memset(&s, 0, sizeof s);
     s.vol.type = QVR_VOXEL_U8;
     s.vol.nx = s.vol.ny = 2;
@@ -112,7 +112,7 @@ static qvr_scene small_scene(void)
 static void orbit_advances_360_over_period(void **state)
 {
     (void)state;
-    qvr_scene s = small_scene(), f;
+    scene_desc s = small_scene(), f;
     anim_state a;
     char err[128];
     assert_int_equal(anim_init(&a, &s, ANIM_ORBIT, 24, err, sizeof err), 0);
@@ -131,7 +131,7 @@ static void orbit_advances_360_over_period(void **state)
 static void tf_shift_is_exact(void **state)
 {
     (void)state;
-    qvr_scene s = small_scene();
+    scene_desc s = small_scene();
     qvr_tf_point out[QVR_MAX_TF_POINTS + 2];
     /* No shift: the TF restricted to [0, 255] is the TF itself plus its end values. */
     size_t n = anim_shift_tf(s.tf, s.tf_n, 0, 255, out);
@@ -164,7 +164,7 @@ static void tf_shift_is_exact(void **state)
 static void slice_moves_a_slab(void **state)
 {
     (void)state;
-    qvr_scene s = small_scene(), f;
+    scene_desc s = small_scene(), f;
     anim_state a;
     char err[128];
     assert_int_equal(anim_init(&a, &s, ANIM_SLICE, 7, err, sizeof err), 0);

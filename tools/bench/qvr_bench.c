@@ -3,11 +3,11 @@
  * scene, TF, demo-volume and reference code). Driven by tools/bench/run_bench.sh.
  *
  *   qvr-bench prep DIR
- *       Writes the demo volumes (ml41, ml128, blobs; host-sim/demo_volumes.c) as DIR/NAME.raw with
+ *       Writes the demo volumes (ml41, ml128, blobs; host-sim/io/demo_volumes.c) as DIR/NAME.raw with
  *       DIR/NAME.scene, and the TF presets as DIR/tf/PRESET.tf (exact decimal of the quantised
  *       points), so that VTK and VolPack read the very voxels and TF that qvr renders.
  *   qvr-bench ref SCENE VIEW [--method raycast|mip] -o REF.f32
- *       The double-precision reference image (qvr_ref_render).
+ *       The double-precision reference image (ref_render).
  *   qvr-bench run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv
  *                 [--stats STATS.csv] [--skipped SKIPPED.csv] [--settings LIST] [--save-dir DIR]
  *       For each setting (default: the full list below): qvr_init + qvr_set_tf once (reported
@@ -38,11 +38,11 @@
  * against the reference (no background).
  */
 #include "bench_common.h"
-#include "demo_volumes.h"
+#include "io/demo_volumes.h"
 #include "qvr.h"
-#include "reference.h"
-#include "scene.h"
-#include "tf.h"
+#include "ref/reference.h"
+#include "render/scene.h"
+#include "io/tf.h"
 
 #include <errno.h>
 #include <math.h>
@@ -198,7 +198,7 @@ static int parse_view(view_opts *v, int argc, char **argv, int *i)
 
 /* The integer scene the core and the reference render: the bench scene file's voxels, qvr's own
  * TF-file parser (so the quantisation is the CLI's), an orthographic orbit camera. */
-static int load_scene(const char *path, const view_opts *vo, qvr_scene *s)
+static int load_scene(const char *path, const view_opts *vo, scene_desc *s)
 {
     memset(s, 0, sizeof *s);
     bench_scene bs;
@@ -238,7 +238,7 @@ static int load_scene(const char *path, const view_opts *vo, qvr_scene *s)
 
 static int cmd_ref(const char *scene_path, const view_opts *vo, const char *method, const char *out)
 {
-    qvr_scene s;
+    scene_desc s;
     if (load_scene(scene_path, vo, &s) != 0) {
         scene_free(&s);
         return 2;
@@ -249,10 +249,10 @@ static int cmd_ref(const char *scene_path, const view_opts *vo, const char *meth
     float *img = malloc(n * 4 * sizeof *img);
     int rc = 1;
     if (rgba && img) {
-        qvr_ref_options opts = {0};
+        ref_options opts = {0};
         opts.tolerance = 1e-5;
         double t0 = bench_now();
-        qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &opts);
+        qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &opts);
         if (st != QVR_OK) {
             fprintf(stderr, "qvr-bench: reference: %s\n", qvr_status_str(st));
         } else {
@@ -456,10 +456,10 @@ static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam,
 }
 
 /* Returns 0 (measured), 1 (the core refused the setting: reported and skipped) or -1 (failure). */
-static int run_setting(const qvr_scene *base, const setting *st, int reps, const float *ref, const char *name,
+static int run_setting(const scene_desc *base, const setting *st, int reps, const float *ref, const char *name,
                        FILE *csv, FILE *stats, FILE *skipped, const char *save_dir)
 {
-    qvr_scene s = *base; /* shares the voxels; only cfg changes */
+    scene_desc s = *base; /* shares the voxels; only cfg changes */
     s.cfg.method = st->method;
     s.cfg.integration = st->scheme;
     if (scene_to_q16(st->step, &s.cfg.step) != 0)
@@ -594,7 +594,7 @@ static int cmd_run(const char *scene_path, const view_opts *vo, const char *name
                 return 2;
             }
     }
-    qvr_scene s;
+    scene_desc s;
     if (load_scene(scene_path, vo, &s) != 0) {
         scene_free(&s);
         return 2;

@@ -1,7 +1,7 @@
 /*
  * render_pool.c - whole frames of one context rendered by N threads (see render_pool.h).
  */
-#include "render_pool.h"
+#include "render/render_pool.h"
 
 #include <pthread.h>
 #include <stdatomic.h>

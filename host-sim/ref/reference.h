@@ -17,7 +17,7 @@ typedef struct {
     unsigned long long evaluations; /* out: field evaluations made */
     unsigned long long rays_over_budget; /* out: rays whose refinement hit the per-ray work limit,
                                             so the tolerance is not guaranteed for them */
-} qvr_ref_options;
+} ref_options;
 
 /*
  * Renders into rgba: width*height*4 doubles, rows top-down, premultiplied volume colour and
@@ -26,13 +26,13 @@ typedef struct {
  * ert, leap), since it computes the exact integral. opts may be NULL.
  * Returns QVR_OK or the status the core would return for the same invalid arguments.
  */
-qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
                           const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
-                          qvr_ref_options *opts);
+                          ref_options *opts);
 
 /* sin and cos of a Q16.16 angle in degrees, in double, with the angle reduced exactly (modulo
  * 360 and to [-45, 45] degrees), so multiples of 90 give exact 0 and +-1: the reference's camera,
  * shared with the tests that rebuild it. */
-void qvr_ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co);
+void ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co);
 
 #endif

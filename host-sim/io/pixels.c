@@ -1,7 +1,7 @@
 /*
  * pixels.c - host pixel conversions (rounding rules in pixels.h, from qvr.h).
  */
-#include "pixels.h"
+#include "io/pixels.h"
 
 #include <math.h>
 #include <string.h>

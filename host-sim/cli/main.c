@@ -1,6 +1,6 @@
 /*
  * main.c - the host program `qvr`: render (fixed-point core), reference (double precision),
- * compare, help; `qvr stream` when the streaming code is linked in.
+ * compare, stream, help.
  *
  * Exit status: 0 success; 2 a bad option, unreadable or inconsistent input, or a failed render
  * or write (one line on stderr naming the problem, and no output file written).
@@ -9,19 +9,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
-#include "compare.h"
-#include "pixels.h"
-#include "png_out.h"
-#include "reference.h"
-#include "scene.h"
-
-/* Provided by host-sim/stream*.c when present (another area); weak so qvr builds without it. */
-extern int qvr_stream_main(int argc, char **argv) __attribute__((weak));
-/* Provided by host-sim/reference.c; weak so qvr builds (and says so) until it is there. */
-extern qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
-                                 const qvr_camera *cam, const qvr_render_config *cfg,
-                                 double *rgba, qvr_ref_options *opts) __attribute__((weak));
+#include "cli/cli.h"
+#include "ref/compare.h"
+#include "io/pixels.h"
+#include "io/png_out.h"
+#include "ref/reference.h"
+#include "render/scene.h"
+#include "video/stream.h"
 
 static void usage(FILE *f)
 {
@@ -35,7 +29,7 @@ static void usage(FILE *f)
             "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
             "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
             "                per channel R G B A and overall, of two --raw16 images\n"
-            "  qvr stream    --device /dev/videoN [options] ... (when built with streaming)\n"
+            "  qvr stream    --device /dev/videoN [options] ...\n"
             "  qvr help\n"
             "\n%s"
             "\nExit status 0; 2 for a bad option or input (one line on stderr, no output file).\n",
@@ -76,7 +70,7 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, bool jso
  * Writes the outputs atomically: the PNG from pixels in format (gray8, rgb565, rgb888) and the
  * raw16 file from native RGBA16 pixels; either may be absent.
  */
-static int write_outputs(const char *cmd, const qvr_cli *o, const void *pixels,
+static int write_outputs(const char *cmd, const cli_options *o, const void *pixels,
                          const uint16_t *rgba16)
 {
     char err[512];
@@ -119,7 +113,7 @@ static int write_outputs(const char *cmd, const qvr_cli *o, const void *pixels,
     return 0;
 }
 
-static int parse_render_options(const char *cmd, qvr_cli *o, int argc, char **argv)
+static int parse_render_options(const char *cmd, cli_options *o, int argc, char **argv)
 {
     char err[512];
     cli_defaults(o);
@@ -133,13 +127,13 @@ static int parse_render_options(const char *cmd, qvr_cli *o, int argc, char **ar
 static int cmd_render(int argc, char **argv)
 {
     const char *cmd = "render";
-    qvr_cli o;
+    cli_options o;
     char err[512];
     if (parse_render_options(cmd, &o, argc, argv) != 0)
         return 2;
     if (o.have_tolerance)
         return fail(cmd, "--tolerance applies to qvr reference only");
-    qvr_scene s;
+    scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
     const size_t npix = (size_t)o.width * o.height;
@@ -166,7 +160,7 @@ static int cmd_render(int argc, char **argv)
         }
     }
     if (o.out_raw16) {
-        qvr_scene s16 = s;
+        scene_desc s16 = s;
         s16.cfg.format = QVR_PIXEL_RGBA16;
         s16.cfg.dither = false;
         rgba16 = malloc(npix * 8);
@@ -201,7 +195,7 @@ done:
 static int cmd_reference(int argc, char **argv)
 {
     const char *cmd = "reference";
-    qvr_cli o;
+    cli_options o;
     char err[512];
     if (parse_render_options(cmd, &o, argc, argv) != 0)
         return 2;
@@ -219,10 +213,7 @@ static int cmd_reference(int argc, char **argv)
     if (o.integration == QVR_INTEGRATE_PREINT)
         return fail(cmd, "--integrate preint: the reference integrates exactly and accepts "
                          "uniform or cell only");
-    if (!qvr_ref_render)
-        return fail(cmd, "the reference renderer (host-sim/reference.c) is not built into "
-                         "this qvr");
-    qvr_scene s;
+    scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
     const size_t npix = (size_t)o.width * o.height;
@@ -234,8 +225,8 @@ static int cmd_reference(int argc, char **argv)
         rc = fail(cmd, "out of memory for the image");
         goto done;
     }
-    qvr_ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0, 0};
-    qvr_status st = qvr_ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
+    ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0, 0};
+    qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
     if (st != QVR_OK) {
         snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));
         rc = fail(cmd, err);
@@ -270,11 +261,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "compare"))
         return compare_main(argc, argv);
     if (!strcmp(c, "stream")) {
-        if (!qvr_stream_main) {
-            fprintf(stderr, "qvr stream: streaming is not built into this qvr\n");
-            return 2;
-        }
-        return qvr_stream_main(argc, argv);
+        return stream_main(argc, argv);
     }
     if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h")) {
         usage(stdout);

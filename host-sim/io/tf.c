@@ -1,7 +1,7 @@
 /*
  * tf.c - TF files and presets (formats and preset definitions in tf.h).
  */
-#include "tf.h"
+#include "io/tf.h"
 
 #include <errno.h>
 #include <math.h>

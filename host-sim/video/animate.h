@@ -31,7 +31,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "scene.h"
+#include "render/scene.h"
 
 typedef enum { ANIM_NONE = 0, ANIM_ORBIT, ANIM_TF_SWEEP, ANIM_SLICE } anim_kind;
 
@@ -51,7 +51,7 @@ typedef struct {
 } anim_state;
 
 /** Prepares an animation of base with the given period (>= 1); 0, or -1 with one line in err. */
-int anim_init(anim_state *a, const qvr_scene *base, anim_kind kind, uint32_t period, char *err,
+int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t period, char *err,
               size_t errlen);
 
 /**
@@ -59,7 +59,7 @@ int anim_init(anim_state *a, const qvr_scene *base, anim_kind kind, uint32_t per
  * frame->voxel_storage is NULL (the frame owns nothing; do not scene_free it); for slice,
  * frame->vol.voxels points into the state's slab copy, valid until the next call.
  */
-void anim_frame(anim_state *a, const qvr_scene *base, uint64_t k, qvr_scene *frame);
+void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *frame);
 
 /** What anim_frame changes for this kind: 1 the camera only, 2 the TF, 3 the voxels. */
 int anim_changes(anim_kind kind);

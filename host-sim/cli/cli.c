@@ -1,7 +1,7 @@
 /*
- * cli.c - render options -> qvr_scene (see cli.h).
+ * cli.c - render options -> scene_desc (see cli.h).
  */
-#include "cli.h"
+#include "cli/cli.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -10,9 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "demo_volumes.h"
-#include "render_pool.h"
-#include "tf.h"
+#include "io/demo_volumes.h"
+#include "render/render_pool.h"
+#include "io/tf.h"
 
 const char cli_usage_options[] =
     "Volume (default --demo ml41):\n"
@@ -87,7 +87,7 @@ static void set_err(char *err, size_t errlen, const char *fmt, ...)
     va_end(ap);
 }
 
-void cli_defaults(qvr_cli *o)
+void cli_defaults(cli_options *o)
 {
     memset(o, 0, sizeof *o);
     o->demo_name = "ml41";
@@ -224,7 +224,7 @@ static bool in_list(const char *name, const char *const *list, size_t n)
 
 #define BAD(...) do { set_err(err, errlen, __VA_ARGS__); return -1; } while (0)
 
-int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_t errlen)
+int cli_parse_option(cli_options *o, int argc, char **argv, int *i, char *err, size_t errlen)
 {
     const char *arg = argv[*i];
     char name[32];
@@ -389,7 +389,7 @@ int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_
     return 1;
 }
 
-int cli_check(const qvr_cli *o, char *err, size_t errlen)
+int cli_check(const cli_options *o, char *err, size_t errlen)
 {
     if (o->volume_path && o->have_demo)
         BAD("give either --volume or --demo, not both");
@@ -412,7 +412,7 @@ int cli_check(const qvr_cli *o, char *err, size_t errlen)
     return 0;
 }
 
-int cli_parse(qvr_cli *o, int argc, char **argv, int first, char *err, size_t errlen)
+int cli_parse(cli_options *o, int argc, char **argv, int first, char *err, size_t errlen)
 {
     for (int i = first; i < argc;) {
         const char *arg = argv[i];
@@ -439,7 +439,7 @@ static int q16_opt(const char *opt, double x, qvr_q16 *out, char *err, size_t er
     return 0;
 }
 
-static int load_volume(const qvr_cli *o, vio_volume *v, char *err, size_t errlen)
+static int load_volume(const cli_options *o, vio_volume *v, char *err, size_t errlen)
 {
     if (!o->volume_path) {
         if (demo_make(o->demo_name, v, err, errlen) != 0)
@@ -462,7 +462,7 @@ static int load_volume(const qvr_cli *o, vio_volume *v, char *err, size_t errlen
     BAD("%s: not a NRRD file; a raw volume needs --dims X,Y,Z (and --type, --offset)", path);
 }
 
-int cli_make_scene(const qvr_cli *o, qvr_scene *s, char *err, size_t errlen)
+int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen)
 {
     memset(s, 0, sizeof *s);
     vio_volume v;

@@ -1,7 +1,7 @@
 /*
  * v4l2_out.c - V4L2 output device through the write() path (see v4l2_out.h).
  */
-#include "v4l2_out.h"
+#include "video/v4l2_out.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -3,7 +3,7 @@
  * The raw files have no header, so the size is given with --size WxH and the file lengths must
  * be exactly W*H*8 bytes.
  */
-#include "compare.h"
+#include "ref/compare.h"
 
 #include <errno.h>
 #include <math.h>

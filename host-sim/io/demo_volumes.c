@@ -1,7 +1,7 @@
 /*
  * demo_volumes.c - the built-in demo volumes (definitions in demo_volumes.h).
  */
-#include "demo_volumes.h"
+#include "io/demo_volumes.h"
 
 #include <math.h>
 #include <stdio.h>

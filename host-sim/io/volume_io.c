@@ -1,7 +1,7 @@
 /*
  * volume_io.c - raw and NRRD volume loading and windowing (see volume_io.h for the mapping).
  */
-#include "volume_io.h"
+#include "io/volume_io.h"
 
 #include <errno.h>
 #include <math.h>

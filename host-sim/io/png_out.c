@@ -1,7 +1,7 @@
 /*
  * png_out.c - atomic PNG and raw output files (libpng).
  */
-#include "png_out.h"
+#include "io/png_out.h"
 
 #include <errno.h>
 #include <png.h>

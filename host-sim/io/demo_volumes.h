@@ -27,7 +27,7 @@
 
 #include <stddef.h>
 
-#include "volume_io.h"
+#include "io/volume_io.h"
 
 /** Names of the demos, comma separated, for messages. */
 #define DEMO_NAMES "ml41, ml128, blobs, blobs16"

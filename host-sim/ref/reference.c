@@ -78,7 +78,7 @@
  * configuration; qvr_set_tf; qvr_render: camera), so the same bad input gives the same status.
  * opts->tolerance: 0 = default; negative, NaN or infinite is QVR_ERR_PARAM.
  */
-#include "reference.h"
+#include "ref/reference.h"
 
 #include <float.h>
 #include <math.h>
@@ -717,7 +717,7 @@ static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4
 /* ---- camera ------------------------------------------------------------------------------ */
 
 /* sin and cos of a Q16.16 angle in degrees: exact reduction modulo 360 and to [-45, 45]. */
-void qvr_ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co)
+void ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co)
 {
     const int64_t full = 360LL * 65536, quarter = 90LL * 65536;
     int64_t a = (int64_t)deg % full;
@@ -859,9 +859,9 @@ static int build_tables(ref_ctx *c)
     return 1;
 }
 
-qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
                           const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
-                          qvr_ref_options *opts)
+                          ref_options *opts)
 {
     if (!rgba || !vol || !cfg) return QVR_ERR_NULL;
     qvr_status st = check_volume(vol);
@@ -925,8 +925,8 @@ qvr_status qvr_ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t 
 
     /* camera */
     double sa, ca, se, ce;
-    qvr_ref_sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
-    qvr_ref_sincos_deg_q16(cam->elevation_deg, &se, &ce);
+    ref_sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
+    ref_sincos_deg_q16(cam->elevation_deg, &se, &ce);
     int persp = cam->projection == QVR_PERSPECTIVE;
     double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * (REF_PI / 180.0);
     double tanh_fov = tan(0.5 * fov);

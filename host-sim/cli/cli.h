@@ -1,6 +1,6 @@
 /*
  * cli.h - the render options of `qvr render` / `qvr reference` (and of commands built on them,
- * such as `qvr stream`): parsing into qvr_cli, then building the one integer qvr_scene.
+ * such as `qvr stream`): parsing into cli_options, then building the one integer scene_desc.
  *
  * Decimal options are kept as typed until cli_make_scene() quantises each of them exactly once
  * (scene_to_q16, or UQ0.16 for the background); --distance and --view-height are world units on
@@ -15,8 +15,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "scene.h"
-#include "volume_io.h"
+#include "render/scene.h"
+#include "io/volume_io.h"
 
 typedef struct {
     /* volume */
@@ -61,27 +61,27 @@ typedef struct {
     bool stats, stats_json;
     bool have_tolerance;          /* --tolerance: qvr reference only */
     double tolerance;
-} qvr_cli;
+} cli_options;
 
 /** Fills the documented defaults. */
-void cli_defaults(qvr_cli *o);
+void cli_defaults(cli_options *o);
 
 /**
  * Parses the option at argv[*i] (also the --opt=value form). Returns 1 if it was a render option
  * (*i is advanced past its value), 0 if it is not one (so a caller can handle its own options),
  * -1 on a bad value or a missing value.
  */
-int cli_parse_option(qvr_cli *o, int argc, char **argv, int *i, char *err, size_t errlen);
+int cli_parse_option(cli_options *o, int argc, char **argv, int *i, char *err, size_t errlen);
 
 /** Parses argv[first..argc) entirely as render options; unknown options are errors. Also checks
  *  combinations (cli_check). */
-int cli_parse(qvr_cli *o, int argc, char **argv, int first, char *err, size_t errlen);
+int cli_parse(cli_options *o, int argc, char **argv, int first, char *err, size_t errlen);
 
 /** Checks option combinations (e.g. --fov needs --perspective). */
-int cli_check(const qvr_cli *o, char *err, size_t errlen);
+int cli_check(const cli_options *o, char *err, size_t errlen);
 
 /** Loads the volume and TF and builds the scene. On failure the scene holds nothing. */
-int cli_make_scene(const qvr_cli *o, qvr_scene *s, char *err, size_t errlen);
+int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen);
 
 /** The option summary for usage texts. */
 extern const char cli_usage_options[];

@@ -1,7 +1,7 @@
 /*
  * stream.c - `qvr stream` (see stream.h).
  */
-#include "stream.h"
+#include "video/stream.h"
 
 #include <errno.h>
 #include <math.h>
@@ -14,12 +14,12 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "animate.h"
-#include "cli.h"
-#include "render_pool.h"
-#include "scene.h"
-#include "v4l2_out.h"
-#include "yuv.h"
+#include "video/animate.h"
+#include "cli/cli.h"
+#include "render/render_pool.h"
+#include "render/scene.h"
+#include "video/v4l2_out.h"
+#include "video/yuv.h"
 
 static volatile sig_atomic_t stop_signal;
 
@@ -61,7 +61,7 @@ typedef struct {
 
 /* Renders frame f; changes (anim_changes) says what differs from the previous frame, so the
  * context is re-initialised only for new voxels and the TF rebuilt only for a new TF. */
-static qvr_status render_frame(renderer *r, const qvr_scene *f, int changes, qvr_stats *stats)
+static qvr_status render_frame(renderer *r, const scene_desc *f, int changes, qvr_stats *stats)
 {
     qvr_status st = QVR_OK;
     if (!r->ready || changes == 3) {
@@ -220,10 +220,10 @@ static int write_frame_file(const char *dir, uint64_t k, const char *ext, const 
     return 0;
 }
 
-int qvr_cmd_stream(int argc, char **argv)
+int stream_main(int argc, char **argv)
 {
     stream_opts so = {.fps = 30, .anim = ANIM_ORBIT, .pix = YUV_PIX_YUYV, .timeout_ms = 2000};
-    qvr_cli o;
+    cli_options o;
     char err[512];
     cli_defaults(&o);
     bool saw_volume = false, saw_demo = false, saw_format = false;
@@ -268,7 +268,7 @@ int qvr_cmd_stream(int argc, char **argv)
     if (so.dump_dir && so.frames == 0)
         so.frames = so.period;
 
-    qvr_scene scene;
+    scene_desc scene;
     if (cli_make_scene(&o, &scene, err, sizeof err) != 0)
         return usage_error(err);
     anim_state anim;
@@ -336,7 +336,7 @@ int qvr_cmd_stream(int argc, char **argv)
             dropped += skip;
             due = t0 + (int64_t)llround((double)k * period_ns);
         }
-        qvr_scene f;
+        scene_desc f;
         anim_frame(&anim, &scene, k, &f);
         qvr_status st = render_frame(&rr, &f, written == 0 ? 3 : changes, NULL);
         int64_t rendered = now_ns();
@@ -428,4 +428,3 @@ done:
     return rc;
 }
 
-int qvr_stream_main(int argc, char **argv) { return qvr_cmd_stream(argc, argv); }

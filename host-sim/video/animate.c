@@ -1,7 +1,7 @@
 /*
  * animate.c - animations for `qvr stream` (see animate.h for the definitions).
  */
-#include "animate.h"
+#include "video/animate.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -103,7 +103,7 @@ size_t anim_shift_tf(const qvr_tf_point *tf, size_t n, int64_t shift, uint32_t v
     return m;
 }
 
-int anim_init(anim_state *a, const qvr_scene *base, anim_kind kind, uint32_t period, char *err,
+int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t period, char *err,
               size_t errlen)
 {
     memset(a, 0, sizeof *a);
@@ -131,7 +131,7 @@ int anim_init(anim_state *a, const qvr_scene *base, anim_kind kind, uint32_t per
     return 0;
 }
 
-void anim_frame(anim_state *a, const qvr_scene *base, uint64_t k, qvr_scene *frame)
+void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *frame)
 {
     *frame = *base;
     frame->voxel_storage = NULL;

@@ -21,7 +21,7 @@ typedef struct {
     qvr_camera cam;
     qvr_render_config cfg;
     char name[64];           /* demo name or file base name, for messages and bench rows */
-} qvr_scene;
+} scene_desc;
 
 /* Converts a double to Q16.16 with rounding; 0 on success, -1 if out of range. */
 int scene_to_q16(double x, qvr_q16 *out);
@@ -31,13 +31,13 @@ int scene_to_q16(double x, qvr_q16 *out);
 double scene_radius(const qvr_volume *vol);
 
 /* Frees what the scene owns; safe on a zeroed scene. */
-void scene_free(qvr_scene *s);
+void scene_free(scene_desc *s);
 
 /*
  * Renders the scene with the fixed-point core into out (width*height*qvr_pixel_bytes(format)
  * bytes, rows top-down, tightly packed). Returns QVR_OK or the core's status.
  */
-qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats);
+qvr_status scene_render_core(const scene_desc *s, void *out, qvr_stats *stats);
 
 /* How scene_render_run() renders, and what it measured (CLOCK_MONOTONIC). */
 typedef struct {
@@ -52,6 +52,6 @@ typedef struct {
  * run->repeat times (the image and stats are the last frame's; every frame is the same).
  * run may be NULL (one thread, one frame).
  */
-qvr_status scene_render_run(const qvr_scene *s, void *out, qvr_stats *stats, scene_run *run);
+qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, scene_run *run);
 
 #endif

@@ -1,7 +1,7 @@
 /*
  * yuv.c - stream pixel formats and conversions (see yuv.h for the matrix and the rounding).
  */
-#include "yuv.h"
+#include "video/yuv.h"
 
 #include <linux/videodev2.h>
 #include <stdio.h>

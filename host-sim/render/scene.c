@@ -1,14 +1,14 @@
 /*
  * scene.c - the scene description shared by the core and the reference (see scene.h).
  */
-#include "scene.h"
+#include "render/scene.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-#include "render_pool.h"
+#include "render/render_pool.h"
 
 int scene_to_q16(double x, qvr_q16 *out)
 {
@@ -36,7 +36,7 @@ double scene_radius(const qvr_volume *vol)
     return r > 0.0 ? r : 0.5 * smax; /* a single voxel: half the largest spacing (qvr.h) */
 }
 
-void scene_free(qvr_scene *s)
+void scene_free(scene_desc *s)
 {
     if (!s)
         return;
@@ -58,12 +58,12 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-qvr_status scene_render_core(const qvr_scene *s, void *out, qvr_stats *stats)
+qvr_status scene_render_core(const scene_desc *s, void *out, qvr_stats *stats)
 {
     return scene_render_run(s, out, stats, NULL);
 }
 
-qvr_status scene_render_run(const qvr_scene *s, void *out, qvr_stats *stats, scene_run *run)
+qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, scene_run *run)
 {
     const uint32_t threads = run && run->threads ? run->threads : 1;
     const uint32_t repeat = run && run->repeat ? run->repeat : 1;

@@ -37,9 +37,6 @@
 #define QVR_HOST_STREAM_H
 
 /** `qvr stream`; argv[0] is the program, argv[1] "stream". Returns the exit status. */
-int qvr_cmd_stream(int argc, char **argv);
-
-/** The same; the name host-sim/main.c looks up (a weak symbol there). */
-int qvr_stream_main(int argc, char **argv);
+int stream_main(int argc, char **argv);
 
 #endif
