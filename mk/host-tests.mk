@@ -13,3 +13,8 @@ test-host: $(BUILD)/qvr
 	@bash tests/host/test-host-cli.sh $(BUILD)/qvr $(BUILD)/tests/host
 
 TEST_TARGETS += test-host
+
+# ---- the format readers' test driver (tests/io/read_source.c) -----------------------------
+$(BUILD)/tests/io/read_source: tests/io/read_source.c $(HOST_LIB) $(CORE_LIB) $(HOST_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) $< $(HOST_LIB) $(CORE_LIB) $(HOST_LDFLAGS) $(HOST_LIBS) -o $@

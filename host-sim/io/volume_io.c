@@ -404,3 +404,17 @@ done:
     nrrdNuke(nin);
     return rc;
 }
+
+/* PLACEHOLDERS (replaced by the owner of io/volume_io.c before the session ends). */
+int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *err, size_t errlen)
+{
+    (void)o; (void)out;
+    set_err(err, errlen, "%s: vio_open is not written yet", path);
+    return -1;
+}
+int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errlen)
+{
+    (void)s; (void)axes; (void)axeslen;
+    set_err(err, errlen, "vio_orient is not written yet");
+    return -1;
+}

@@ -21,6 +21,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "io/vio_source.h"
 #include "qvr.h"
 
 /** Raw voxel types accepted by --type. */
@@ -40,10 +41,14 @@ typedef struct {
     uint64_t offset;   /* bytes skipped at the start of the file (a header) */
 } vio_raw_params;
 
-/** Optional window (--window LO,HI), in the file's value units. */
+/** Optional window, in physical values (slope and intercept applied): --window LO,HI, or
+ *  --window-pct P1,P2 (0 <= P1 < P2 <= 100: the P1-th and P2-th percentiles of the values);
+ *  neither: the full range of the data (u8/u16 data without slope/intercept stay as stored). */
 typedef struct {
     bool enabled;
     double lo, hi;
+    bool percentile;
+    double pct_lo, pct_hi;
 } vio_window;
 
 /** A loaded volume in the core's voxel types, x fastest. */
@@ -55,7 +60,35 @@ typedef struct {
     bool spacing_from_file;  /* NRRD header gave spacings */
     bool windowed;           /* a window was applied */
     double window_lo, window_hi;
+    vio_format format;       /* what it was read from (VIO_FMT_RAW for demos too) */
+    char axes[48];           /* the axis statement of vio_orient */
 } vio_volume;
+
+/** How to open a volume file: a format (VIO_FMT_AUTO detects it), raw parameters when
+ *  --dims/--type/--offset were given (then the file is raw), and the window. */
+typedef struct {
+    vio_format format;
+    bool have_raw;
+    vio_raw_params raw;
+    vio_window window;
+} vio_load_opts;
+
+/** Detects the format of path (a folder: a DICOM series; else magic bytes, then extension)
+ *  and reads it with its reader into out; o->have_raw forces raw. */
+int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *err, size_t errlen);
+
+/** Permutes and flips the index axes of an oriented source (has_orientation) so that they are
+ *  the closest to patient LPS+ (x toward Left, y Posterior, z Superior), keeping the spacing
+ *  with its axis; writes the resulting axis statement (e.g. "x=L y=P z=S (from R,A,S)") into
+ *  axes. A source without orientation is left as stored ("x,y,z as stored"). */
+int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errlen);
+
+/** Windows a source into the core's types (the mapping at the top of this file). */
+int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char *err,
+                size_t errlen);
+
+/** vio_open + vio_orient + vio_to_core: what --volume does. */
+int vio_load(const char *path, const vio_load_opts *o, vio_volume *out, char *err, size_t errlen);
 
 /** Parses a --type name; 0 on success. */
 int vio_parse_type(const char *name, vio_raw_type *out);
