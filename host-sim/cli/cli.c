@@ -2,6 +2,7 @@
  * cli.c - render options -> scene_desc (see cli.h).
  */
 #include "cli/cli.h"
+#include "cli/commands.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -578,4 +579,92 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
 fail:
     scene_free(s);
     return -1;
+}
+
+/* ---- the volume options of info, convert and export-c (cli/commands.h) ------------------- */
+const char cli_volume_usage[] =
+    "Volume options:\n"
+    "  --dims X,Y,Z           a raw file's voxel counts (x fastest); then --type, --offset\n"
+    "  --type T               raw voxel type: u8 (default), u16le, u16be, i16le, i16be, f32le\n"
+    "  --offset BYTES         raw header bytes to skip (default 0)\n"
+    "  --spacing SX,SY,SZ     override the file's voxel spacing, each in (0, 1024]\n"
+    "  --window LO,HI         map physical values LO..HI to the core's full range\n"
+    "  --window-pct P1,P2     the same with the P1-th and P2-th percentiles, 0 <= P1 < P2 <= 100\n";
+
+void cli_volume_defaults(cli_volume_args *v)
+{
+    memset(v, 0, sizeof *v);
+    v->load.format = VIO_FMT_AUTO;
+    v->load.raw.type = VIO_U8;
+    v->spacing[0] = v->spacing[1] = v->spacing[2] = 1.0;
+}
+
+int cli_parse_volume_option(cli_volume_args *v, int argc, char **argv, int *i, char *err,
+                            size_t errlen)
+{
+    static const char *const names[] = {"--dims", "--type", "--offset", "--spacing", "--window",
+                                        "--window-pct"};
+    const char *arg = argv[*i];
+    const char *eq = strncmp(arg, "--", 2) == 0 ? strchr(arg, '=') : NULL;
+    size_t nlen = eq ? (size_t)(eq - arg) : strlen(arg);
+    char name[32];
+    if (nlen >= sizeof name)
+        return 0;
+    memcpy(name, arg, nlen);
+    name[nlen] = '\0';
+    if (!in_list(name, names, sizeof names / sizeof *names))
+        return 0;
+    const char *val;
+    if (eq)
+        val = eq + 1;
+    else if (*i + 1 < argc)
+        val = argv[++*i];
+    else
+        BAD("%s needs a value", name);
+    (*i)++;
+    if (!strcmp(name, "--dims")) {
+        if (parse_dims(val, v->load.raw.dims) != 0)
+            BAD("--dims %s: expected three non-negative integers X,Y,Z", val);
+        v->have_dims = true;
+    } else if (!strcmp(name, "--type")) {
+        if (vio_parse_type(val, &v->load.raw.type) != 0)
+            BAD("--type %s: expected u8, u16le, u16be, i16le, i16be or f32le", val);
+        v->have_type = true;
+    } else if (!strcmp(name, "--offset")) {
+        if (parse_u64(val, &v->load.raw.offset) != 0)
+            BAD("--offset %s: expected a non-negative byte count", val);
+        v->have_offset = true;
+    } else if (!strcmp(name, "--spacing")) {
+        if (parse_list(val, 3, v->spacing) != 0)
+            BAD("--spacing %s: expected three numbers SX,SY,SZ", val);
+        for (int a = 0; a < 3; a++)
+            if (!(v->spacing[a] > 0 && v->spacing[a] <= QVR_MAX_SPACING))
+                BAD("--spacing %s: each spacing must be in (0, %d]", val, QVR_MAX_SPACING);
+        v->have_spacing = true;
+    } else if (!strcmp(name, "--window")) {
+        double w[2];
+        if (parse_list(val, 2, w) != 0 || !(w[0] < w[1]))
+            BAD("--window %s: expected LO,HI with LO < HI", val);
+        v->load.window.enabled = true;
+        v->load.window.lo = w[0];
+        v->load.window.hi = w[1];
+    } else {
+        double p[2];
+        if (parse_list(val, 2, p) != 0 || !(p[0] >= 0 && p[0] < p[1] && p[1] <= 100))
+            BAD("--window-pct %s: expected P1,P2 with 0 <= P1 < P2 <= 100", val);
+        v->load.window.percentile = true;
+        v->load.window.pct_lo = p[0];
+        v->load.window.pct_hi = p[1];
+    }
+    if (v->load.window.enabled && v->load.window.percentile)
+        BAD("--window and --window-pct: give one of them");
+    return 1;
+}
+
+int cli_volume_check(cli_volume_args *v, char *err, size_t errlen)
+{
+    if ((v->have_type || v->have_offset) && !v->have_dims)
+        BAD("%s describes a raw file and needs --dims X,Y,Z", v->have_type ? "--type" : "--offset");
+    v->load.have_raw = v->have_dims;
+    return 0;
 }
