@@ -34,12 +34,9 @@ all: $(BUILD)/qvr
 
 include mk/core.mk
 include mk/host.mk
-include mk/tests.mk
-include mk/ports.mk
-include mk/v4l2.mk
-include mk/bench.mk
-include mk/stress.mk
-include mk/host-tests.mk
+# Every other area's fragment (tests, ports, v4l2, bench, stress, host tests, io, fuzz, ...):
+# each appends its test targets to TEST_TARGETS.
+include $(filter-out mk/core.mk mk/host.mk,$(sort $(wildcard mk/*.mk)))
 
 # The test command the README names and CI runs.
 test: $(TEST_TARGETS)
