@@ -418,3 +418,16 @@ int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errl
     set_err(err, errlen, "vio_orient is not written yet");
     return -1;
 }
+int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char *err,
+                size_t errlen)
+{
+    (void)s; (void)w; (void)out;
+    set_err(err, errlen, "vio_to_core is not written yet");
+    return -1;
+}
+int vio_load(const char *path, const vio_load_opts *o, vio_volume *out, char *err, size_t errlen)
+{
+    (void)o; (void)out;
+    set_err(err, errlen, "%s: vio_load is not written yet", path);
+    return -1;
+}
