@@ -29,7 +29,7 @@ ifneq ($(QVR_NO_ENSURE),1)
 endif
 endif
 
-.PHONY: all demo test bench clean
+.PHONY: all demo test test-all-in-one bench clean
 all: $(BUILD)/qvr
 
 include mk/core.mk
@@ -38,9 +38,16 @@ include mk/host.mk
 # each appends its test targets to TEST_TARGETS.
 include $(filter-out mk/core.mk mk/host.mk,$(sort $(wildcard mk/*.mk)))
 
-# The test command the README names and CI runs.
-test: $(TEST_TARGETS)
-	@echo "make test: all test targets passed ($(TEST_TARGETS))"
+# The test command the README names and CI runs: builds everything, then runs every target of
+# TEST_TARGETS on its own and prints a summary (tests/run-targets.sh). The packages were checked
+# (and installed) while this Makefile was read. `make test-all-in-one` is the plain dependency
+# form (make -k stops nothing, but prints no summary).
+test:
+	@bash tests/run-targets.sh "make $(if $(filter 1,$(SAN)),SAN=1 )test" $(MAKE) --no-print-directory \
+	  $(if $(filter 1,$(SAN)),SAN=1) QVR_NO_ENSURE=1 -- $(TEST_TARGETS)
+
+test-all-in-one: $(TEST_TARGETS)
+	@echo "make test-all-in-one: all test targets passed ($(TEST_TARGETS))"
 
 clean:
 	rm -rf build build-san demo.png
