@@ -85,6 +85,16 @@ typedef struct {
     qvr_voxel_type type;
     uint32_t nx, ny, nz;   /**< 1..QVR_MAX_DIM each */
     qvr_q16 spacing[3];
+    /**
+     * Optional: the min-max blocks precomputed (`qvr export-c --blocks` writes them as a const
+     * array beside the voxels, so firmware keeps them in flash): for each block in raster order
+     * (x fastest; ceil((n-1)/2^QVR_BLOCK_LOG2) blocks per axis, at least 1) the minimum and
+     * maximum voxel value over the voxels [b*B, b*B+B] of its cells, clipped to the volume
+     * (B = 2^QVR_BLOCK_LOG2). NULL (the default of every initialiser that omits it): qvr_init
+     * builds them in working memory. Trusted like the voxels: a table that does not match them
+     * gives a wrong image, never an access outside the tables.
+     */
+    const uint16_t *block_minmax;
 } qvr_volume;
 
 /**
@@ -213,7 +223,8 @@ typedef struct qvr_context {
     qvr_volume vol;
     qvr_render_config cfg;
     uint32_t nblk[3];              /* min-max blocks per axis */
-    uint16_t *block_minmax;        /* min, max voxel value per block (voxels of its cells) */
+    const uint16_t *block_minmax;  /* min, max voxel value per block (voxels of its cells): the
+                                      volume's own table, or built in working memory */
     uint8_t *block_dist;           /* per block: 0 = may add light; d >= 1 = transparent, and so
                                       is every block within Chebyshev distance d - 1 of it */
     bool content_any;              /* some block is not transparent */

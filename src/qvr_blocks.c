@@ -15,11 +15,12 @@ static uint32_t qvr__voxel(const qvr_volume *v, size_t idx)
     return ((const uint16_t *)v->voxels)[idx];
 }
 
-void qvr__blocks_build(qvr_context *ctx)
+#if QVR_ENABLE_BLOCK_BUILD
+/* Fills mm (2 entries per block, the layout documented at qvr_volume.block_minmax). */
+void qvr__blocks_build(const qvr_context *ctx, uint16_t *mm)
 {
     const qvr_volume *v = &ctx->vol;
     const uint32_t n[3] = {v->nx, v->ny, v->nz};
-    uint16_t *mm = ctx->block_minmax;
     size_t b = 0;
     for (uint32_t bz = 0; bz < ctx->nblk[2]; bz++)
         for (uint32_t by = 0; by < ctx->nblk[1]; by++)
@@ -45,6 +46,7 @@ void qvr__blocks_build(qvr_context *ctx)
                 mm[2 * b + 1] = (uint16_t)vmax;
             }
 }
+#endif
 
 /* Chebyshev distance transform over the block grid: two raster passes with the 13 neighbours
  * that precede (then follow) a block in raster order, which is exact for the chessboard metric.
@@ -98,7 +100,11 @@ void qvr__blocks_classify(qvr_context *ctx)
             for (uint32_t bx = 0; bx < ctx->nblk[0]; bx++, b++) {
                 uint32_t lo = ctx->block_minmax[2 * b] >> sh;
                 uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
+                /* Clamped so that a volume's own table (qvr_volume.block_minmax) that does not
+                 * match its voxels can give a wrong image but never index outside the prefix
+                 * table; a built table never needs either clamp. */
                 if (hi > entries - 1) hi = entries - 1;
+                if (lo > hi) lo = hi;
                 bool empty = pre[hi + 1] == pre[lo];
                 ctx->block_dist[b] = empty ? QVR__DIST_MAX : 0;
                 if (empty) continue;

@@ -75,6 +75,11 @@
 #ifndef QVR_ENABLE_REFINE
 #define QVR_ENABLE_REFINE 1       /**< adaptive image-space refinement */
 #endif
+#ifndef QVR_ENABLE_BLOCK_BUILD
+#define QVR_ENABLE_BLOCK_BUILD 1  /**< qvr_init builds the min-max blocks; 0: every volume must bring
+                                       them (qvr_volume.block_minmax, qvr export-c --blocks), which
+                                       saves the builder's flash and the table's RAM */
+#endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
 #endif

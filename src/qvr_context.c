@@ -88,6 +88,9 @@ qvr_status qvr_volume_check(const qvr_volume *v)
         if (v->spacing[a] > hi) hi = v->spacing[a];
     }
     if ((int64_t)hi > (int64_t)lo * QVR_MAX_ANISOTROPY) return QVR_ERR_SPACING;
+#if !QVR_ENABLE_BLOCK_BUILD
+    if (!v->block_minmax) return QVR_ERR_PARAM; /* the builder is not compiled in */
+#endif
     return QVR_OK;
 }
 
@@ -163,7 +166,7 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     /* the pre-integration tables serve the cell scheme and pre-integrated uniform steps */
     bool integrals = c->integration == QVR_INTEGRATE_CELL || c->integration == QVR_INTEGRATE_PREINT;
     bool uniform = c->integration == QVR_INTEGRATE_UNIFORM || c->integration == QVR_INTEGRATE_PREINT;
-    l->minmax = qvr__round8(blocks * 2 * sizeof(uint16_t));
+    l->minmax = v->block_minmax ? 0 : qvr__round8(blocks * 2 * sizeof(uint16_t));
     l->dist = qvr__round8(blocks);
     l->sigma = qvr__round8(entries * sizeof(uint32_t));
     l->color = qvr__round8(entries * 3 * sizeof(uint16_t));
@@ -227,7 +230,8 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
         ctx->uniform_ds_e = ds.e;
     }
     qvr__blocks_per_axis(vol, ctx->nblk);
-    ctx->block_minmax = (uint16_t *)(void *)p; p += l.minmax;
+    uint16_t *minmax_mem = (uint16_t *)(void *)p; p += l.minmax;
+    ctx->block_minmax = vol->block_minmax ? vol->block_minmax : minmax_mem;
     ctx->block_dist = p; p += l.dist;
     ctx->tf_sigma = (uint32_t *)(void *)p; p += l.sigma;
     ctx->tf_color = (uint16_t *)(void *)p; p += l.color;
@@ -241,7 +245,11 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->worker_mem_size = l.worker;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;
     ctx->value_shift = vol->type == QVR_VOXEL_U8 ? 0u : 16u - (uint32_t)QVR_TF16_LOG2;
-    qvr__blocks_build(ctx);
+#if QVR_ENABLE_BLOCK_BUILD
+    if (!vol->block_minmax) qvr__blocks_build(ctx, minmax_mem);
+#else
+    (void)minmax_mem; /* l.minmax is 0: qvr_volume_check required the volume's own table */
+#endif
     ctx->magic = QVR__MAGIC;
     return QVR_OK;
 }

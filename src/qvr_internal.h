@@ -99,7 +99,7 @@ qvr_status qvr__config_check(const qvr_render_config *c);
 size_t qvr__worker_bytes(const qvr_render_config *c);
 
 /* qvr_blocks.c */
-void qvr__blocks_build(qvr_context *ctx);
+void qvr__blocks_build(const qvr_context *ctx, uint16_t *minmax);
 void qvr__blocks_classify(qvr_context *ctx);
 
 /* qvr_camera.c */

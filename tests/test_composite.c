@@ -934,6 +934,66 @@ static void test_f2b_equals_b2f(void **state)
     check_failures();
 }
 
+/* A volume that brings its own min-max blocks (qvr_volume.block_minmax, as `qvr export-c
+ * --blocks` writes them) renders byte-identically to one whose blocks qvr_init builds, in every
+ * scheme and method, and needs that table's bytes less working memory. A table that does not
+ * match the voxels (random values) may change the image but must render without touching
+ * memory outside the tables (ASan/UBSan check that in the SAN=1 run). */
+static void test_prebuilt_blocks(void **state)
+{
+    (void)state;
+    test_volume tv = sparse_volume();
+    const uint32_t W = 40, H = 36;
+    qvr_render_config cfg = rgba16_config(W, H);
+    size_t need = qvr_mem_required(&tv.vol, &cfg);
+    void *mem = malloc(need);
+    qvr_context *ctx = malloc(qvr_context_size());
+    assert_int_equal(qvr_init(ctx, mem, need, &tv.vol, &cfg), QVR_OK);
+    const size_t blocks = (size_t)ctx->nblk[0] * ctx->nblk[1] * ctx->nblk[2];
+    uint16_t *table = malloc(blocks * 2 * sizeof *table);
+    memcpy(table, ctx->block_minmax, blocks * 2 * sizeof *table);
+    free(mem);
+    free(ctx);
+    qvr_volume own = tv.vol;
+    own.block_minmax = table;
+    const size_t table_bytes = (blocks * 2 * sizeof *table + 7) & ~(size_t)7;
+    assert_int_equal(qvr_mem_required(&own, &cfg) + table_bytes, need);
+
+    const qvr_camera cam = camera(QVR_PERSPECTIVE, 125, -30);
+    const struct { qvr_method m; qvr_integration i; } modes[] = {
+        {QVR_METHOD_EMISSION_ABSORPTION, QVR_INTEGRATE_UNIFORM},
+        {QVR_METHOD_EMISSION_ABSORPTION, QVR_INTEGRATE_CELL},
+        {QVR_METHOD_EMISSION_ABSORPTION, QVR_INTEGRATE_PREINT},
+        {QVR_METHOD_MIP, QVR_INTEGRATE_UNIFORM},
+    };
+    for (size_t k = 0; k < sizeof modes / sizeof modes[0]; k++) {
+        qvr_render_config c = cfg;
+        c.method = modes[k].m;
+        c.integration = modes[k].i;
+        void *a, *b;
+        assert_int_equal(test_render(&tv.vol, sparse_tf_init, 4, &cam, &c, &a, NULL), QVR_OK);
+        assert_int_equal(test_render(&own, sparse_tf_init, 4, &cam, &c, &b, NULL), QVR_OK);
+        assert_memory_equal(a, b, (size_t)W * H * 8);
+        free(a);
+        free(b);
+    }
+    uint32_t x = 12345u;
+    for (size_t i = 0; i < blocks * 2; i++) {
+        x = x * 1103515245u + 12345u;
+        table[i] = (uint16_t)(x >> 16);
+    }
+    for (size_t k = 0; k < sizeof modes / sizeof modes[0]; k++) {
+        qvr_render_config c = cfg;
+        c.method = modes[k].m;
+        c.integration = modes[k].i;
+        void *b;
+        assert_int_equal(test_render(&own, sparse_tf_init, 4, &cam, &c, &b, NULL), QVR_OK);
+        free(b);
+    }
+    free(table);
+    free(tv.data);
+}
+
 /* Every pixel is computed independently of the strip it is in: the image is byte-identical for
  * every strip height, in every pixel format (with the background, and dithering for RGB565,
  * whose pattern depends on the absolute pixel position). */
@@ -1075,7 +1135,7 @@ static void test_bad_arguments(void **state)
 {
     (void)state;
     uint8_t vox[4 * 4 * 4] = {0};
-    qvr_volume vol = {vox, QVR_VOXEL_U8, 4, 4, 4, {65536, 65536, 65536}};
+    qvr_volume vol = {vox, QVR_VOXEL_U8, 4, 4, 4, {65536, 65536, 65536}, NULL};
     qvr_render_config cfg = qvr_config_default(16, 16);
     assert_int_equal(qvr_volume_check(&vol), QVR_OK);
     assert_int_equal(init_with(&vol, &cfg, 0), QVR_OK);
@@ -1206,6 +1266,7 @@ int main(void)
         cmocka_unit_test(test_ert_changes_nothing_beyond_tolerance),
         cmocka_unit_test(test_f2b_equals_b2f),
         cmocka_unit_test(test_strip_height_invariance),
+        cmocka_unit_test(test_prebuilt_blocks),
         cmocka_unit_test(test_pixel_formats),
     };
     return cmocka_run_group_tests_name("test_composite", tests, NULL, NULL);
