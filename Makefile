@@ -9,6 +9,10 @@ WARN    := -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Werror=impl
 ifeq ($(SAN),1)
   SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
   BUILD    := build-san
+  # Leaks inside Debian's libraries on bad input (Teem, OpenJPEG through GDCM; each named in the
+  # file) are suppressed without a line on stderr; slow unwinding shows those libraries' callers.
+  export LSAN_OPTIONS := $(if $(LSAN_OPTIONS),$(LSAN_OPTIONS):)suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+  export ASAN_OPTIONS := $(if $(ASAN_OPTIONS),$(ASAN_OPTIONS):)fast_unwind_on_malloc=0
 endif
 CORE_CFLAGS := -std=c99 $(OPT) -g $(WARN) -ffreestanding -fno-builtin -Isrc $(SANFLAGS)
 HOST_CFLAGS := -std=c11 $(OPT) -g -Wall -Wextra -Wshadow -D_GNU_SOURCE -Isrc -Ihost-sim $(SANFLAGS)

@@ -4,13 +4,24 @@
 #   make test-host       tests/host/test-host-cli.sh: --threads 1/2/3 byte-identical (PNG, raw16,
 #                        qvr stream frames; uniform, cell, preint, with and without --refine),
 #                        the --repeat/--stats timing keys, and every refusal of the new options
-#                        (exit 2, one line, no output file)
+#                        (exit 2, one line, no output file);
+#                        tests/host/test-host-defects.sh: the option table's refusals (repeats,
+#                        options the mode ignores, limits named in messages), per-command help,
+#                        outputs named twice, devices/FIFOs/symlinks as outputs, qvr stream's
+#                        exit statuses, TF messages, flat volumes;
+#                        tests/host/test_options.c: cli_volume_usage is what the table generates
 #   make SAN=1 test-host the same on the ASan+UBSan build (build-san/qvr)
 
 .PHONY: test-host
 
-test-host: $(BUILD)/qvr
-	@bash tests/host/test-host-cli.sh $(BUILD)/qvr $(BUILD)/tests/host
+$(BUILD)/tests/host/test_options: tests/host/test_options.c $(HOST_LIB) $(CORE_LIB) $(HOST_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(HOST_CFLAGS) $< $(HOST_LIB) $(CORE_LIB) $(HOST_LDFLAGS) $(HOST_LIBS) -o $@
+
+test-host: $(BUILD)/qvr $(BUILD)/tests/host/test_options
+	@$(BUILD)/tests/host/test_options
+	@bash tests/host/test-host-cli.sh $(BUILD)/qvr $(BUILD)/tests/host/cli
+	@bash tests/host/test-host-defects.sh $(BUILD)/qvr $(BUILD)/tests/host/defects
 
 TEST_TARGETS += test-host
 

@@ -10,14 +10,22 @@ HOST_OBJS   := $(patsubst host-sim/%.c,$(BUILD)/host/%.o,$(HOST_SRCS)) \
 # link $(HOST_LIB) $(CORE_LIB) $(HOST_LIBS).
 HOST_LIB  := $(BUILD)/libqvrhost.a
 CXX       ?= c++
-HOST_PKGS := libpng zlib
+# libarchive and libplist: InVesalius .inv3 projects (host-sim/io/inv3.c).
+HOST_PKGS := libpng zlib libarchive libplist-2.0
 HOST_PKG_CFLAGS := $(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)
+# nifticlib (libnifti2-dev, host-sim/io/nifti.c) has no pkg-config file: its headers include
+# <znzlib.h> from /usr/include/nifti, its libraries are libnifti2 and libznz.
+HOST_PKG_CFLAGS += -I/usr/include/nifti
 # Teem has no pkg-config file on Debian: its headers are <teem/*.h>, its library /usr/lib/libteem.so.
 # -pthread: the render pool (host-sim/render/render_pool.c).
-HOST_LIBS := $(shell pkg-config --libs $(HOST_PKGS) 2>/dev/null || echo -lpng -lz) -lteem -lm -pthread
+HOST_LIBS := $(shell pkg-config --libs $(HOST_PKGS) 2>/dev/null || echo -lpng -lz -larchive -lplist-2.0) -lteem -lnifti2 -lznz -lm -pthread
+# GDCM (libgdcm-dev, host-sim/io/dicom_gdcm.cc) has no pkg-config file either: headers in
+# /usr/include/gdcm-3.0; MSFF (images, readers, IPPSorter) needs DSED (data sets) and Common.
+HOST_GDCM_CXXFLAGS := -I/usr/include/gdcm-3.0
+HOST_LIBS += -lgdcmMSFF -lgdcmDSED -lgdcmCommon
 # C++ objects in the archive need the C++ runtime when a C program links it.
 HOST_LIBS += $(if $(HOST_CXX_SRCS),-lstdc++)
-HOST_CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim $(SANFLAGS)
+HOST_CXXFLAGS := -std=c++17 $(OPT) -g -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim $(HOST_GDCM_CXXFLAGS) $(SANFLAGS)
 HOST_LINK := $(if $(HOST_CXX_SRCS),$(CXX),$(CC))
 
 $(BUILD)/host/%.o: host-sim/%.c $(HOST_HDRS) $(wildcard src/*.h)

@@ -125,12 +125,9 @@ VOLSETS := ml41 ml41u16 brain64
 # build already reports once).
 PORT_WARN := -Wall -Wextra -Wshadow
 
-# ---- host tools: demo2raw (the host program's own demo generator) and vol2c ------------------
+# ---- host tools: demo2raw (the host program's own demo generator) ---------------------------
 $(TGT_TOOLS) $(TGT_VOL):
 	mkdir -p $@
-
-$(TGT_TOOLS)/vol2c: tools/vol2c.c | $(TGT_TOOLS)
-	gcc -std=c11 -O2 -Wall -Wextra $< -lm -o $@
 
 $(TGT_TOOLS)/demo2raw: tools/demo2raw.c host-sim/io/demo_volumes.c host-sim/io/demo_volumes.h | $(TGT_TOOLS)
 	gcc -std=c11 -O2 -Wall -Wextra -D_GNU_SOURCE -Isrc -Ihost-sim tools/demo2raw.c host-sim/io/demo_volumes.c -lm -o $@
@@ -143,17 +140,26 @@ $(INSN_PLUGIN): tests/targets/insn_count.c tests/targets/qemu_plugin_v1.h | $(TG
 	gcc -std=c11 -O2 -Wall -Wextra -shared -fPIC $< -o $@
 
 # ---- the volumes compiled into the firmware (generated on the host, identical for all) -------
+# `qvr export-c` writes VOL.c and VOL.h (symbol test_volume, its name string test_volume_name
+# from --label, the voxel values x fastest). They depend on the sources that decide their
+# content, not on the whole host program (order-only), so that relinking build/qvr does not
+# recompile every target's volume objects.
+PORT_EXPORT_SRCS := host-sim/cli/cmd_export_c.c host-sim/io/volume_write.c host-sim/io/resample.c \
+                    host-sim/io/volume_io.c
 $(TGT_VOL)/ml41.raw: $(TGT_TOOLS)/demo2raw | $(TGT_VOL)
 	$(TGT_TOOLS)/demo2raw ml41 $@ >/dev/null
-$(TGT_VOL)/ml41.c: $(TGT_VOL)/ml41.raw $(TGT_TOOLS)/vol2c
-	$(TGT_TOOLS)/vol2c --input $< --dims 41,41,41 --name ml41 --symbol test_volume -o $@
-$(TGT_VOL)/ml41u16.c: $(TGT_VOL)/ml41.raw $(TGT_TOOLS)/vol2c
-	$(TGT_TOOLS)/vol2c --input $< --dims 41,41,41 --to-u16 --name ml41u16 --symbol test_volume -o $@
+$(TGT_VOL)/ml41.c: $(TGT_VOL)/ml41.raw $(PORT_EXPORT_SRCS) | $(BUILD)/qvr
+	$(BUILD)/qvr export-c $< --dims 41,41,41 --name test_volume --label ml41 -o $@ >/dev/null
+# u16 test scenes: the u8 values widened, v * 257 (255 -> 65535).
+$(TGT_VOL)/ml41u16.c: $(TGT_VOL)/ml41.raw $(PORT_EXPORT_SRCS) | $(BUILD)/qvr
+	$(BUILD)/qvr export-c $< --dims 41,41,41 --to-u16 --name test_volume --label ml41u16 -o $@ >/dev/null
 $(TGT_VOL)/brainsmall.den: tests/targets/fetch_brainsmall.sh | $(TGT_VOL)
 	tests/targets/fetch_brainsmall.sh $@
-# brainsmall.den 128x128x84 averaged 2x2x2 -> 64x64x42 (172 KB: fits the micro:bit's 256 KiB flash).
-$(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(TGT_TOOLS)/vol2c
-	$(TGT_TOOLS)/vol2c --input $< --dims 128,128,84 --offset 62 --downsample 2 --name brain64 --symbol test_volume -o $@
+# brainsmall.den 128x128x84 averaged 2x2x2 (box filter, rounded half up) -> 64x64x42, spacing 2
+# (172 KB: fits the micro:bit's 256 KiB flash).
+$(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(PORT_EXPORT_SRCS) | $(BUILD)/qvr
+	$(BUILD)/qvr export-c $< --dims 128,128,84 --offset 62 --resample 64,64,42 --filter box \
+	  --name test_volume --label brain64 --max-bytes 262144 -o $@ >/dev/null
 
 .SECONDARY: $(TGT_VOL)/ml41.raw $(TGT_VOL)/brainsmall.den $(foreach v,$(VOLSETS),$(TGT_VOL)/$(v).c)
 

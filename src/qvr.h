@@ -54,7 +54,10 @@ extern "C" {
 typedef int32_t qvr_q16;
 #define QVR_Q16_ONE ((qvr_q16)65536)
 
-/** Status codes. Every public function returns one; QVR_OK is 0. */
+/** Status codes, returned by every function that can fail (the queries and constructors
+ *  qvr_config_default, qvr_camera_default, qvr_mem_required, qvr_context_size,
+ *  qvr_worker_mem_required, qvr_row_granule, qvr_pixel_bytes and qvr_status_str return their
+ *  value; the size queries return 0 for invalid arguments); QVR_OK is 0. */
 typedef enum {
     QVR_OK = 0,
     QVR_ERR_NULL,       /**< a required pointer argument is NULL */

@@ -19,7 +19,7 @@ scenes=(
   "ml41-ramp-cell-b2f-persp|--demo ml41 --tf vtk-ramp --integrate cell --order b2f --perspective --fov 40 --azimuth -65 --elevation 10 --size 48x40 --format rgb888"
   "blobs-tent-gray8-bg|--demo blobs --tf vtk-tent --azimuth 120 --elevation -25 --view-height 48 --size 40x40 --format gray8 --background 0.2,0.3,0.4"
   "blobs-mip-rgb565|--demo blobs --method mip --tf gray-ramp --azimuth 10 --elevation 80 --view-height 56 --size 40x32 --format rgb565"
-  "ml41-sabella-step05|--demo ml41 --method sabella --tf gray-ramp --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
+  "ml41-sabella-step05|--demo ml41 --method sabella --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
   "blobs16-ramp-noleap-ert1|--demo blobs16 --tf vtk-ramp --no-leap --ert 1 --azimuth 45 --elevation 45 --view-height 30 --size 32x32 --format rgb888"
 )
 

@@ -75,6 +75,7 @@ typedef struct {
 typedef struct {
     const char *name;
     const char *volume_opts;
+    const char *tf_opts;      /* the TF options, left out for Sabella (which has no TF) */
     const render_case *cases;
     size_t n_cases;
 } volume_case;
@@ -98,7 +99,10 @@ static void run_volume(const volume_case *vc)
         for (size_t c = 0; c < vc->n_cases; c++) {
             const render_case *rc = &vc->cases[c];
             char opts[1024];
-            snprintf(opts, sizeof opts, "%s %s %s", vc->volume_opts, projections[pj], rc->opts);
+            /* Sabella has no TF (qvr refuses --tf with it): the volume's TF only for the others */
+            const bool sabella = strstr(rc->opts, "--method sabella") != NULL;
+            snprintf(opts, sizeof opts, "%s %s %s %s", vc->volume_opts, sabella ? "" : vc->tf_opts,
+                     projections[pj], rc->opts);
             scene_desc s;
             if (build_scene(opts, &s) != 0) fail_msg("cannot build scene %s", opts);
             s.cfg.format = QVR_PIXEL_RGBA16;
@@ -208,7 +212,7 @@ static const render_case brain_cases[] = {
 static void test_ml41(void **state)
 {
     (void)state;
-    volume_case vc = {"ml41", "--demo ml41 --tf vtk-ramp --azimuth 30 --elevation 20 --size 64x64",
+    volume_case vc = {"ml41", "--demo ml41 --azimuth 30 --elevation 20 --size 64x64", "--tf vtk-ramp",
                       ml41_cases, sizeof ml41_cases / sizeof ml41_cases[0]};
     run_volume(&vc);
 }
@@ -216,7 +220,7 @@ static void test_ml41(void **state)
 static void test_blobs(void **state)
 {
     (void)state;
-    volume_case vc = {"blobs", "--demo blobs --tf vtk-tent --azimuth -40 --elevation 15 --size 64x64",
+    volume_case vc = {"blobs", "--demo blobs --azimuth -40 --elevation 15 --size 64x64", "--tf vtk-tent",
                       blobs_cases, sizeof blobs_cases / sizeof blobs_cases[0]};
     run_volume(&vc);
 }
@@ -232,9 +236,9 @@ static void test_brainsmall(void **state)
     fclose(f);
     char opts[512];
     snprintf(opts, sizeof opts,
-             "--volume %s --dims 128,128,84 --type u8 --offset 62 --tf mri --azimuth 110 "
+             "--volume %s --dims 128,128,84 --type u8 --offset 62 --azimuth 110 "
              "--elevation 10 --size 64x64", path);
-    volume_case vc = {"brainsmall", opts, brain_cases, sizeof brain_cases / sizeof brain_cases[0]};
+    volume_case vc = {"brainsmall", opts, "--tf mri", brain_cases, sizeof brain_cases / sizeof brain_cases[0]};
     run_volume(&vc);
 }
 

@@ -35,10 +35,13 @@ for sc in "${scenes[@]}"; do
     # has no pre-integration or refinement knob, so those rows name its own options
     label=${st%%|*}; opts=${st#*|}; ref_opts=$opts
     case $opts in *"|"*) ref_opts=${opts#*|}; opts=${opts%%|*} ;; esac
+    # Sabella has no TF (qvr refuses --tf with it): the scene's --tf only for the other methods
+    v=$vol
+    case $opts in *"--method sabella"*) v=$(sed 's/ --tf [^ ]*//' <<<"$vol") ;; esac
     # shellcheck disable=SC2086
-    $QVR render $vol $cam $opts --size $size -o "$out/a.png" --raw16 "$out/a.rgba" >/dev/null
+    $QVR render $v $cam $opts --size $size -o "$out/a.png" --raw16 "$out/a.rgba" >/dev/null
     # shellcheck disable=SC2086
-    $QVR reference $vol $cam $ref_opts --size $size -o "$out/b.png" --raw16 "$out/b.rgba" >/dev/null
+    $QVR reference $v $cam $ref_opts --size $size -o "$out/b.png" --raw16 "$out/b.rgba" >/dev/null
     line=$($QVR compare "$out/a.rgba" "$out/b.rgba" --size $size | awk '$1=="all"{print $2, $3, $4}')
     read -r mx rmse psnr <<<"$line"
     table+="

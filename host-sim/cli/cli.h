@@ -6,6 +6,12 @@
  * (scene_to_q16, or UQ0.16 for the background); --distance and --view-height are world units on
  * the command line and become multiples of the volume's bounding radius R (scene_radius()).
  *
+ * The options themselves (names, ranges, which command, method, integration... each applies to)
+ * are the rows of one table, cli/options.c; cli_parse_option and cli_check are generated from it.
+ * cli_make_scene prints at most a one-line note (--tf NAME: the preset, though a file NAME
+ * exists) and a one-line warning (a flat volume: 1 voxel along an axis has no cells, so every
+ * view renders empty) on stderr; everything else goes into err.
+ *
  * Functions return 0 on success, -1 with ONE line (no newline) in err.
  */
 #ifndef QVR_HOST_CLI_H
@@ -17,8 +23,30 @@
 
 #include "render/scene.h"
 #include "io/volume_io.h"
+#include "cli/options.h"
+#include "video/animate.h"
+#include "video/v4l2_out.h"
+#include "video/yuv.h"
+
+/** The options of `qvr stream` only (stream.h documents them). */
+typedef struct {
+    const char *device;           /* --device /dev/videoN */
+    const char *dump_dir;         /* --dump-dir DIR (instead of a device) */
+    double fps;                   /* default 30 */
+    uint64_t frames;              /* default 0: until a signal (--dump-dir: one period) */
+    uint32_t period;
+    bool have_period;
+    anim_kind anim;               /* default orbit */
+    yuv_pix pix;                  /* default yuyv */
+    int late_stretch;             /* --late: 0 drop (default), 1 stretch */
+    uint32_t timeout_ms;          /* default 2000 */
+    v4l2o_io io;                  /* default auto */
+    bool quiet;
+} cli_stream_opts;
 
 typedef struct {
+    unsigned command;             /* CLI_CMD_* of the command parsed for (default render) */
+    unsigned char given[CLI_MAX_OPTIONS]; /* row k of the option table was given */
     /* volume */
     const char *volume_path;      /* NULL: a demo */
     const char *demo_name;        /* default "ml41" */
@@ -61,10 +89,14 @@ typedef struct {
     bool stats, stats_json;
     bool have_tolerance;          /* --tolerance: qvr reference only */
     double tolerance;
+    cli_stream_opts stream;       /* qvr stream only */
 } cli_options;
 
-/** Fills the documented defaults. */
+/** Fills the documented defaults, for `qvr render` (set command before parsing for another). */
 void cli_defaults(cli_options *o);
+
+/** True if the option called name (e.g. "--tf") was given. */
+bool cli_given(const cli_options *o, const char *name);
 
 /**
  * Parses the option at argv[*i] (also the --opt=value form). Returns 1 if it was a render option
@@ -77,13 +109,13 @@ int cli_parse_option(cli_options *o, int argc, char **argv, int *i, char *err, s
  *  combinations (cli_check). */
 int cli_parse(cli_options *o, int argc, char **argv, int first, char *err, size_t errlen);
 
-/** Checks option combinations (e.g. --fov needs --perspective). */
+/** Checks option combinations (e.g. --fov needs --perspective), every option the chosen
+ *  command, method, integration, projection or format ignores, and that no file is named twice
+ *  (outputs, and an output that is an input). */
 int cli_check(const cli_options *o, char *err, size_t errlen);
 
 /** Loads the volume and TF and builds the scene. On failure the scene holds nothing. */
 int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen);
 
-/** The option summary for usage texts. */
-extern const char cli_usage_options[];
 
 #endif

@@ -1,15 +1,20 @@
 /*
  * main.c - the host program `qvr`: render (fixed-point core), reference (double precision),
- * compare, stream, help.
+ * compare, stream, info, convert, export-c, and help (`qvr help [CMD]`, `qvr CMD --help|-h`;
+ * the option lists come from the option table, cli/options.c).
  *
  * Exit status: 0 success; 2 a bad option, unreadable or inconsistent input, or a failed render
- * or write (one line on stderr naming the problem, and no output file written).
+ * or write (one line on stderr naming the problem, and no output file written); qvr stream
+ * also 3 (a failure after streaming started, video/stream.h).
  */
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/cli.h"
+#include "cli/commands.h"
+#include "cli/options.h"
 #include "ref/compare.h"
 #include "io/pixels.h"
 #include "io/png_out.h"
@@ -17,28 +22,86 @@
 #include "render/scene.h"
 #include "video/stream.h"
 
-static void usage(FILE *f)
+static const char commands_text[] =
+    "qvr - fixed-point direct volume rendering, host simulator\n"
+    "\n"
+    "  qvr render    [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
+    "                the fixed-point core\n"
+    "  qvr reference [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
+    "                the same scene in double precision (the accuracy yardstick; it takes the\n"
+    "                scene options of qvr render so that one command line describes one scene)\n"
+    "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
+    "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
+    "                per channel R G B A and overall, of two --raw16 images\n"
+    "  qvr stream    (--device /dev/videoN | --dump-dir DIR) [options]\n"
+    "                an animation to a V4L2 output device at a steady rate, or to files\n"
+    "  qvr info FILE [volume options] [--json]\n"
+    "  qvr convert IN OUT [volume options] [...]\n"
+    "  qvr export-c IN --name NAME [...]\n"
+    "  qvr help [CMD]   (also qvr CMD --help, qvr CMD -h): the options of CMD\n";
+
+static const char status_text[] =
+    "\nEvery option is given at most once; an option the command, method, integration,\n"
+    "projection or format ignores is refused.\n"
+    "Exit status: 0 success; 2 a bad option or input (one line on stderr, no output file\n"
+    "written or destroyed); qvr stream: 3 a failure after streaming started (device gone, a\n"
+    "frame file that cannot be written).\n";
+
+/* `qvr help [CMD]`: 0, or 2 for an unknown command. */
+static int help(FILE *f, const char *cmd)
 {
-    fprintf(f,
-            "qvr - fixed-point direct volume rendering, host simulator\n"
-            "\n"
-            "  qvr render    [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
-            "                the fixed-point core\n"
-            "  qvr reference [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
-            "                the same scene in double precision (the accuracy yardstick)\n"
-            "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
-            "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
-            "                per channel R G B A and overall, of two --raw16 images\n"
-            "  qvr stream    --device /dev/videoN [options] ...\n"
-            "  qvr help\n"
-            "\n%s"
-            "\nExit status 0; 2 for a bad option or input (one line on stderr, no output file).\n",
-            cli_usage_options);
+    if (!cmd) {
+        fputs(commands_text, f);
+        fputs("\nOptions of render, reference and stream (qvr help CMD lists one command's):\n", f);
+        cli_print_options_help(f, CLI_CMD_RENDER | CLI_CMD_REFERENCE | CLI_CMD_STREAM);
+        fputs(status_text, f);
+        return 0;
+    }
+    unsigned bit = cli_command_bit(cmd);
+    if (bit == CLI_CMD_INFO || bit == CLI_CMD_CONVERT || bit == CLI_CMD_EXPORT_C) {
+        fputs(bit == CLI_CMD_INFO ? info_usage : bit == CLI_CMD_CONVERT ? convert_usage
+                                                                         : export_c_usage, f);
+        return 0;
+    }
+    if (!strcmp(cmd, "compare")) {
+        fputs("qvr compare A.rgba B.rgba --size WxH [--json]\n"
+              "  max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0), per channel\n"
+              "  R G B A and overall, of two --raw16 images of the same size\n", f);
+        return 0;
+    }
+    if (!bit) {
+        fprintf(stderr, "qvr help: unknown command %s (commands: render, reference, compare, "
+                "stream, info, convert, export-c)\n", cmd);
+        return 2;
+    }
+    if (bit == CLI_CMD_STREAM)
+        fputs("qvr stream (--device /dev/videoN | --dump-dir DIR) [options]\n"
+              "  renders an animation and writes it to a V4L2 output device at a steady rate\n"
+              "  (frame k due at t0 + k/F), or with --dump-dir the same frames to files\n\n", f);
+    else
+        fprintf(f, "qvr %s [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n\n",
+                cmd);
+    cli_print_options_help(f, bit);
+    fputs(status_text, f);
+    return 0;
 }
 
+/* True if argv[2..] asks for help (--help or -h anywhere). */
+static bool wants_help(int argc, char **argv)
+{
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h"))
+            return true;
+    return false;
+}
+
+/* Prints "qvr CMD: msg" as one line (control characters of quoted values shown as '?'). */
 static int fail(const char *cmd, const char *msg)
 {
-    fprintf(stderr, "qvr %s: %s\n", cmd, msg);
+    fprintf(stderr, "qvr %s: ", cmd);
+    for (const char *c = msg; *c; c++)
+        fputc((unsigned char)*c < 0x20 || *c == 0x7f ? '?' : *c, stderr);
+    fputc('\n', stderr);
     return 2;
 }
 
@@ -101,15 +164,9 @@ static int write_outputs(const char *cmd, const cli_options *o, const void *pixe
             return fail(cmd, err);
         }
     }
-    if (out_commit(&png, err, sizeof err) != 0) {
-        out_abort(&raw);
+    out_pending *all[2] = {&png, &raw};
+    if (out_commit_all(all, 2, err, sizeof err) != 0)
         return fail(cmd, err);
-    }
-    if (out_commit(&raw, err, sizeof err) != 0) {
-        if (o->out_png)
-            remove(o->out_png); /* all or nothing */
-        return fail(cmd, err);
-    }
     return 0;
 }
 
@@ -117,6 +174,7 @@ static int parse_render_options(const char *cmd, cli_options *o, int argc, char 
 {
     char err[512];
     cli_defaults(o);
+    o->command = cli_command_bit(cmd);
     if (cli_parse(o, argc, argv, 2, err, sizeof err) != 0)
         return fail(cmd, err);
     if (!o->out_png && !o->out_raw16 && !o->stats && !o->stats_json)
@@ -131,8 +189,6 @@ static int cmd_render(int argc, char **argv)
     char err[512];
     if (parse_render_options(cmd, &o, argc, argv) != 0)
         return 2;
-    if (o.have_tolerance)
-        return fail(cmd, "--tolerance applies to qvr reference only");
     scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
@@ -199,20 +255,6 @@ static int cmd_reference(int argc, char **argv)
     char err[512];
     if (parse_render_options(cmd, &o, argc, argv) != 0)
         return 2;
-    if (o.dither)
-        return fail(cmd, "--dither: the reference renders without dithering");
-    if (o.have_threads || o.have_repeat)
-        return fail(cmd, o.have_threads ? "--threads applies to qvr render and qvr stream only "
-                                          "(the reference has no threads)"
-                                        : "--repeat applies to qvr render only");
-    if (o.have_refine || o.have_refine_levels)
-        return fail(cmd, o.have_refine ? "--refine applies to the core only (the reference "
-                                         "casts every ray)"
-                                       : "--refine-levels applies to the core only (the "
-                                         "reference casts every ray)");
-    if (o.integration == QVR_INTEGRATE_PREINT)
-        return fail(cmd, "--integrate preint: the reference integrates exactly and accepts "
-                         "uniform or cell only");
     scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
@@ -250,24 +292,32 @@ done:
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        usage(stderr);
+        help(stderr, NULL);
         return 2;
     }
     const char *c = argv[1];
-    if (!strcmp(c, "render"))
-        return cmd_render(argc, argv);
-    if (!strcmp(c, "reference"))
-        return cmd_reference(argc, argv);
-    if (!strcmp(c, "compare"))
-        return compare_main(argc, argv);
-    if (!strcmp(c, "stream")) {
-        return stream_main(argc, argv);
-    }
     if (!strcmp(c, "help") || !strcmp(c, "--help") || !strcmp(c, "-h")) {
-        usage(stdout);
-        return 0;
+        if (argc > 3) {
+            fprintf(stderr, "qvr help: give at most one command\n");
+            return 2;
+        }
+        return help(stdout, argc == 3 ? argv[2] : NULL);
     }
+    static const struct {
+        const char *name;
+        int (*run)(int, char **);
+    } commands[] = {
+        {"render", cmd_render},   {"reference", cmd_reference}, {"compare", compare_main},
+        {"stream", stream_main},  {"info", info_main},          {"convert", convert_main},
+        {"export-c", export_c_main},
+    };
+    for (size_t k = 0; k < sizeof commands / sizeof *commands; k++)
+        if (!strcmp(c, commands[k].name)) {
+            if (wants_help(argc, argv))
+                return help(stdout, c);
+            return commands[k].run(argc, argv);
+        }
     fprintf(stderr, "qvr: unknown command %s (commands: render, reference, compare, stream, "
-            "help)\n", c);
+            "info, convert, export-c, help)\n", c);
     return 2;
 }

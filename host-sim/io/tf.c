@@ -4,6 +4,7 @@
 #include "io/tf.h"
 
 #include <errno.h>
+#include <sys/types.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -127,8 +128,15 @@ int tf_parse_file(const char *path, qvr_voxel_type type, qvr_tf_point *pts, size
     size_t cap = 0, count = 0;
     unsigned long lineno = 0;
     int rc = 0;
-    while (getline(&line, &cap, f) >= 0) {
+    ssize_t got;
+    while ((got = getline(&line, &cap, f)) >= 0) {
         lineno++;
+        if (memchr(line, '\0', (size_t)got)) {
+            /* the C string functions below would stop there: a binary file, not a TF */
+            snprintf(err, errlen, "%s:%lu: not a text file (a NUL byte)", path, lineno);
+            rc = -1;
+            goto out;
+        }
         char *hash = strchr(line, '#');
         if (hash)
             *hash = '\0';
@@ -150,7 +158,12 @@ int tf_parse_file(const char *path, qvr_voxel_type type, qvr_tf_point *pts, size
             num[k] = strtod(s, &end);
             if (end == s || errno == ERANGE || !isfinite(num[k]) ||
                 (*end && !strchr(" \t\r\n,", *end))) {
-                snprintf(err, errlen, "%s:%lu: not a number: \"%.20s\"", path, lineno, s);
+                /* the offending word only, at most 20 bytes: the line's CR/LF never reaches
+                 * the one-line message */
+                size_t wlen = strcspn(s, " \t\r\n,");
+                snprintf(err, errlen, "%s:%lu: not a number: \"%.*s\"%s (expected `value r g b "
+                         "alpha`)", path, lineno, (int)(wlen > 20 ? 20 : wlen), s,
+                         wlen > 20 ? "..." : "");
                 rc = -1;
                 goto out;
             }
@@ -200,7 +213,7 @@ int tf_parse_file(const char *path, qvr_voxel_type type, qvr_tf_point *pts, size
         pts[count++] = p;
     }
     if (ferror(f)) {
-        snprintf(err, errlen, "%s: read error", path);
+        snprintf(err, errlen, "%s: cannot read: %s", path, strerror(errno));
         rc = -1;
     } else if (count == 0) {
         snprintf(err, errlen, "%s: no control points (expected lines `value r g b alpha`)", path);

@@ -1,16 +1,20 @@
 /*
- * volume_io.h - loading volumes for the host program: raw files (described on the command line)
- * and NRRD files (through Teem, the reference NRRD implementation), and windowing.
+ * volume_io.h - loading volumes for the host program: format detection (vio_open), orientation
+ * (vio_orient), windowing into the core's voxel types (vio_to_core), and the raw reader (files
+ * described on the command line). The format readers are io/<format>.c (vio_source.h).
  *
- * Data-type mapping (what the core sees):
- *  - u8 stays u8. With a window LO,HI it is mapped to 0..255.
- *  - u16 stays u16. With a window LO,HI it is mapped to 0..65535.
- *  - every other type (raw i16le/i16be/f32le; NRRD signed char, short, int, uint, long long,
- *    unsigned long long, float, double) is windowed to u16 0..65535; the default window is the
- *    data's min..max.
+ * Data-type mapping (what the core sees), on physical values v = slope * stored + intercept:
+ *  - u8 without slope/intercept (1, 0) and without a window stays u8, byte for byte as stored.
+ *  - u16 likewise stays u16 as stored.
+ *  - u8 with a window, or with a slope/intercept, is mapped to u8 0..255; u16 likewise to u16
+ *    0..65535 (the default window is then the physical min..max).
+ *  - every other type (i8, i16, u32, i32, u64, i64, f32, f64) is windowed to u16 0..65535; the
+ *    default window is the data's physical min..max.
  *  Window mapping: out = floor((v - LO) * M / (HI - LO) + 0.5) (round half up), clamped to
  *  [0, M] (M = 255 or 65535). A volume whose default window is empty (all voxels equal) maps to 0.
- *  Floating-point data with NaN or infinite voxels is rejected.
+ *  --window-pct P1,P2: LO and HI are the P1-th and P2-th percentiles of the physical values by
+ *  nearest rank (vio_percentiles); an empty percentile window (LO == HI) is refused.
+ *  Floating-point data with NaN or infinite voxels is rejected by every reader.
  *
  * All functions return 0 on success, -1 on failure with ONE line (no newline) in err.
  */
@@ -23,6 +27,10 @@
 
 #include "io/vio_source.h"
 #include "qvr.h"
+
+/** The largest spacing a reader accepts (world units per voxel step); the core's own limit
+ *  (QVR_MAX_SPACING) is checked when a scene is made. */
+#define VIO_MAX_SPACING 1e6
 
 /** Raw voxel types accepted by --type. */
 typedef enum {
@@ -57,7 +65,7 @@ typedef struct {
     qvr_voxel_type type;
     uint32_t dims[3];
     double spacing[3];       /* world units per voxel step, from the file header or 1 */
-    bool spacing_from_file;  /* NRRD header gave spacings */
+    bool spacing_from_file;  /* the file gave spacings */
     bool windowed;           /* a window was applied */
     double window_lo, window_hi;
     vio_format format;       /* what it was read from (VIO_FMT_RAW for demos too) */
@@ -79,8 +87,10 @@ int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *er
 
 /** Permutes and flips the index axes of an oriented source (has_orientation) so that they are
  *  the closest to patient LPS+ (x toward Left, y Posterior, z Superior), keeping the spacing
- *  with its axis; writes the resulting axis statement (e.g. "x=L y=P z=S (from R,A,S)") into
- *  axes. A source without orientation is left as stored ("x,y,z as stored"). */
+ *  with its axis; writes the resulting axis statement (e.g. "x=L y=P z=S (stored R,A,S)") into
+ *  axes. A source without orientation is left as stored ("x,y,z as stored"). The statement
+ *  names the stored axes' directions, "(as stored)" when nothing moved, and ends in ", oblique"
+ *  inside the parentheses when an axis is more than 0.8 degrees off its anatomical axis. */
 int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errlen);
 
 /** Windows a source into the core's types (the mapping at the top of this file). */
@@ -89,6 +99,28 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
 
 /** vio_open + vio_orient + vio_to_core: what --volume does. */
 int vio_load(const char *path, const vio_load_opts *o, vio_volume *out, char *err, size_t errlen);
+
+/** The P-th percentiles (0 <= P <= 100) of the physical values of s by nearest rank: the value
+ *  of rank r = max(1, ceil(P / 100 * N)) (1-based) among the N values sorted ascending; P = 0 is
+ *  the minimum, P = 100 the maximum. Exact for every type: a radix selection on order-keeping
+ *  integer keys of the stored samples (16 bits per pass: one pass for 8/16-bit types, two for
+ *  32-bit, four for 64-bit), so a 512^3 volume takes a few passes and 512 KiB of counters.
+ *  out[i] for pct[i]; returns 0, or -1 (out of memory; one line in err). */
+int vio_percentiles(const vio_source *s, const double *pct, size_t npct, double *out, char *err,
+                    size_t errlen);
+
+/** The physical min and max of s (NaN-free by the readers' contract). */
+void vio_source_range(const vio_source *s, double *lo, double *hi);
+
+/** For readers: refuses float samples that are NaN or infinite, naming the first index. */
+int vio_check_finite(const char *what, const vio_source *s, char *err, size_t errlen);
+
+/** For readers: refuses spacings that are not finite or not in (0, VIO_MAX_SPACING]. */
+int vio_check_spacing(const char *what, const double spacing[3], char *err, size_t errlen);
+
+/** Reads a raw file into a source (the --dims/--type/--offset description, exact byte count). */
+int vio_read_raw(const char *path, const vio_raw_params *p, vio_source *out, char *err,
+                 size_t errlen);
 
 /** Parses a --type name; 0 on success. */
 int vio_parse_type(const char *name, vio_raw_type *out);
@@ -103,7 +135,8 @@ bool vio_is_nrrd(const char *path);
 int vio_load_raw(const char *path, const vio_raw_params *p, const vio_window *w, vio_volume *out,
                  char *err, size_t errlen);
 
-/** Loads a NRRD file with Teem's nrrdLoad (every encoding, type and endianness Teem reads);
+/** Loads a NRRD file (vio_read_nrrd, then vio_orient and vio_to_core; kept until the CLI uses
+ *  vio_load) with Teem's nrrdLoad (every encoding, type and endianness Teem reads);
  *  1 to 3 axes (missing axes have size 1); spacing from the header (axis spacings or the
  *  lengths of the space directions), 1 where the header gives none. */
 int vio_load_nrrd(const char *path, const vio_window *w, vio_volume *out, char *err,

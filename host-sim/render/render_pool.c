@@ -2,6 +2,7 @@
  * render_pool.c - whole frames of one context rendered by N threads (see render_pool.h).
  */
 #include "render/render_pool.h"
+#include "render/strip_sink.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -33,9 +34,8 @@ struct pool {
     /* the frame being rendered (written before gen is raised under mu, then read only) */
     const qvr_context *ctx;
     const qvr_camera *cam;
-    uint8_t *image;
-    size_t row_bytes;
-    uint32_t height, chunk, nchunks;
+    strip_image out;                 /* the whole frame, filled by strip_sink_copy */
+    uint32_t chunk, nchunks;
     atomic_uint next;                /* the next chunk to hand out */
     atomic_bool abort;               /* a chunk failed: take no more */
 };
@@ -49,19 +49,6 @@ uint32_t pool_default_threads(void)
 }
 
 uint32_t pool_threads(const pool *p) { return p->n; }
-
-/* Copies a strip into the whole image; rows of different chunks are disjoint. */
-static bool pool_sink(void *user, uint32_t y0, uint32_t rows, const void *pixels,
-                      size_t stride_bytes)
-{
-    const pool *p = user;
-    if (y0 > p->height || rows > p->height - y0 || stride_bytes < p->row_bytes)
-        return false;
-    for (uint32_t r = 0; r < rows; r++)
-        memcpy(p->image + (size_t)(y0 + r) * p->row_bytes,
-               (const uint8_t *)pixels + (size_t)r * stride_bytes, p->row_bytes);
-    return true;
-}
 
 static void stats_add(qvr_stats *a, const qvr_stats *b)
 {
@@ -84,10 +71,10 @@ static void pool_run_chunks(pool *p, pool_worker *w)
         if (c >= p->nchunks)
             break;
         uint32_t row0 = c * p->chunk;
-        uint32_t row1 = p->height - row0 > p->chunk ? row0 + p->chunk : p->height;
+        uint32_t row1 = p->out.height - row0 > p->chunk ? row0 + p->chunk : p->out.height;
         qvr_stats cs;
         qvr_status st = qvr_render_rows(p->ctx, p->cam, row0, row1, w->mem, p->mem_size,
-                                        pool_sink, p, &cs);
+                                        strip_sink_copy, &p->out, &cs);
         if (st != QVR_OK) {
             w->status = st;
             w->fail_chunk = c;
@@ -241,9 +228,9 @@ qvr_status pool_render(pool *p, const qvr_context *ctx, const qvr_render_config 
         return QVR_ERR_MEM;
     p->ctx = ctx;
     p->cam = cam;
-    p->image = image;
-    p->row_bytes = (size_t)cfg->width * qvr_pixel_bytes(cfg->format);
-    p->height = cfg->height;
+    p->out.image = image;
+    p->out.row_bytes = (size_t)cfg->width * qvr_pixel_bytes(cfg->format);
+    p->out.height = cfg->height;
     p->chunk = pool_chunk_rows(cfg, p->n);
     p->nchunks = (cfg->height + p->chunk - 1) / p->chunk;
     atomic_store(&p->next, 0u);

@@ -28,15 +28,43 @@
  *                a temporary name and renamed.
  *  --threads N   render workers on the one context (render_pool.h; default the online CPUs);
  *                the frames are the same bytes for any N. --repeat is refused (qvr render only).
+ * The options are rows of the one option table (cli/options.c): each at most once; --late, --io,
+ * --timeout and --quiet apply to --device only and are refused with --dump-dir; -o, --raw16,
+ * --stats, --format, --repeat and --tolerance are refused (qvr render's / reference's).
  * A progress line (frames, fps achieved, render ms) is shown on a terminal (stderr), not
  * otherwise; the summary goes to stdout (frames written, dropped, mean and worst render time).
- * Exit status: 0 after N frames or a SIGINT/SIGTERM; 2 for bad options or input; 1 when the
- * device fails (no such device, not an output, busy, format refused, gone mid-stream, timeout).
+ * Exit status (STREAM_EXIT_*): 0 after N frames or a SIGINT/SIGTERM (then the summary on
+ * stdout); 2 for bad options or input, checked before the first frame with one line on stderr:
+ * every option, the --dump-dir folder (must exist and be writable), the device (no such node, not
+ * a character device, not a video output, busy, format or size refused), the scene; 3 for a
+ * failure after streaming started (the device gone or timing out mid-stream, a frame file that
+ * cannot be written): one line naming the frame and how many were written, and no summary.
  */
 #ifndef QVR_HOST_STREAM_H
 #define QVR_HOST_STREAM_H
 
-/** `qvr stream`; argv[0] is the program, argv[1] "stream". Returns the exit status. */
+enum { STREAM_EXIT_OK = 0, STREAM_EXIT_INPUT = 2, STREAM_EXIT_RUNTIME = 3 };
+
+/** One stream: the options, the scene, the animation, the renderer and the device. */
+typedef struct stream_session stream_session;
+
+/** Parses argv[2..] and checks every option and input, then prepares the scene, the renderer and
+ *  the device (or the --dump-dir folder). Returns STREAM_EXIT_OK, or STREAM_EXIT_INPUT after one
+ *  line on stderr. *ss is set either way (stream_close it). */
+int stream_open(stream_session **ss, int argc, char **argv);
+
+/** Renders and writes the frames until --frames N or SIGINT/SIGTERM. Returns STREAM_EXIT_OK, or
+ *  STREAM_EXIT_RUNTIME after one line on stderr. */
+int stream_loop(stream_session *ss);
+
+/** The summary line (stdout) of a successful loop. */
+void stream_print_summary(const stream_session *ss);
+
+/** Frees everything; safe on NULL and on a session whose open failed. */
+void stream_close(stream_session *ss);
+
+/** `qvr stream` = open, loop, summary, close; argv[0] is the program, argv[1] "stream". Returns
+ *  the exit status. */
 int stream_main(int argc, char **argv);
 
 #endif

@@ -134,11 +134,13 @@ refused reference --refine 0
 refused reference --refine 2
 refused reference --refine 1 --refine-levels 3
 refused reference --integrate preint
-# a frame the core refuses in every worker: status 2, no hang, no file
+# a view height the core would refuse (above 1024 bounding radii), --threads 3: status 2, one
+# line naming the limit, no hang, no file (the CLI refuses it before the workers start)
 rm -f "$out/refused.png"
 timeout 60 "$qvr" render --demo ml41 --view-height 1000000 --threads 3 -o "$out/refused.png" 2>"$out/refused.err"
 rc=$?
-[ $rc -eq 2 ] && [ "$(wc -l <"$out/refused.err")" -eq 1 ] && [ ! -e "$out/refused.png" ] ||
+[ $rc -eq 2 ] && [ "$(wc -l <"$out/refused.err")" -eq 1 ] && [ ! -e "$out/refused.png" ] &&
+    grep -q 'at most 1024 R' "$out/refused.err" ||
     bad "a camera the core refuses, --threads 3: exit $rc, $(cat "$out/refused.err")"
 checks=$((checks + 1))
 # the reference still takes --integrate uniform and cell (it integrates exactly either way)

@@ -1,6 +1,6 @@
 /*
  * target_test.c - the firmware test image: renders the golden scene set (scenes.c) for the volume
- * linked into this image (symbol test_volume, from tools/vol2c) and hands every frame to the port's
+ * linked into this image (symbol test_volume, from qvr export-c) and hands every frame to the port's
  * frame sink (a file NAME.raw on every port here). The same source is built natively for the
  * x86-64 host, for the qemu-user targets and for the bare-metal boards; tests/targets/run.sh
  * compares every target's frames with the host's.

@@ -42,6 +42,7 @@
 #include "qvr.h"
 #include "ref/reference.h"
 #include "render/scene.h"
+#include "render/strip_sink.h"
 #include "io/tf.h"
 
 #include <errno.h>
@@ -358,30 +359,13 @@ static int parse_setting(const char *text, setting *st)
     return 0;
 }
 
-typedef struct {
-    uint16_t *img;
-    size_t row_bytes;
-    uint32_t height;
-} sink_state;
-
-static bool copy_rows(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride)
-{
-    sink_state *ss = user;
-    if (y0 > ss->height || rows > ss->height - y0 || stride < ss->row_bytes)
-        return false;
-    for (uint32_t r = 0; r < rows; r++)
-        memcpy((uint8_t *)ss->img + (size_t)(y0 + r) * ss->row_bytes, (const uint8_t *)pixels + (size_t)r * stride,
-               ss->row_bytes);
-    return true;
-}
-
 /* Several threads on one frame: each takes the next chunk of rows (a multiple of
  * qvr_row_granule(), so refinement squares are not cast twice) from a shared counter and renders
  * it with qvr_render_rows() into its own worker memory; the sink writes disjoint image rows. */
 typedef struct {
     const qvr_context *ctx;
     const qvr_camera *cam;
-    sink_state *ss;
+    strip_image *ss;
     uint32_t height, chunk;
     atomic_uint next_row;
     atomic_int status; /* first failure, QVR_OK if none */
@@ -406,7 +390,7 @@ static void *worker_main(void *arg)
             break;
         uint32_t r1 = r0 + j->chunk < j->height ? r0 + j->chunk : j->height;
         qvr_stats part;
-        qvr_status q = qvr_render_rows(j->ctx, j->cam, r0, r1, w->mem, w->mem_size, copy_rows, j->ss, &part);
+        qvr_status q = qvr_render_rows(j->ctx, j->cam, r0, r1, w->mem, w->mem_size, strip_sink_copy, j->ss, &part);
         if (q != QVR_OK) {
             int ok = QVR_OK;
             atomic_compare_exchange_strong(&j->status, &ok, (int)q);
@@ -424,7 +408,7 @@ static void *worker_main(void *arg)
 }
 
 /* One frame on n workers: workers 1..n-1 are new threads, worker 0 is the calling thread. */
-static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam, sink_state *ss, worker *ws, int n,
+static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam, strip_image *ss, worker *ws, int n,
                                   uint32_t chunk, qvr_stats *stats)
 {
     frame_job job;
@@ -504,7 +488,7 @@ static int run_setting(const scene_desc *base, const setting *st, int reps, cons
     uint32_t g = qvr_row_granule(&s.cfg), chunk = g ? g : 1;
     while (chunk * 8u * (uint32_t)nthreads < h && chunk < 64)
         chunk += g ? g : 1;
-    sink_state ss = {img, (size_t)w * 8, h};
+    strip_image ss = {(uint8_t *)img, (size_t)w * 8, h};
     qvr_stats qs;
     memset(&qs, 0, sizeof qs);
     int done = 0;
@@ -514,7 +498,7 @@ static int run_setting(const scene_desc *base, const setting *st, int reps, cons
         if (nthreads > 1)
             q = render_threaded(ctx, &s.cam, &ss, ws, nthreads, chunk, &qs);
         else
-            q = qvr_render(ctx, &s.cam, copy_rows, &ss, &qs);
+            q = qvr_render(ctx, &s.cam, strip_sink_copy, &ss, &qs);
         double dt = bench_now() - t1;
         if (r >= 0)
             times[done++] = dt * 1e3, spent += dt;

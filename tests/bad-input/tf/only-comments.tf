@@ -1,0 +1,4 @@
+# only comments
+
+   
+# 0 0 0 0 0
