@@ -7,8 +7,10 @@
 #                        (saved in $(BUILD)/fuzz/crashes/<name>/). FUZZ=name1,name2 picks
 #                        harnesses; FUZZ_JOBS=2 fuzzes each with two processes (-fork=2).
 #   make test-fuzz       (in make test) replays every corpus and every saved crash
-#                        (tests/fuzz/regress/<name>/), then fuzzes each harness FUZZ_TEST_SECONDS
-#                        (default 5); fails on any crash, leak, timeout or OOM. Under SAN=1 it
+#                        (tests/fuzz/regress/<name>/), then fuzzes each harness for
+#                        FUZZ_TEST_RUNS inputs (default 2000) from a fixed seed (-seed=1), so the
+#                        same tree gives the same result, capped at FUZZ_TEST_SECONDS (default 5)
+#                        for the slow harnesses; fails on any crash, leak, timeout or OOM. Under SAN=1 it
 #                        only replays (the fuzz build is sanitized already).
 #   make fuzz-build      builds the harnesses only ($(BUILD)/fuzz/fuzz_<name>)
 #

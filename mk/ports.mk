@@ -96,13 +96,17 @@ $(foreach f,$(PORT_FEATURES),$(eval CFGDEF_no-$(call lc,$(f)) := -DQVR_ENABLE_$(
 # emission-absorption, front to back, orthographic, u8: the minimal set).
 # os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
 # feature's flash (QVR_ENABLE_PREINT, QVR_ENABLE_REFINE; their RAM is in qvr_mem_required).
-SIZE_CONFIGS := os-full os-raycast os-no-preint os-no-refine
+# os-raycast-prebuilt: the ray caster alone for volumes that bring their min-max blocks
+# (qvr export-c --blocks), without the builder (QVR_ENABLE_BLOCK_BUILD=0).
+SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
+CFGDEF_os-raycast-prebuilt := $(CFGDEF_minimal) -DQVR_ENABLE_BLOCK_BUILD=0
 CFGDEF_os-no-preint := -DQVR_ENABLE_PREINT=0
 CFGDEF_os-no-refine := -DQVR_ENABLE_REFINE=0
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
+CFGOPT_os-raycast-prebuilt := -Os
 CFGOPT_os-no-preint := -Os
 CFGOPT_os-no-refine := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more

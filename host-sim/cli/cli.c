@@ -2,6 +2,8 @@
  * cli.c - render options -> scene_desc (see cli.h).
  */
 #include "cli/cli.h"
+
+#include "common/err_line.h"
 #include "cli/commands.h"
 
 #include <errno.h>
@@ -15,21 +17,6 @@
 #include "io/demo_volumes.h"
 #include "render/render_pool.h"
 #include "io/tf.h"
-
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-    /* A value quoted from the command line may hold control characters (a newline): the
-     * message stays one line. */
-    for (char *c = err; *c; c++)
-        if ((unsigned char)*c < 0x20 || *c == 0x7f)
-            *c = '?';
-}
 
 void cli_defaults(cli_options *o)
 {
@@ -56,7 +43,7 @@ void cli_defaults(cli_options *o)
     o->stream.io = V4L2O_IO_AUTO;
 }
 
-#define BAD(...) do { set_err(err, errlen, __VA_ARGS__); return -1; } while (0)
+#define BAD(...) do { err_set(err, errlen, __VA_ARGS__); return -1; } while (0)
 
 static const char *base_name(const char *path)
 {
@@ -127,7 +114,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     static const char axis[] = "xyz";
     for (int a = 0; a < 3; a++)
         if (v.dims[a] > QVR_MAX_DIM) {
-            set_err(err, errlen, "volume: %u voxels along %c; the core renders at most %d per "
+            err_set(err, errlen, "volume: %u voxels along %c; the core renders at most %d per "
                     "axis (QVR_MAX_DIM)", v.dims[a], axis[a], QVR_MAX_DIM);
             goto fail;
         }
@@ -136,7 +123,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
         double sp = o->have_spacing ? o->spacing[a] : v.spacing[a];
         qvr_q16 q = 0;
         if (scene_to_q16(sp, &q) != 0 || q < 1 || q > (qvr_q16)QVR_MAX_SPACING * 65536) {
-            set_err(err, errlen, "%s spacing %g along %c is outside [1/65536, %d]%s",
+            err_set(err, errlen, "%s spacing %g along %c is outside [1/65536, %d]%s",
                     o->have_spacing ? "--spacing:" : "volume:", sp, axis[a], QVR_MAX_SPACING,
                     o->have_spacing ? "" : " (override it with --spacing)");
             goto fail;
@@ -146,7 +133,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
         sp_hi = a == 0 || sp > sp_hi ? sp : sp_hi;
     }
     if (!o->have_spacing && sp_hi > sp_lo * QVR_MAX_ANISOTROPY) {
-        set_err(err, errlen, "volume: largest/smallest spacing is %g, above the core's anisotropy "
+        err_set(err, errlen, "volume: largest/smallest spacing is %g, above the core's anisotropy "
                 "limit %d (QVR_MAX_ANISOTROPY); override it with --spacing", sp_hi / sp_lo,
                 QVR_MAX_ANISOTROPY);
         goto fail;
@@ -165,7 +152,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     if (q16_opt("--step", o->step, &c->step, err, errlen) != 0)
         goto fail;
     if (c->step < 64 || c->step > 262144) {
-        set_err(err, errlen, "--step %g: quantises outside [1/1024, 4]", o->step);
+        err_set(err, errlen, "--step %g: quantises outside [1/1024, 4]", o->step);
         goto fail;
     }
     c->ert = QVR_ERT_DEFAULT;
@@ -174,7 +161,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
         if (q16_opt("--ert", o->ert, &q, err, errlen) != 0)
             goto fail;
         if (q < 1) {
-            set_err(err, errlen, "--ert %g: quantises to 0 (UQ16.16); use at least 1/65536", o->ert);
+            err_set(err, errlen, "--ert %g: quantises to 0 (UQ16.16); use at least 1/65536", o->ert);
             goto fail;
         }
         c->ert = (uint32_t)q;
@@ -183,7 +170,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
         if (q16_opt("--unit-distance", o->unit_distance, &c->unit_distance, err, errlen) != 0)
             goto fail;
         if (c->unit_distance < 1) {
-            set_err(err, errlen, "--unit-distance %g: quantises to 0", o->unit_distance);
+            err_set(err, errlen, "--unit-distance %g: quantises to 0", o->unit_distance);
             goto fail;
         }
     }
@@ -197,7 +184,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
         if (q16_opt("--refine", o->refine, &c->refine_tol, err, errlen) != 0)
             goto fail;
         if (c->refine_tol < 1) {
-            set_err(err, errlen, "--refine %g: quantises to 0 (Q16.16); use 0 or at least 1/65536",
+            err_set(err, errlen, "--refine %g: quantises to 0 (Q16.16); use 0 or at least 1/65536",
                     o->refine);
             goto fail;
         }
@@ -221,7 +208,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
                     &cam->distance_r, err, errlen) != 0)
             goto fail;
         if (cam->distance_r < 1) {
-            set_err(err, errlen, "--distance %g: below 1/65536 of the bounding radius %g",
+            err_set(err, errlen, "--distance %g: below 1/65536 of the bounding radius %g",
                     o->distance, r);
             goto fail;
         }
@@ -231,12 +218,12 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
                     &cam->view_height_r, err, errlen) != 0)
             goto fail;
         if (cam->view_height_r > 1024 * 65536) {
-            set_err(err, errlen, "--view-height %g: %g bounding radii (R = %g); the core allows at "
+            err_set(err, errlen, "--view-height %g: %g bounding radii (R = %g); the core allows at "
                     "most 1024 R", o->view_height, o->view_height / r, r);
             goto fail;
         }
         if (cam->view_height_r < 1) {
-            set_err(err, errlen, "--view-height %g: below 1/65536 of the bounding radius %g",
+            err_set(err, errlen, "--view-height %g: below 1/65536 of the bounding radius %g",
                     o->view_height, r);
             goto fail;
         }

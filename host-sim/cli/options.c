@@ -4,6 +4,8 @@
  * volume options of info/convert/export-c (cli/commands.h), and the per-command help.
  */
 #include "cli/options.h"
+
+#include "common/err_line.h"
 #include "cli/cli.h"
 #include "cli/commands.h"
 
@@ -309,21 +311,7 @@ const char *cli_command_name(unsigned bit)
     return "?";
 }
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-    /* A value quoted from the command line may hold control characters (a newline): the
-     * message stays one line. */
-    for (char *c = err; *c; c++)
-        if ((unsigned char)*c < 0x20 || *c == 0x7f)
-            *c = '?';
-}
-#define BAD(...) do { set_err(err, errlen, __VA_ARGS__); return -1; } while (0)
+#define BAD(...) do { err_set(err, errlen, __VA_ARGS__); return -1; } while (0)
 
 static const opt_row *find_row(const char *name)
 {
@@ -586,7 +574,7 @@ static const opt_row *take_option(int argc, char **argv, int *i, const char **va
     const bool takes_value = r->kind != K_FLAG && r->kind != K_SET;
     if (!takes_value) {
         if (eq) {
-            set_err(err, errlen, "%s takes no value", r->name);
+            err_set(err, errlen, "%s takes no value", r->name);
             *bad = 1;
         }
         (*i)++;
@@ -599,7 +587,7 @@ static const opt_row *take_option(int argc, char **argv, int *i, const char **va
     else {
         char expect[400];
         expected_phrase(r, expect, sizeof expect);
-        set_err(err, errlen, "%s needs a value: %s %s", r->name, r->name,
+        err_set(err, errlen, "%s needs a value: %s %s", r->name, r->name,
                 r->kind == K_STR ? r->metavar : expect);
         *bad = 1;
     }

@@ -19,37 +19,23 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "common/err_line.h"
 #include "io/vio_source.h"
 #include "qvr.h"
 
 #define DEN_HEADER_BYTES 62
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 int vio_read_den(const char *path, vio_source *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    unsigned long long fsize = 0;
+    FILE *f = vio_open_regular(path, &fsize, err, errlen);
+    if (!f)
         return -1;
-    }
-    struct stat st;
     uint8_t h[DEN_HEADER_BYTES];
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        set_err(err, errlen, "%s: not a regular file", path);
-        fclose(f);
-        return -1;
-    }
     if (fread(h, 1, sizeof h, f) != sizeof h) {
-        set_err(err, errlen, "%s: VolPack den: the file has %lld bytes, less than the %d-byte "
-                "header", path, (long long)st.st_size, DEN_HEADER_BYTES);
+        err_set(err, errlen, "%s: VolPack den: the file has %lld bytes, less than the %d-byte "
+                "header", path, (long long)fsize, DEN_HEADER_BYTES);
         fclose(f);
         return -1;
     }
@@ -59,7 +45,7 @@ int vio_read_den(const char *path, vio_source *out, char *err, size_t errlen)
     else if (h[0] == 0 && h[1] == 1)
         big = true;
     else {
-        set_err(err, errlen, "%s: VolPack den: map_version is 0x%02x%02x, not 1 (not a density "
+        err_set(err, errlen, "%s: VolPack den: map_version is 0x%02x%02x, not 1 (not a density "
                 "file)", path, h[0], h[1]);
         fclose(f);
         return -1;
@@ -72,7 +58,7 @@ int vio_read_den(const char *path, vio_source *out, char *err, size_t errlen)
     const int32_t map_length = (int32_t)ul;
     for (int a = 0; a < 3; a++) {
         if (map_len[a] <= 0) {
-            set_err(err, errlen, "%s: VolPack den: map_len %d,%d,%d: each must be 1..%d", path,
+            err_set(err, errlen, "%s: VolPack den: map_len %d,%d,%d: each must be 1..%d", path,
                     map_len[0], map_len[1], map_len[2], QVR_MAX_DIM);
             fclose(f);
             return -1;
@@ -85,15 +71,15 @@ int vio_read_den(const char *path, vio_source *out, char *err, size_t errlen)
         return -1;
     }
     if (map_length < 0 || (uint64_t)map_length != (uint64_t)n) {
-        set_err(err, errlen, "%s: VolPack den: map_length %ld is not map_len %d x %d x %d = %zu "
+        err_set(err, errlen, "%s: VolPack den: map_length %ld is not map_len %d x %d x %d = %zu "
                 "(an inconsistent header)", path, (long)map_length, map_len[0], map_len[1],
                 map_len[2], n);
         fclose(f);
         return -1;
     }
-    const unsigned long long have = (unsigned long long)st.st_size - DEN_HEADER_BYTES;
+    const unsigned long long have = fsize - DEN_HEADER_BYTES;
     if (have != n) {
-        set_err(err, errlen, "%s: VolPack den: %s: %zu densities after the %d-byte header "
+        err_set(err, errlen, "%s: VolPack den: %s: %zu densities after the %d-byte header "
                 "expected, the file has %llu bytes after it", path,
                 have < n ? "truncated" : "too long", n, DEN_HEADER_BYTES, have);
         fclose(f);
@@ -101,12 +87,12 @@ int vio_read_den(const char *path, vio_source *out, char *err, size_t errlen)
     }
     out->data = malloc(n);
     if (!out->data) {
-        set_err(err, errlen, "%s: out of memory for %zu bytes of voxels", path, n);
+        err_set(err, errlen, "%s: out of memory for %zu bytes of voxels", path, n);
         fclose(f);
         return -1;
     }
     if (fread(out->data, 1, n, f) != n) {
-        set_err(err, errlen, "%s: read error (short read)", path);
+        err_set(err, errlen, "%s: read error (short read)", path);
         fclose(f);
         vio_source_free(out);
         return -1;

@@ -204,8 +204,8 @@ void *allocate(const char *what, size_t bytes)
  * tests/fuzz/regress/dicom/gdcm-element-length-909mb). This walks the file's elements first and
  * refuses any defined length longer than what is left in the file, stepping into sequences and
  * items so that nested lengths are checked too. It only reads tags and lengths; GDCM still
- * parses everything. Returns false if the file does not start like a DICOM data set (no "DICM"
- * at 128 and no plausible first group), true if every length fits; throws on the first that
+ * parses everything. Returns false if the file is not a DICOM Part 10 file (no "DICM" at byte
+ * 128), true if every length fits; throws on the first that
  * does not. */
 bool check_element_lengths(const char *what, const char *file)
 {
@@ -231,13 +231,10 @@ bool check_element_lengths(const char *what, const char *file)
         pos = 132;
         meta = true;
     } else {
-        /* No Part 10 preamble: a bare data set (GDCM reads those) starts with a low group. */
-        if (!read_at(0, b, 6))
-            return false;
-        const unsigned group = b[0] | b[1] << 8;
-        if (group != 0x0002 && group != 0x0008)
-            return false;
-        explicit_vr = std::isupper(b[4]) && std::isupper(b[5]);
+        /* No Part 10 preamble: GDCM could guess a bare data set, but Debian's GDCM asserts (and
+         * aborts the process) on some such guesses (tests/fuzz/regress/dicom/gdcm-assert-4-bytes),
+         * so only Part 10 files are read. */
+        return false;
     }
     std::string syntax;
     auto u16 = [&](const unsigned char *p, bool be) -> uint32_t {
@@ -274,8 +271,14 @@ bool check_element_lengths(const char *what, const char *file)
         bool sequence = false;
         uint64_t head = 8;
         if (ex) {
-            if (!std::isupper(b[4]) || !std::isupper(b[5]))
+            if (!std::isupper(b[4]) || !std::isupper(b[5])) {
+                /* The file meta group must be explicit VR; Debian's GDCM asserts (aborting the
+                 * process) when it is not (tests/fuzz/regress/dicom/gdcm-abort). */
+                if (meta)
+                    fail("%s: element (%04x,%04x) of the file meta group has no explicit VR "
+                         "(corrupt DICOM header)", what, group, element);
                 return true; /* not a VR: GDCM will refuse the file */
+            }
             const std::string vr(reinterpret_cast<const char *>(b + 4), 2);
             static const char *const long_vrs[] = {"OB", "OD", "OF", "OL", "OV", "OW",
                                                    "SQ", "UC", "UN", "UR", "UT", "SV", "UV"};

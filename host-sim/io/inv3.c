@@ -145,6 +145,18 @@ typedef struct {
 } inv3_matrix;
 
 /* Parses main.plist (len bytes at xml) into m; 0 on success. */
+/* A plist string node's text, or NULL if it holds a NUL byte: libplist's plist_get_string_val
+ * asserts (aborting the process) on those (tests/fuzz/regress/inv3/plist-assert-string-nul), so
+ * the pointer and its length are read instead. The text lives as long as the node. */
+static const char *plist_string(plist_t node)
+{
+    uint64_t len = 0;
+    const char *p = plist_get_string_ptr(node, &len);
+    if (!p || memchr(p, '\0', (size_t)len))
+        return NULL;
+    return p;
+}
+
 static int parse_main_plist(const char *path, const char *xml, size_t len, inv3_matrix *m,
                             char *err, size_t errlen)
 {
@@ -164,20 +176,22 @@ static int parse_main_plist(const char *path, const char *xml, size_t len, inv3_
         goto done;
     }
     plist_t fname = plist_dict_get_item(matrix, "filename");
-    char *s = NULL;
-    if (fname && plist_get_node_type(fname) == PLIST_STRING)
-        plist_get_string_val(fname, &s);
+    const char *s = NULL;
+    if (fname && plist_get_node_type(fname) == PLIST_STRING && !(s = plist_string(fname))) {
+        snprintf(err, errlen, "%s: main.plist's matrix filename holds a NUL byte", path);
+        goto done;
+    }
     snprintf(m->member, sizeof m->member, "%s", s ? base_name(s) : "matrix.dat");
-    free(s);
-    s = NULL;
     plist_t dtype = plist_dict_get_item(matrix, "dtype");
     if (!dtype || plist_get_node_type(dtype) != PLIST_STRING) {
         snprintf(err, errlen, "%s: main.plist's matrix has no \"dtype\" string", path);
         goto done;
     }
-    plist_get_string_val(dtype, &s);
-    snprintf(m->dtype, sizeof m->dtype, "%s", s ? s : "");
-    free(s);
+    if (!(s = plist_string(dtype))) {
+        snprintf(err, errlen, "%s: main.plist's matrix dtype holds a NUL byte", path);
+        goto done;
+    }
+    snprintf(m->dtype, sizeof m->dtype, "%s", s);
     if (dtype_to_type(m->dtype, &m->type) != 0) {
         snprintf(err, errlen, "%s: matrix dtype \"%s\" is not supported (allowed: uint8, int8, "
                  "uint16, int16, uint32, int32, uint64, int64, float32, float64, little-endian)",

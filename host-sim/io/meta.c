@@ -26,42 +26,12 @@
 
 #include <zlib.h>
 
+#include "common/err_line.h"
 #include "io/vio_source.h"
 #include "io/volume_io.h"
 
 #define META_LINE_MAX 4096
 #define META_HEADER_LINES 200
-
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
-/* One line (newline and trailing blanks stripped): 1, 0 at the end, -1 too long or a NUL. */
-static int read_line(FILE *f, char *buf)
-{
-    size_t n = 0;
-    int c;
-    while ((c = getc(f)) != EOF && c != '\n') {
-        if (n + 1 >= META_LINE_MAX || c == '\0')
-            return -1;
-        buf[n++] = (char)c;
-    }
-    if (c == EOF && n == 0)
-        return 0;
-    while (n > 0 && (buf[n - 1] == '\r' || buf[n - 1] == ' ' || buf[n - 1] == '\t'))
-        n--;
-    buf[n] = '\0';
-    /* other control characters are no part of a header: made visible, so that a message
-     * quoting the line stays one line */
-    for (size_t i = 0; i < n; i++)
-        if (((unsigned char)buf[i] < 0x20 && buf[i] != '\t') || buf[i] == 0x7f)
-            buf[i] = '?';
-    return 1;
-}
 
 /* Parses up to max numbers; *count is how many. 0, or -1 if something else is in s. */
 static int parse_list(const char *s, int max, double *v, int *count)
@@ -138,7 +108,7 @@ static int inflate_exact(const char *path, FILE *f, unsigned long long in_limit,
     z_stream z;
     memset(&z, 0, sizeof z);
     if (inflateInit2(&z, 15 + 32) != Z_OK) { /* zlib or gzip header, as MetaIO writes zlib */
-        set_err(err, errlen, "%s: MetaImage: zlib initialisation failed", path);
+        err_set(err, errlen, "%s: MetaImage: zlib initialisation failed", path);
         return -1;
     }
     uint8_t in[65536];
@@ -166,7 +136,7 @@ static int inflate_exact(const char *path, FILE *f, unsigned long long in_limit,
             if (zr == Z_STREAM_END && z.avail_out == 1)
                 break;
             inflateEnd(&z);
-            set_err(err, errlen, "%s: MetaImage: the zlib stream holds more than the %zu bytes "
+            err_set(err, errlen, "%s: MetaImage: the zlib stream holds more than the %zu bytes "
                     "of the samples", path, want);
             return -1;
         }
@@ -175,30 +145,18 @@ static int inflate_exact(const char *path, FILE *f, unsigned long long in_limit,
         produced += before - z.avail_out;
         if (zr != Z_OK && zr != Z_STREAM_END && zr != Z_BUF_ERROR) {
             inflateEnd(&z);
-            set_err(err, errlen, "%s: MetaImage: corrupt zlib data after %zu of %zu bytes (%s)",
+            err_set(err, errlen, "%s: MetaImage: corrupt zlib data after %zu of %zu bytes (%s)",
                     path, produced, want, z.msg ? z.msg : "zlib error");
             return -1;
         }
     }
     inflateEnd(&z);
     if (produced != want) {
-        set_err(err, errlen, "%s: MetaImage: the zlib stream ends after %zu of the %zu bytes of "
+        err_set(err, errlen, "%s: MetaImage: the zlib stream ends after %zu of the %zu bytes of "
                 "the samples", path, produced, want);
         return -1;
     }
     return 0;
-}
-
-static void swap_bytes(uint8_t *p, size_t n, size_t w)
-{
-    if (w == 1)
-        return;
-    for (size_t i = 0; i < n; i++, p += w)
-        for (size_t a = 0, b = w - 1; a < b; a++, b--) {
-            uint8_t t = p[a];
-            p[a] = p[b];
-            p[b] = t;
-        }
 }
 
 /* Parses the header lines up to ElementDataFile; f is left at the byte after that line. */
@@ -207,18 +165,18 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
     char line[META_LINE_MAX];
     for (int lines = 0;; lines++) {
         if (lines >= META_HEADER_LINES) {
-            set_err(err, errlen, "%s: MetaImage: no ElementDataFile within %d header lines", path,
+            err_set(err, errlen, "%s: MetaImage: no ElementDataFile within %d header lines", path,
                     META_HEADER_LINES);
             return -1;
         }
-        int r = read_line(f, line);
+        int r = vio_read_header_line(f, line, META_LINE_MAX);
         if (r < 0) {
-            set_err(err, errlen, "%s: MetaImage: a header line longer than %d bytes or holding a "
+            err_set(err, errlen, "%s: MetaImage: a header line longer than %d bytes or holding a "
                     "NUL byte", path, META_LINE_MAX - 1);
             return -1;
         }
         if (r == 0) {
-            set_err(err, errlen, "%s: MetaImage: the header ends without ElementDataFile", path);
+            err_set(err, errlen, "%s: MetaImage: the header ends without ElementDataFile", path);
             return -1;
         }
         char *s = line;
@@ -228,7 +186,7 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             continue;
         char *eq = strchr(s, '=');
         if (!eq) {
-            set_err(err, errlen, "%s: MetaImage: header line \"%.40s\" is not Key = value", path,
+            err_set(err, errlen, "%s: MetaImage: header line \"%.40s\" is not Key = value", path,
                     s);
             return -1;
         }
@@ -245,14 +203,14 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
         if (!strcmp(key, "NDims")) {
             double nd;
             if (parse_list(v, 1, &nd, &cnt) != 0 || cnt != 1 || nd != floor(nd) || nd < 1 || nd > 3) {
-                set_err(err, errlen, "%s: MetaImage: NDims %.20s: qvr reads 1 to 3 dimensions",
+                err_set(err, errlen, "%s: MetaImage: NDims %.20s: qvr reads 1 to 3 dimensions",
                         path, v);
                 return -1;
             }
             h->ndims = (int)nd;
         } else if (!strcmp(key, "DimSize")) {
             if (parse_list(v, 3, h->dimsize, &h->ndimsize) != 0) {
-                set_err(err, errlen, "%s: MetaImage: DimSize %.60s: expected 1 to 3 integers",
+                err_set(err, errlen, "%s: MetaImage: DimSize %.60s: expected 1 to 3 integers",
                         path, v);
                 return -1;
             }
@@ -261,7 +219,7 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             while (i < sizeof met_types / sizeof met_types[0] && strcmp(met_types[i].name, v))
                 i++;
             if (i == sizeof met_types / sizeof met_types[0]) {
-                set_err(err, errlen, "%s: MetaImage: ElementType %.30s is not a scalar type "
+                err_set(err, errlen, "%s: MetaImage: ElementType %.30s is not a scalar type "
                         "(MET_UCHAR MET_CHAR MET_USHORT MET_SHORT MET_UINT MET_INT MET_ULONG "
                         "MET_LONG MET_ULONG_LONG MET_LONG_LONG MET_FLOAT MET_DOUBLE)", path, v);
                 return -1;
@@ -270,24 +228,24 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             h->have_type = true;
         } else if (!strcmp(key, "ElementSpacing")) {
             if (parse_list(v, 3, h->spacing, &h->nspacing) != 0) {
-                set_err(err, errlen, "%s: MetaImage: ElementSpacing %.60s: expected 1 to 3 "
+                err_set(err, errlen, "%s: MetaImage: ElementSpacing %.60s: expected 1 to 3 "
                         "numbers", path, v);
                 return -1;
             }
         } else if (!strcmp(key, "ElementSize")) {
             if (parse_list(v, 3, h->size, &h->nsize) != 0) {
-                set_err(err, errlen, "%s: MetaImage: ElementSize %.60s: expected 1 to 3 numbers",
+                err_set(err, errlen, "%s: MetaImage: ElementSize %.60s: expected 1 to 3 numbers",
                         path, v);
                 return -1;
             }
         } else if (!strcmp(key, "ElementByteOrderMSB") || !strcmp(key, "BinaryDataByteOrderMSB")) {
             if (parse_bool(v, &h->msb) != 0) {
-                set_err(err, errlen, "%s: MetaImage: %s %.20s: expected True or False", path, key, v);
+                err_set(err, errlen, "%s: MetaImage: %s %.20s: expected True or False", path, key, v);
                 return -1;
             }
         } else if (!strcmp(key, "CompressedData")) {
             if (parse_bool(v, &h->compressed) != 0) {
-                set_err(err, errlen, "%s: MetaImage: CompressedData %.20s: expected True or False",
+                err_set(err, errlen, "%s: MetaImage: CompressedData %.20s: expected True or False",
                         path, v);
                 return -1;
             }
@@ -295,7 +253,7 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             if (parse_list(v, 1, &h->compressed_size, &cnt) != 0 || cnt != 1 ||
                 !(h->compressed_size >= 1 && h->compressed_size <= 1e18 &&
                   h->compressed_size == floor(h->compressed_size))) {
-                set_err(err, errlen, "%s: MetaImage: CompressedDataSize %.30s: expected a byte "
+                err_set(err, errlen, "%s: MetaImage: CompressedDataSize %.30s: expected a byte "
                         "count", path, v);
                 return -1;
             }
@@ -303,20 +261,20 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             if (parse_list(v, 1, &h->header_size, &cnt) != 0 || cnt != 1 ||
                 !((h->header_size >= 0 && h->header_size <= 1e18 &&
                    h->header_size == floor(h->header_size)) || h->header_size == -1)) {
-                set_err(err, errlen, "%s: MetaImage: HeaderSize %.30s: expected a byte count or -1",
+                err_set(err, errlen, "%s: MetaImage: HeaderSize %.30s: expected a byte count or -1",
                         path, v);
                 return -1;
             }
         } else if (!strcmp(key, "TransformMatrix") || !strcmp(key, "Rotation") ||
                    !strcmp(key, "Orientation")) {
             if (parse_list(v, 9, h->matrix, &h->nmatrix) != 0) {
-                set_err(err, errlen, "%s: MetaImage: %s %.60s: expected NDims x NDims numbers",
+                err_set(err, errlen, "%s: MetaImage: %s %.60s: expected NDims x NDims numbers",
                         path, key, v);
                 return -1;
             }
         } else if (!strcmp(key, "Offset") || !strcmp(key, "Position") || !strcmp(key, "Origin")) {
             if (parse_list(v, 3, h->origin, &h->norigin) != 0) {
-                set_err(err, errlen, "%s: MetaImage: %s %.60s: expected NDims numbers", path, key,
+                err_set(err, errlen, "%s: MetaImage: %s %.60s: expected NDims numbers", path, key,
                         v);
                 return -1;
             }
@@ -324,24 +282,24 @@ static int parse_header(const char *path, FILE *f, meta_header *h, char *err, si
             snprintf(h->orientation, sizeof h->orientation, "%.7s", v);
         } else if (!strcmp(key, "ElementNumberOfChannels")) {
             if (strcmp(v, "1") != 0) {
-                set_err(err, errlen, "%s: MetaImage: ElementNumberOfChannels %.20s; qvr reads "
+                err_set(err, errlen, "%s: MetaImage: ElementNumberOfChannels %.20s; qvr reads "
                         "one channel (scalar volumes)", path, v);
                 return -1;
             }
         } else if (!strcmp(key, "BinaryData")) {
             if (parse_bool(v, &b) != 0 || !b) {
-                set_err(err, errlen, "%s: MetaImage: BinaryData %.20s: qvr reads binary samples "
+                err_set(err, errlen, "%s: MetaImage: BinaryData %.20s: qvr reads binary samples "
                         "only (BinaryData = True)", path, v);
                 return -1;
             }
         } else if (!strcmp(key, "ObjectType")) {
             if (strcmp(v, "Image") != 0) {
-                set_err(err, errlen, "%s: MetaImage: ObjectType %.30s; qvr reads Image", path, v);
+                err_set(err, errlen, "%s: MetaImage: ObjectType %.30s; qvr reads Image", path, v);
                 return -1;
             }
         } else if (!strcmp(key, "ElementDataFile")) {
             if (strlen(v) >= sizeof h->datafile) {
-                set_err(err, errlen, "%s: MetaImage: ElementDataFile is longer than %zu bytes",
+                err_set(err, errlen, "%s: MetaImage: ElementDataFile is longer than %zu bytes",
                         path, sizeof h->datafile - 1);
                 return -1;
             }
@@ -360,25 +318,25 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
     h.compressed_size = -1;
     FILE *f = fopen(path, "rb"), *df = NULL;
     if (!f) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        err_set(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     if (parse_header(path, f, &h, err, errlen) != 0)
         goto fail;
     if (h.ndims == 0 || !h.have_type || h.ndimsize == 0) {
-        set_err(err, errlen, "%s: MetaImage: the header lacks %s", path,
+        err_set(err, errlen, "%s: MetaImage: the header lacks %s", path,
                 h.ndims == 0 ? "NDims" : (h.ndimsize == 0 ? "DimSize" : "ElementType"));
         goto fail;
     }
     if (h.ndimsize != h.ndims) {
-        set_err(err, errlen, "%s: MetaImage: DimSize has %d values for NDims %d", path,
+        err_set(err, errlen, "%s: MetaImage: DimSize has %d values for NDims %d", path,
                 h.ndimsize, h.ndims);
         goto fail;
     }
     uint64_t d[3] = {1, 1, 1};
     for (int a = 0; a < h.ndims; a++) {
         if (!(h.dimsize[a] >= 1 && h.dimsize[a] <= 1e15 && h.dimsize[a] == floor(h.dimsize[a]))) {
-            set_err(err, errlen, "%s: MetaImage: DimSize %g %g %g: each must be an integer 1..%d",
+            err_set(err, errlen, "%s: MetaImage: DimSize %g %g %g: each must be an integer 1..%d",
                     path, h.dimsize[0], h.ndims > 1 ? h.dimsize[1] : 1.0,
                     h.ndims > 2 ? h.dimsize[2] : 1.0, QVR_MAX_DIM);
             goto fail;
@@ -395,7 +353,7 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
         /* MetaIO reads the first NDims values and ignores the rest (foot.mha of mayavi2 has
          * NDims 2 and three spacings): so does qvr */
         if (nsp < h.ndims) {
-            set_err(err, errlen, "%s: MetaImage: %s has %d values for NDims %d", path,
+            err_set(err, errlen, "%s: MetaImage: %s has %d values for NDims %d", path,
                     h.nspacing ? "ElementSpacing" : "ElementSize", nsp, h.ndims);
             goto fail;
         }
@@ -405,12 +363,25 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
     if (vio_check_spacing(path, spacing, err, errlen) != 0)
         goto fail;
     if (h.nmatrix && h.nmatrix != h.ndims * h.ndims) {
-        set_err(err, errlen, "%s: MetaImage: TransformMatrix has %d values for NDims %d", path,
+        err_set(err, errlen, "%s: MetaImage: TransformMatrix has %d values for NDims %d", path,
                 h.nmatrix, h.ndims);
         goto fail;
     }
+    if (h.nmatrix && h.ndims == 3) {
+        /* row a is the world direction of index axis a: a unit vector (found by the fuzzer:
+         * a zero row, tests/fuzz/regress/meta/transform-zero-row) */
+        for (int a = 0; a < 3; a++) {
+            const double *r = &h.matrix[3 * a];
+            const double len = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+            if (!(fabs(len - 1.0) <= 1e-3)) {
+                err_set(err, errlen, "%s: MetaImage: TransformMatrix row %d has length %g; each "
+                        "row must be a unit direction vector (length 1 +- 0.001)", path, a, len);
+                goto fail;
+            }
+        }
+    }
     if (h.norigin && h.norigin != h.ndims) {
-        set_err(err, errlen, "%s: MetaImage: Offset has %d values for NDims %d", path, h.norigin,
+        err_set(err, errlen, "%s: MetaImage: Offset has %d values for NDims %d", path, h.norigin,
                 h.ndims);
         goto fail;
     }
@@ -418,17 +389,17 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
     /* the data file */
     const char *name = h.datafile;
     if (!strcmp(name, "LIST") || !strncmp(name, "LIST ", 5)) {
-        set_err(err, errlen, "%s: MetaImage: ElementDataFile LIST (one file per slice) is not "
+        err_set(err, errlen, "%s: MetaImage: ElementDataFile LIST (one file per slice) is not "
                 "supported; convert it to one .mha", path);
         goto fail;
     }
     if (strchr(name, '%') || strchr(name, ' ')) {
-        set_err(err, errlen, "%s: MetaImage: ElementDataFile \"%.60s\" is a file pattern (one "
+        err_set(err, errlen, "%s: MetaImage: ElementDataFile \"%.60s\" is a file pattern (one "
                 "file per slice), not supported; convert it to one .mha", path, name);
         goto fail;
     }
     if (name[0] == '\0') {
-        set_err(err, errlen, "%s: MetaImage: ElementDataFile is empty", path);
+        err_set(err, errlen, "%s: MetaImage: ElementDataFile is empty", path);
         goto fail;
     }
     const bool local = !strcmp(name, "LOCAL");
@@ -440,19 +411,19 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
         const char *slash = strrchr(path, '/');
         const int dirlen = slash && name[0] != '/' ? (int)(slash - path + 1) : 0;
         if ((size_t)snprintf(dpath, sizeof dpath, "%.*s%s", dirlen, path, name) >= sizeof dpath) {
-            set_err(err, errlen, "%s: MetaImage: the data file path is too long", path);
+            err_set(err, errlen, "%s: MetaImage: the data file path is too long", path);
             goto fail;
         }
         df = fopen(dpath, "rb");
         if (!df) {
-            set_err(err, errlen, "%s: MetaImage: ElementDataFile %s%s: cannot open: %s", path,
+            err_set(err, errlen, "%s: MetaImage: ElementDataFile %s%s: cannot open: %s", path,
                     name, name[0] == '/' ? "" : " (beside the header)", strerror(errno));
             goto fail;
         }
     }
     struct stat st;
     if (fstat(fileno(df), &st) != 0 || !S_ISREG(st.st_mode)) {
-        set_err(err, errlen, "%s: MetaImage: the data file is not a regular file", path);
+        err_set(err, errlen, "%s: MetaImage: the data file is not a regular file", path);
         goto fail;
     }
     const unsigned long long fsize = (unsigned long long)st.st_size;
@@ -463,7 +434,7 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
     if (h.header_size == -1) {
         if (h.compressed) {
             if (h.compressed_size < 0) {
-                set_err(err, errlen, "%s: MetaImage: HeaderSize -1 with CompressedData needs "
+                err_set(err, errlen, "%s: MetaImage: HeaderSize -1 with CompressedData needs "
                         "CompressedDataSize", path);
                 goto fail;
             }
@@ -474,30 +445,30 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
         }
     }
     if (start > fsize) {
-        set_err(err, errlen, "%s: MetaImage: the samples would start at byte %llu, past the end "
+        err_set(err, errlen, "%s: MetaImage: the samples would start at byte %llu, past the end "
                 "of the %llu-byte data file", path, start, fsize);
         goto fail;
     }
     const unsigned long long left = fsize - start;
     if (!h.compressed && left != nbytes) {
-        set_err(err, errlen, "%s: MetaImage: %s: dims %llu,%llu,%llu of %s need %zu bytes, the "
+        err_set(err, errlen, "%s: MetaImage: %s: dims %llu,%llu,%llu of %s need %zu bytes, the "
                 "data file has %llu from byte %llu", path, left < nbytes ? "truncated" : "too long",
                 (unsigned long long)d[0], (unsigned long long)d[1], (unsigned long long)d[2],
                 vio_sample_name(h.type), nbytes, left, start);
         goto fail;
     }
     if (h.compressed && h.compressed_size >= 0 && (unsigned long long)h.compressed_size > left) {
-        set_err(err, errlen, "%s: MetaImage: CompressedDataSize %.0f is more than the %llu bytes "
+        err_set(err, errlen, "%s: MetaImage: CompressedDataSize %.0f is more than the %llu bytes "
                 "left in the data file", path, h.compressed_size, left);
         goto fail;
     }
     if (fseeko(df, (off_t)start, SEEK_SET) != 0) {
-        set_err(err, errlen, "%s: MetaImage: cannot seek in the data file", path);
+        err_set(err, errlen, "%s: MetaImage: cannot seek in the data file", path);
         goto fail;
     }
     out->data = malloc(nbytes);
     if (!out->data) {
-        set_err(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
+        err_set(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
         goto fail;
     }
     if (h.compressed) {
@@ -506,13 +477,13 @@ int vio_read_meta(const char *path, vio_source *out, char *err, size_t errlen)
                           out->data, nbytes, err, errlen) != 0)
             goto fail_free;
     } else if (fread(out->data, 1, nbytes, df) != nbytes) {
-        set_err(err, errlen, "%s: MetaImage: read error (short read)", path);
+        err_set(err, errlen, "%s: MetaImage: read error (short read)", path);
         goto fail_free;
     }
     fclose(df);
     df = NULL;
     if (h.msb)
-        swap_bytes(out->data, n, w); /* big-endian file, little-endian host (vio_source.c) */
+        vio_swap_bytes(out->data, n, w); /* big-endian file, little-endian host (vio_source.c) */
     out->type = h.type;
     memcpy(out->dims, d, sizeof d);
     memcpy(out->spacing, spacing, sizeof spacing);

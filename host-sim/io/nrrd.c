@@ -18,16 +18,9 @@
 
 #include <teem/nrrd.h>
 
+#include "common/err_line.h"
 #include "io/vio_source.h"
 #include "io/volume_io.h"
-
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 /* Teem's biff message made one line: its last line, the innermost cause (the outer lines
  * only say which function called which), without the "[nrrd] " and "_nrrdFunction: " prefixes:
@@ -37,7 +30,7 @@ static void teem_error(const char *path, char *err, size_t errlen)
 {
     char *msg = biffGetDone(NRRD);
     if (!msg) {
-        set_err(err, errlen, "%s: NRRD read failed", path);
+        err_set(err, errlen, "%s: NRRD read failed", path);
         return;
     }
     const char *cause = "";
@@ -58,7 +51,7 @@ static void teem_error(const char *path, char *err, size_t errlen)
     for (; cause[j] && j + 1 < sizeof one; j++)
         one[j] = (cause[j] >= 0 && cause[j] < 0x20) || cause[j] == 0x7f ? ' ' : cause[j];
     one[j] = '\0';
-    set_err(err, errlen, "%s: NRRD: %s", path, one[0] ? one : "read failed");
+    err_set(err, errlen, "%s: NRRD: %s", path, one[0] ? one : "read failed");
     free(msg);
 }
 
@@ -128,7 +121,7 @@ static int check_header(const char *path, const Nrrd *nin, unsigned *first, uint
                         vio_sample_type *t, size_t *count, char *err, size_t errlen)
 {
     if (!sample_type(nin->type, t)) {
-        set_err(err, errlen, "%s: NRRD type %s is not a scalar number type", path,
+        err_set(err, errlen, "%s: NRRD type %s is not a scalar number type", path,
                 airEnumStr(nrrdType, nin->type));
         return -1;
     }
@@ -139,14 +132,14 @@ static int check_header(const char *path, const Nrrd *nin, unsigned *first, uint
         *first = 1;
     for (unsigned a = *first; a < nin->dim; a++) {
         if (!spatial_kind(nin->axis[a].kind) && nin->axis[a].size > 1) {
-            set_err(err, errlen, "%s: NRRD axis %u is a %s axis of %zu samples (kinds); qvr "
+            err_set(err, errlen, "%s: NRRD axis %u is a %s axis of %zu samples (kinds); qvr "
                     "reads scalar volumes of spatial axes", path, a,
                     airEnumStr(nrrdKind, nin->axis[a].kind), nin->axis[a].size);
             return -1;
         }
     }
     if (nin->dim - *first < 1 || nin->dim - *first > 3) {
-        set_err(err, errlen, "%s: NRRD has %u axes; need a scalar volume of 1 to 3 axes", path,
+        err_set(err, errlen, "%s: NRRD has %u axes; need a scalar volume of 1 to 3 axes", path,
                 nin->dim);
         return -1;
     }
@@ -159,11 +152,28 @@ static int check_header(const char *path, const Nrrd *nin, unsigned *first, uint
 int vio_read_nrrd(const char *path, vio_source *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
+    /* Only NRRD files: Teem's nrrdLoad also reads plain-text tables of numbers (and leaks its
+     * parse state on bad ones: tests/fuzz/regress/nrrd/teem-text-format-leak), so a file is
+     * handed to Teem only when it starts with the magic "NRRD000". */
+    {
+        unsigned long long size = 0;
+        FILE *f = vio_open_regular(path, &size, err, errlen);
+        if (!f)
+            return -1;
+        char magic[7];
+        const bool is_nrrd = fread(magic, 1, sizeof magic, f) == sizeof magic &&
+                             memcmp(magic, "NRRD000", sizeof magic) == 0;
+        fclose(f);
+        if (!is_nrrd) {
+            err_set(err, errlen, "%s: not a NRRD file (it does not start with \"NRRD000\")", path);
+            return -1;
+        }
+    }
     Nrrd *nin = nrrdNew();
     NrrdIoState *nio = nrrdIoStateNew();
     int rc = -1;
     if (!nin || !nio) {
-        set_err(err, errlen, "%s: out of memory", path);
+        err_set(err, errlen, "%s: out of memory", path);
         goto done;
     }
     /* Header first (Teem's skipData), so that oversized or inconsistent dims are reported
@@ -187,13 +197,13 @@ int vio_read_nrrd(const char *path, vio_source *out, char *err, size_t errlen)
     if (check_header(path, nin, &first, d, &t, &n, err, errlen) != 0)
         goto done;
     if (!nin->data) {
-        set_err(err, errlen, "%s: NRRD has no data", path);
+        err_set(err, errlen, "%s: NRRD has no data", path);
         goto done;
     }
     const size_t nbytes = n * vio_sample_bytes(t);
     out->data = malloc(nbytes);
     if (!out->data) {
-        set_err(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
+        err_set(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
         goto done;
     }
     memcpy(out->data, nin->data, nbytes);
@@ -217,12 +227,12 @@ int vio_read_nrrd(const char *path, vio_source *out, char *err, size_t errlen)
     if (nin->spaceDim > 0) {
         /* space directions: the length is the spacing, the unit vector the direction */
         if (nin->spaceDim < naxes || (anatomical && nin->spaceDim < 3)) {
-            set_err(err, errlen, "%s: NRRD space dimension %u is less than the %u spatial axes",
+            err_set(err, errlen, "%s: NRRD space dimension %u is less than the %u spatial axes",
                     path, nin->spaceDim, naxes);
             goto fail;
         }
         if (nin->spaceDim > 3) {
-            set_err(err, errlen, "%s: NRRD space dimension %u: qvr reads 3D spaces", path,
+            err_set(err, errlen, "%s: NRRD space dimension %u: qvr reads 3D spaces", path,
                     nin->spaceDim);
             goto fail;
         }
@@ -234,7 +244,7 @@ int vio_read_nrrd(const char *path, vio_source *out, char *err, size_t errlen)
                 len2 += v[k] * v[k];
             const double len = sqrt(len2);
             if (!(isfinite(len) && len > 0.0 && len <= VIO_MAX_SPACING)) {
-                set_err(err, errlen, "%s: NRRD space direction of axis %u has length %g; each "
+                err_set(err, errlen, "%s: NRRD space direction of axis %u has length %g; each "
                         "must be in (0, %g]", path, first + a, len, VIO_MAX_SPACING);
                 goto fail;
             }
@@ -263,7 +273,7 @@ int vio_read_nrrd(const char *path, vio_source *out, char *err, size_t errlen)
             if (isnan(sp))
                 continue; /* not given: 1 */
             if (!(isfinite(sp) && sp != 0.0 && fabs(sp) <= VIO_MAX_SPACING)) {
-                set_err(err, errlen, "%s: NRRD spacing %g of axis %u: each must be in (0, %g] "
+                err_set(err, errlen, "%s: NRRD spacing %g of axis %u: each must be in (0, %g] "
                         "(negative: a flip)", path, sp, first + a, VIO_MAX_SPACING);
                 goto fail;
             }

@@ -3,6 +3,8 @@
  */
 #include "io/resample.h"
 
+#include "common/err_line.h"
+
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -11,17 +13,7 @@
 
 #include "io/tf.h"
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
-#define BAD(...) do { set_err(err, errlen, __VA_ARGS__); return -1; } while (0)
+#define BAD(...) do { err_set(err, errlen, __VA_ARGS__); return -1; } while (0)
 
 /* Parses exactly n unsigned integers separated by commas, each in [lo, hi]. */
 static int parse_uints(const char *s, int n, uint32_t lo, uint32_t hi, uint32_t *out)

@@ -4,12 +4,16 @@
  */
 #include "io/vio_source.h"
 
+#include "common/err_line.h"
+
 _Static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "vio_source_fnv1a assumes a little-endian host");
 
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
+#include <sys/stat.h>
 
 #include "qvr.h"
 
@@ -58,39 +62,31 @@ double vio_source_value(const vio_source *s, size_t i)
     return s->slope * v + s->intercept;
 }
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 int vio_check_dims(const char *what, const uint64_t d[3], vio_sample_type t, size_t *count,
                    char *err, size_t errlen)
 {
     const unsigned long long a = d[0], b = d[1], c = d[2];
     if (a == 0 || b == 0 || c == 0) {
-        set_err(err, errlen, "%s: dims %llu,%llu,%llu: a dimension is 0 (each must be 1..%d)",
+        err_set(err, errlen, "%s: dims %llu,%llu,%llu: a dimension is 0 (each must be 1..%d)",
                 what, a, b, c, QVR_MAX_DIM);
         return -1;
     }
     uint64_t n, bytes;
     if (__builtin_mul_overflow(d[0], d[1], &n) || __builtin_mul_overflow(n, d[2], &n) ||
         __builtin_mul_overflow(n, (uint64_t)vio_sample_bytes(t), &bytes)) {
-        set_err(err, errlen, "%s: dims %llu,%llu,%llu: the byte count overflows 64 bits", what,
+        err_set(err, errlen, "%s: dims %llu,%llu,%llu: the byte count overflows 64 bits", what,
                 a, b, c);
         return -1;
     }
     for (int i = 0; i < 3; i++) {
         if (d[i] > QVR_MAX_DIM) {
-            set_err(err, errlen, "%s: dims %llu,%llu,%llu: %llu exceeds the core's maximum of %d "
+            err_set(err, errlen, "%s: dims %llu,%llu,%llu: %llu exceeds the core's maximum of %d "
                     "per axis", what, a, b, c, (unsigned long long)d[i], QVR_MAX_DIM);
             return -1;
         }
     }
     if (bytes > VIO_MAX_BYTES || bytes > SIZE_MAX) {
-        set_err(err, errlen, "%s: dims %llu,%llu,%llu of %s claim %llu bytes, more than the "
+        err_set(err, errlen, "%s: dims %llu,%llu,%llu of %s claim %llu bytes, more than the "
                 "limit of %llu (8 GiB)", what, a, b, c, vio_sample_name(t),
                 (unsigned long long)bytes, (unsigned long long)VIO_MAX_BYTES);
         return -1;
@@ -114,6 +110,55 @@ uint64_t vio_source_fnv1a(const vio_source *s)
         }
     }
     return h;
+}
+
+FILE *vio_open_regular(const char *path, unsigned long long *size, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        err_set(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        err_set(err, errlen, "%s: not a regular file", path);
+        fclose(f);
+        return NULL;
+    }
+    *size = (unsigned long long)st.st_size;
+    return f;
+}
+
+void vio_swap_bytes(uint8_t *p, size_t n, size_t w)
+{
+    if (w == 1)
+        return;
+    for (size_t i = 0; i < n; i++, p += w)
+        for (size_t a = 0, b = w - 1; a < b; a++, b--) {
+            uint8_t t = p[a];
+            p[a] = p[b];
+            p[b] = t;
+        }
+}
+
+int vio_read_header_line(FILE *f, char *buf, size_t cap)
+{
+    size_t n = 0;
+    int c;
+    while ((c = getc(f)) != EOF && c != '\n') {
+        if (n + 1 >= cap || c == '\0')
+            return -1;
+        buf[n++] = (char)c;
+    }
+    if (c == EOF && n == 0)
+        return 0;
+    while (n > 0 && (buf[n - 1] == '\r' || buf[n - 1] == ' ' || buf[n - 1] == '\t'))
+        n--;
+    buf[n] = '\0';
+    for (size_t i = 0; i < n; i++)
+        if (((unsigned char)buf[i] < 0x20 && buf[i] != '\t') || buf[i] == 0x7f)
+            buf[i] = '?';
+    return 1;
 }
 
 void vio_source_free(vio_source *s)

@@ -29,6 +29,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 /** The largest volume a reader accepts: 8 GiB of samples (a 2048^3 u8 volume is 8 GiB). */
 #define VIO_MAX_BYTES (8ull << 30)
@@ -94,6 +95,19 @@ int vio_check_dims(const char *what, const uint64_t dims[3], vio_sample_type t, 
  *  type, x fastest, in file index order: the checksum the real-file tests compare with values
  *  computed once by an independent reader (tools/io/). */
 uint64_t vio_source_fnv1a(const vio_source *s);
+
+/** Opens path for reading if it is a regular file, with its size in *size (bytes); NULL with
+ *  "PATH: cannot open: REASON" or "PATH: not a regular file" in err. */
+FILE *vio_open_regular(const char *path, unsigned long long *size, char *err, size_t errlen);
+
+/** Reverses the byte order of n samples of w bytes each, in place (big-endian files). */
+void vio_swap_bytes(uint8_t *p, size_t n, size_t w);
+
+/** Reads one line of a text header (MetaImage, VTK legacy) into buf (cap bytes): the newline
+ *  and trailing blanks and CR stripped, other control characters but tab made '?' so that a
+ *  message quoting the line stays one line. Returns 1, 0 at the end of the file, -1 for a line
+ *  of cap - 1 bytes or more or one holding a NUL byte. */
+int vio_read_header_line(FILE *f, char *buf, size_t cap);
 
 /** Frees the samples; safe on a zeroed source. */
 void vio_source_free(vio_source *s);

@@ -5,6 +5,8 @@
  */
 #include "io/volume_io.h"
 
+#include "common/err_line.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -13,16 +15,6 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
-
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 static const char *const type_names[] = {"u8", "u16le", "u16be", "i16le", "i16be", "f32le"};
 
@@ -83,7 +75,7 @@ int vio_check_finite(const char *what, const vio_source *s, char *err, size_t er
         const float *p = s->data;
         for (size_t i = 0; i < n; i++)
             if (!isfinite(p[i])) {
-                set_err(err, errlen, "%s: voxel %zu is %s; float samples must be finite", what,
+                err_set(err, errlen, "%s: voxel %zu is %s; float samples must be finite", what,
                         i, isnan(p[i]) ? "NaN" : "infinite");
                 return -1;
             }
@@ -91,7 +83,7 @@ int vio_check_finite(const char *what, const vio_source *s, char *err, size_t er
         const double *p = s->data;
         for (size_t i = 0; i < n; i++)
             if (!isfinite(p[i])) {
-                set_err(err, errlen, "%s: voxel %zu is %s; float samples must be finite", what,
+                err_set(err, errlen, "%s: voxel %zu is %s; float samples must be finite", what,
                         i, isnan(p[i]) ? "NaN" : "infinite");
                 return -1;
             }
@@ -103,7 +95,7 @@ int vio_check_spacing(const char *what, const double sp[3], char *err, size_t er
 {
     for (int a = 0; a < 3; a++) {
         if (!(isfinite(sp[a]) && sp[a] > 0.0 && sp[a] <= VIO_MAX_SPACING)) {
-            set_err(err, errlen, "%s: spacing %g,%g,%g: each must be in (0, %g]", what, sp[0],
+            err_set(err, errlen, "%s: spacing %g,%g,%g: each must be in (0, %g]", what, sp[0],
                     sp[1], sp[2], VIO_MAX_SPACING);
             return -1;
         }
@@ -119,7 +111,7 @@ int vio_read_raw(const char *path, const vio_raw_params *p, vio_source *out, cha
     memset(out, 0, sizeof *out);
     const size_t bpv = vio_type_bytes(p->type);
     if (bpv == 0) {
-        set_err(err, errlen, "%s: unknown raw type", path);
+        err_set(err, errlen, "%s: unknown raw type", path);
         return -1;
     }
     static const vio_sample_type stype[] = {VIO_S_U8, VIO_S_U16, VIO_S_U16, VIO_S_I16, VIO_S_I16,
@@ -129,21 +121,13 @@ int vio_read_raw(const char *path, const vio_raw_params *p, vio_source *out, cha
         return -1;
     const size_t nbytes = n * bpv;
 
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    unsigned long long fsize = 0;
+    FILE *f = vio_open_regular(path, &fsize, err, errlen);
+    if (!f)
         return -1;
-    }
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        set_err(err, errlen, "%s: not a regular file", path);
-        fclose(f);
-        return -1;
-    }
-    const unsigned long long fsize = (unsigned long long)st.st_size;
     const unsigned long long off = p->offset;
     if (off > fsize || fsize - off != (unsigned long long)nbytes) {
-        set_err(err, errlen, "%s: %s: dims %llu,%llu,%llu of %s need %zu bytes after offset %llu, "
+        err_set(err, errlen, "%s: %s: dims %llu,%llu,%llu of %s need %zu bytes after offset %llu, "
                 "but the file has %llu bytes%s", path,
                 off > fsize || fsize - off < nbytes ? "truncated" : "too long",
                 (unsigned long long)p->dims[0], (unsigned long long)p->dims[1],
@@ -154,12 +138,12 @@ int vio_read_raw(const char *path, const vio_raw_params *p, vio_source *out, cha
     }
     uint8_t *buf = malloc(nbytes);
     if (!buf) {
-        set_err(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
+        err_set(err, errlen, "%s: out of memory for %zu bytes of voxels", path, nbytes);
         fclose(f);
         return -1;
     }
     if (fseeko(f, (off_t)off, SEEK_SET) != 0 || fread(buf, 1, nbytes, f) != nbytes) {
-        set_err(err, errlen, "%s: read error%s%s", path, ferror(f) ? ": " : " (short read)",
+        err_set(err, errlen, "%s: read error%s%s", path, ferror(f) ? ": " : " (short read)",
                 ferror(f) ? strerror(errno) : "");
         free(buf);
         fclose(f);
@@ -275,7 +259,7 @@ static int read_with(vio_format f, const char *path, const vio_load_opts *o, vio
     switch (f) {
     case VIO_FMT_RAW:
         if (!o->have_raw) {
-            set_err(err, errlen, "%s: a raw file needs --dims X,Y,Z (and --type, --offset)", path);
+            err_set(err, errlen, "%s: a raw file needs --dims X,Y,Z (and --type, --offset)", path);
             return -1;
         }
         return vio_read_raw(path, &o->raw, out, err, errlen);
@@ -288,7 +272,7 @@ static int read_with(vio_format f, const char *path, const vio_load_opts *o, vio
     case VIO_FMT_INV3: return vio_read_inv3(path, out, err, errlen);
     case VIO_FMT_AUTO: case VIO_FMT_COUNT: break;
     }
-    set_err(err, errlen, "%s: no reader for format %d", path, (int)f);
+    err_set(err, errlen, "%s: no reader for format %d", path, (int)f);
     return -1;
 }
 
@@ -297,13 +281,13 @@ int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *er
     memset(out, 0, sizeof *out);
     struct stat st;
     if (stat(path, &st) != 0) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        err_set(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     vio_format f = o->format;
     if (f == VIO_FMT_AUTO && S_ISDIR(st.st_mode)) {
         if (o->have_raw) {
-            set_err(err, errlen, "%s: a folder (a DICOM series); --dims, --type and --offset "
+            err_set(err, errlen, "%s: a folder (a DICOM series); --dims, --type and --offset "
                     "describe raw files only", path);
             return -1;
         }
@@ -311,14 +295,14 @@ int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *er
     }
     if (f == VIO_FMT_AUTO) {
         if (!S_ISREG(st.st_mode)) {
-            set_err(err, errlen, "%s: not a regular file or a folder", path);
+            err_set(err, errlen, "%s: not a regular file or a folder", path);
             return -1;
         }
         uint8_t head[512];
         size_t got = 0;
         FILE *fp = fopen(path, "rb");
         if (!fp) {
-            set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+            err_set(err, errlen, "%s: cannot open: %s", path, strerror(errno));
             return -1;
         }
         got = fread(head, 1, sizeof head, fp);
@@ -326,7 +310,7 @@ int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *er
         if (o->have_raw) {
             vio_format c = detect_content(path, head, got, true);
             if (c != VIO_FMT_AUTO) {
-                set_err(err, errlen, "%s: a %s file; --dims, --type and --offset describe raw "
+                err_set(err, errlen, "%s: a %s file; --dims, --type and --offset describe raw "
                         "files only", path, vio_format_name(c));
                 return -1;
             }
@@ -337,14 +321,14 @@ int vio_open(const char *path, const vio_load_opts *o, vio_source *out, char *er
                 f = detect_extension(path);
         }
         if (f == VIO_FMT_AUTO) {
-            set_err(err, errlen, "%s: not a recognised volume format (NRRD .nrrd/.nhdr, NIfTI "
+            err_set(err, errlen, "%s: not a recognised volume format (NRRD .nrrd/.nhdr, NIfTI "
                     ".nii/.nii.gz/.hdr/.img, MetaImage .mhd/.mha, VTK legacy .vtk, VolPack .den, "
                     "InVesalius .inv3, DICOM .dcm or a folder of slices); a raw file needs --dims X,Y,Z (and "
                     "--type, --offset)", path);
             return -1;
         }
     } else if (o->have_raw && f != VIO_FMT_RAW) {
-        set_err(err, errlen, "%s: --dims, --type and --offset describe raw files only, not %s",
+        err_set(err, errlen, "%s: --dims, --type and --offset describe raw files only, not %s",
                 path, vio_format_name(f));
         return -1;
     }
@@ -365,7 +349,7 @@ static int reorder_samples(vio_source *s, const int from[3], const bool flip[3],
     const size_t w = vio_sample_bytes(s->type), n = source_count(s);
     uint8_t *dst = malloc(n * w);
     if (!dst) {
-        set_err(err, errlen, "vio_orient: out of memory for %zu samples", n);
+        err_set(err, errlen, "vio_orient: out of memory for %zu samples", n);
         return -1;
     }
     const int64_t old_stride[3] = {1, (int64_t)s->dims[0], (int64_t)(s->dims[0] * s->dims[1])};
@@ -411,14 +395,14 @@ static int reorder_samples(vio_source *s, const int from[3], const bool flip[3],
 int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errlen)
 {
     if (!s->has_orientation) {
-        set_err(axes, axeslen, "x,y,z as stored");
+        err_set(axes, axeslen, "x,y,z as stored");
         return 0;
     }
     for (int a = 0; a < 3; a++) {
         const double *d = s->direction[a];
         const double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         if (!(isfinite(len) && fabs(len - 1.0) < 1e-3)) {
-            set_err(err, errlen, "orientation: the direction of index axis %d (%g,%g,%g) is not "
+            err_set(err, errlen, "orientation: the direction of index axis %d (%g,%g,%g) is not "
                     "a unit vector", a, d[0], d[1], d[2]);
             return -1;
         }
@@ -476,10 +460,10 @@ int vio_orient(vio_source *s, char *axes, size_t axeslen, char *err, size_t errl
         memcpy(s->origin, norigin, sizeof norigin);
     }
     if (moved)
-        set_err(axes, axeslen, "x=L y=P z=S (stored %c,%c,%c%s)", stored[0], stored[1], stored[2],
+        err_set(axes, axeslen, "x=L y=P z=S (stored %c,%c,%c%s)", stored[0], stored[1], stored[2],
                 oblique ? ", oblique" : "");
     else
-        set_err(axes, axeslen, "x=L y=P z=S (as stored%s)", oblique ? ", oblique" : "");
+        err_set(axes, axeslen, "x=L y=P z=S (as stored%s)", oblique ? ", oblique" : "");
     return 0;
 }
 
@@ -637,7 +621,7 @@ int vio_percentiles(const vio_source *s, const double *pct, size_t npct, double 
     const size_t n = source_count(s);
     uint64_t *first = malloc(2 * 65536 * sizeof *first);
     if (!first) {
-        set_err(err, errlen, "percentiles: out of memory");
+        err_set(err, errlen, "percentiles: out of memory");
         return -1;
     }
     uint64_t *counts = first + 65536;
@@ -674,7 +658,7 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
     memset(out, 0, sizeof *out);
     for (int a = 0; a < 3; a++) {
         if (s->dims[a] == 0 || s->dims[a] > QVR_MAX_DIM) {
-            set_err(err, errlen, "volume: dims %llu,%llu,%llu: each must be 1..%d",
+            err_set(err, errlen, "volume: dims %llu,%llu,%llu: each must be 1..%d",
                     (unsigned long long)s->dims[0], (unsigned long long)s->dims[1],
                     (unsigned long long)s->dims[2], QVR_MAX_DIM);
             return -1;
@@ -692,7 +676,7 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
     const size_t ob = out->type == QVR_VOXEL_U8 ? 1 : 2;
     out->voxels = malloc(n * ob);
     if (!out->voxels) {
-        set_err(err, errlen, "volume: out of memory for %zu voxels", n);
+        err_set(err, errlen, "volume: out of memory for %zu voxels", n);
         return -1;
     }
     if (narrow && identity && !want_window) {
@@ -704,7 +688,7 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
         lo = w->lo;
         hi = w->hi;
         if (!(isfinite(lo) && isfinite(hi) && hi > lo)) {
-            set_err(err, errlen, "--window %g,%g: need LO < HI", lo, hi);
+            err_set(err, errlen, "--window %g,%g: need LO < HI", lo, hi);
             vio_free(out);
             return -1;
         }
@@ -718,7 +702,7 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
         lo = v[0];
         hi = v[1];
         if (!(hi > lo)) {
-            set_err(err, errlen, "--window-pct %g,%g: both percentiles are %g (an empty window); "
+            err_set(err, errlen, "--window-pct %g,%g: both percentiles are %g (an empty window); "
                     "widen P1,P2 or give --window LO,HI", w->pct_lo, w->pct_hi, lo);
             vio_free(out);
             return -1;
@@ -731,7 +715,7 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
         /* 8/16-bit stored values: map each possible value once */
         uint16_t *lut = malloc(65536 * sizeof *lut);
         if (!lut) {
-            set_err(err, errlen, "volume: out of memory");
+            err_set(err, errlen, "volume: out of memory");
             vio_free(out);
             return -1;
         }

@@ -4,6 +4,8 @@
  */
 #include "io/volume_write.h"
 
+#include "common/err_line.h"
+
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -16,17 +18,7 @@
 
 #include <teem/nrrd.h>
 
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || errlen == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
-#define BAD(...) do { set_err(err, errlen, __VA_ARGS__); return -1; } while (0)
+#define BAD(...) do { err_set(err, errlen, __VA_ARGS__); return -1; } while (0)
 
 static size_t voxel_count(const vio_volume *v)
 {
@@ -122,18 +114,18 @@ static FILE *tmp_open(const char *final, char *tmp, size_t len, char *err, size_
     char dir[4096];
     if (dir_of(final, dir, sizeof dir) != 0 ||
         snprintf(tmp, len, "%s/.qvr-%s.XXXXXX", dir, base_of(final)) >= (int)len) {
-        set_err(err, errlen, "%s: path too long", final);
+        err_set(err, errlen, "%s: path too long", final);
         return NULL;
     }
     int fd = mkstemp(tmp);
     if (fd < 0) {
-        set_err(err, errlen, "%s: cannot create a temporary file in %s: %s", final, dir,
+        err_set(err, errlen, "%s: cannot create a temporary file in %s: %s", final, dir,
                 strerror(errno));
         return NULL;
     }
     FILE *f = fdopen(fd, "wb");
     if (!f) {
-        set_err(err, errlen, "%s: %s", final, strerror(errno));
+        err_set(err, errlen, "%s: %s", final, strerror(errno));
         close(fd);
         unlink(tmp);
         return NULL;
@@ -195,13 +187,13 @@ static void teem_error(const char *path, char *err, size_t errlen)
 {
     char *msg = biffGetDone(NRRD);
     if (!msg) {
-        set_err(err, errlen, "%s: NRRD write failed", path);
+        err_set(err, errlen, "%s: NRRD write failed", path);
         return;
     }
     for (char *c = msg; *c; c++)
         if (*c == '\n' || (*c > 0 && *c < 0x20))
             *c = ' ';
-    set_err(err, errlen, "%s: NRRD write failed: %s", path, msg);
+    err_set(err, errlen, "%s: NRRD write failed: %s", path, msg);
     free(msg);
 }
 
@@ -219,7 +211,7 @@ static int nrrd_save(const char *path, const vio_volume *v, const char *source, 
     NrrdIoState *nio = nrrdIoStateNew();
     int rc = -1;
     if (!n || !nio) {
-        set_err(err, errlen, "%s: out of memory", path);
+        err_set(err, errlen, "%s: out of memory", path);
         goto done;
     }
     /* nrrdWrap only points at the voxels; nrrdSave reads them and nrrdNix leaves them alone */
@@ -315,10 +307,10 @@ int vio_write_nrrd(const char *path, const vio_volume *v, const char *source, ch
     if (rc == 0) {
         struct stat st;
         if (stat(td, &st) != 0) {
-            set_err(err, errlen, "%s: Teem did not write the data file %s", path, td);
+            err_set(err, errlen, "%s: Teem did not write the data file %s", path, td);
             rc = -1;
         } else if (rename(td, fd) != 0 || rename(th, path) != 0) {
-            set_err(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+            err_set(err, errlen, "%s: cannot write: %s", path, strerror(errno));
             unlink(fd);
             rc = -1;
         }

@@ -23,43 +23,12 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "common/err_line.h"
 #include "io/vio_source.h"
 #include "io/volume_io.h"
 
 #define VTK_LINE_MAX 1024
 #define VTK_HEADER_LINES 64 /* keyword lines before the samples; real files have about 8 */
-
-static void set_err(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
-/* Reads one line (without its newline, \r stripped) into buf: 1, 0 at the end of the file,
- * -1 if it is longer than VTK_LINE_MAX - 1 or holds a NUL byte. */
-static int read_line(FILE *f, char *buf)
-{
-    size_t n = 0;
-    int c;
-    while ((c = getc(f)) != EOF && c != '\n') {
-        if (n + 1 >= VTK_LINE_MAX || c == '\0')
-            return -1;
-        buf[n++] = (char)c;
-    }
-    if (c == EOF && n == 0)
-        return 0;
-    while (n > 0 && (buf[n - 1] == '\r' || buf[n - 1] == ' ' || buf[n - 1] == '\t'))
-        n--;
-    buf[n] = '\0';
-    /* other control characters are no part of a header: made visible, so that a message
-     * quoting the line stays one line */
-    for (size_t i = 0; i < n; i++)
-        if (((unsigned char)buf[i] < 0x20 && buf[i] != '\t') || buf[i] == 0x7f)
-            buf[i] = '?';
-    return 1;
-}
 
 static const char *skip_ws(const char *s)
 {
@@ -157,47 +126,27 @@ static int store_ascii(const char *tok, vio_sample_type t, void *data, size_t i)
     return 0;
 }
 
-/* Big-endian samples to host order, in place. */
-static void swap_big_endian(uint8_t *p, size_t n, size_t w)
-{
-    if (w == 1)
-        return;
-    for (size_t i = 0; i < n; i++, p += w)
-        for (size_t a = 0, b = w - 1; a < b; a++, b--) {
-            uint8_t t = p[a];
-            p[a] = p[b];
-            p[b] = t;
-        }
-}
-
 int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        set_err(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    unsigned long long fsize = 0;
+    FILE *f = vio_open_regular(path, &fsize, err, errlen);
+    if (!f)
         return -1;
-    }
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        set_err(err, errlen, "%s: not a regular file", path);
-        fclose(f);
-        return -1;
-    }
     char line[VTK_LINE_MAX], title[VTK_LINE_MAX];
-    int r = read_line(f, line);
+    int r = vio_read_header_line(f, line, VTK_LINE_MAX);
     if (r != 1 || strncmp(line, "# vtk DataFile Version", 22) != 0) {
-        set_err(err, errlen, "%s: VTK legacy: the first line is not \"# vtk DataFile Version "
+        err_set(err, errlen, "%s: VTK legacy: the first line is not \"# vtk DataFile Version "
                 "x.y\"", path);
         goto fail;
     }
-    if (read_line(f, title) != 1) {
-        set_err(err, errlen, "%s: VTK legacy: the title line is missing or longer than %d bytes",
+    if (vio_read_header_line(f, title, VTK_LINE_MAX) != 1) {
+        err_set(err, errlen, "%s: VTK legacy: the title line is missing or longer than %d bytes",
                 path, VTK_LINE_MAX - 1);
         goto fail;
     }
-    if (read_line(f, line) != 1) {
-        set_err(err, errlen, "%s: VTK legacy: the ASCII/BINARY line is missing", path);
+    if (vio_read_header_line(f, line, VTK_LINE_MAX) != 1) {
+        err_set(err, errlen, "%s: VTK legacy: the ASCII/BINARY line is missing", path);
         goto fail;
     }
     bool binary;
@@ -207,7 +156,7 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
     else if (!strcasecmp(mode, "ASCII"))
         binary = false;
     else {
-        set_err(err, errlen, "%s: VTK legacy: line 3 is \"%.40s\", expected ASCII or BINARY",
+        err_set(err, errlen, "%s: VTK legacy: line 3 is \"%.40s\", expected ASCII or BINARY",
                 path, mode);
         goto fail;
     }
@@ -217,18 +166,18 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
     bool have_scalars = false;
     for (int lines = 0; !have_scalars; lines++) {
         if (lines >= VTK_HEADER_LINES) {
-            set_err(err, errlen, "%s: VTK legacy: no SCALARS within %d header lines", path,
+            err_set(err, errlen, "%s: VTK legacy: no SCALARS within %d header lines", path,
                     VTK_HEADER_LINES);
             goto fail;
         }
-        r = read_line(f, line);
+        r = vio_read_header_line(f, line, VTK_LINE_MAX);
         if (r < 0) {
-            set_err(err, errlen, "%s: VTK legacy: a header line longer than %d bytes", path,
+            err_set(err, errlen, "%s: VTK legacy: a header line longer than %d bytes", path,
                     VTK_LINE_MAX - 1);
             goto fail;
         }
         if (r == 0) {
-            set_err(err, errlen, "%s: VTK legacy: the file ends before %s", path,
+            err_set(err, errlen, "%s: VTK legacy: the file ends before %s", path,
                     !have_dataset ? "DATASET" : (!have_points ? "POINT_DATA" : "SCALARS"));
             goto fail;
         }
@@ -244,56 +193,56 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
         const char *rest = skip_ws(s + strcspn(s, " \t"));
         if (!strcasecmp(key, "DATASET")) {
             if (strcasecmp(rest, "STRUCTURED_POINTS") != 0) {
-                set_err(err, errlen, "%s: VTK legacy: DATASET %.40s; qvr reads STRUCTURED_POINTS "
+                err_set(err, errlen, "%s: VTK legacy: DATASET %.40s; qvr reads STRUCTURED_POINTS "
                         "(image data) only", path, rest);
                 goto fail;
             }
             have_dataset = true;
         } else if (!have_dataset) {
-            set_err(err, errlen, "%s: VTK legacy: \"%.40s\" before DATASET", path, key);
+            err_set(err, errlen, "%s: VTK legacy: \"%.40s\" before DATASET", path, key);
             goto fail;
         } else if (!strcasecmp(key, "DIMENSIONS")) {
             if (parse_numbers(rest, 3, dims_d) != 0) {
-                set_err(err, errlen, "%s: VTK legacy: DIMENSIONS %.60s: expected three integers",
+                err_set(err, errlen, "%s: VTK legacy: DIMENSIONS %.60s: expected three integers",
                         path, rest);
                 goto fail;
             }
             have_dims = true;
         } else if (!strcasecmp(key, "SPACING") || !strcasecmp(key, "ASPECT_RATIO")) {
             if (parse_numbers(rest, 3, spacing) != 0) {
-                set_err(err, errlen, "%s: VTK legacy: %s %.60s: expected three numbers", path,
+                err_set(err, errlen, "%s: VTK legacy: %s %.60s: expected three numbers", path,
                         key, rest);
                 goto fail;
             }
             have_spacing = true;
         } else if (!strcasecmp(key, "ORIGIN")) {
             if (parse_numbers(rest, 3, origin) != 0) {
-                set_err(err, errlen, "%s: VTK legacy: ORIGIN %.60s: expected three numbers", path,
+                err_set(err, errlen, "%s: VTK legacy: ORIGIN %.60s: expected three numbers", path,
                         rest);
                 goto fail;
             }
         } else if (!strcasecmp(key, "POINT_DATA")) {
             if (parse_numbers(rest, 1, &npoints) != 0) {
-                set_err(err, errlen, "%s: VTK legacy: POINT_DATA %.60s: expected a count", path,
+                err_set(err, errlen, "%s: VTK legacy: POINT_DATA %.60s: expected a count", path,
                         rest);
                 goto fail;
             }
             have_points = true;
         } else if (!strcasecmp(key, "SCALARS")) {
             if (!have_points) {
-                set_err(err, errlen, "%s: VTK legacy: SCALARS before POINT_DATA", path);
+                err_set(err, errlen, "%s: VTK legacy: SCALARS before POINT_DATA", path);
                 goto fail;
             }
             char name[64], tname[64];
             int ncomp = 1, consumed = 0;
             int got = sscanf(rest, "%63s %63s %d %n", name, tname, &ncomp, &consumed);
             if (got < 2) {
-                set_err(err, errlen, "%s: VTK legacy: SCALARS %.60s: expected a name and a type",
+                err_set(err, errlen, "%s: VTK legacy: SCALARS %.60s: expected a name and a type",
                         path, rest);
                 goto fail;
             }
             if (got == 3 && (ncomp != 1 || rest[consumed] != '\0')) {
-                set_err(err, errlen, "%s: VTK legacy: SCALARS %s has %d components; qvr reads "
+                err_set(err, errlen, "%s: VTK legacy: SCALARS %s has %d components; qvr reads "
                         "one", path, name, ncomp);
                 goto fail;
             }
@@ -301,7 +250,7 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
             while (ti < sizeof vtk_types / sizeof vtk_types[0] && strcmp(vtk_types[ti].name, tname))
                 ti++;
             if (ti == sizeof vtk_types / sizeof vtk_types[0]) {
-                set_err(err, errlen, "%s: VTK legacy: SCALARS type %.30s is not one of "
+                err_set(err, errlen, "%s: VTK legacy: SCALARS type %.30s is not one of "
                         "unsigned_char char unsigned_short short unsigned_int int unsigned_long "
                         "long float double", path, tname);
                 goto fail;
@@ -311,33 +260,33 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
             /* an optional LOOKUP_TABLE line; anything else is the first sample */
             off_t mark = ftello(f);
             char lt[VTK_LINE_MAX];
-            r = read_line(f, lt);
+            r = vio_read_header_line(f, lt, VTK_LINE_MAX);
             if (!(r == 1 && !strncasecmp(skip_ws(lt), "LOOKUP_TABLE", 12)))
                 fseeko(f, mark, SEEK_SET);
         } else if (!strcasecmp(key, "CELL_DATA")) {
-            set_err(err, errlen, "%s: VTK legacy: CELL_DATA (values per cell); qvr reads "
+            err_set(err, errlen, "%s: VTK legacy: CELL_DATA (values per cell); qvr reads "
                     "POINT_DATA SCALARS", path);
             goto fail;
         } else if (!strcasecmp(key, "COLOR_SCALARS") || !strcasecmp(key, "VECTORS") ||
                    !strcasecmp(key, "NORMALS") || !strcasecmp(key, "TENSORS") ||
                    !strcasecmp(key, "TEXTURE_COORDINATES") || !strcasecmp(key, "FIELD") ||
                    !strcasecmp(key, "LOOKUP_TABLE")) {
-            set_err(err, errlen, "%s: VTK legacy: %s data before any SCALARS; qvr reads one "
+            err_set(err, errlen, "%s: VTK legacy: %s data before any SCALARS; qvr reads one "
                     "SCALARS array", path, key);
             goto fail;
         } else {
-            set_err(err, errlen, "%s: VTK legacy: unknown keyword \"%.40s\"", path, key);
+            err_set(err, errlen, "%s: VTK legacy: unknown keyword \"%.40s\"", path, key);
             goto fail;
         }
     }
     if (!have_dims) {
-        set_err(err, errlen, "%s: VTK legacy: no DIMENSIONS before the samples", path);
+        err_set(err, errlen, "%s: VTK legacy: no DIMENSIONS before the samples", path);
         goto fail;
     }
     uint64_t d[3];
     for (int a = 0; a < 3; a++) {
         if (!(dims_d[a] >= 1 && dims_d[a] <= 1e15 && dims_d[a] == floor(dims_d[a]))) {
-            set_err(err, errlen, "%s: VTK legacy: DIMENSIONS %g %g %g: each must be an integer "
+            err_set(err, errlen, "%s: VTK legacy: DIMENSIONS %g %g %g: each must be an integer "
                     "1..%d", path, dims_d[0], dims_d[1], dims_d[2], QVR_MAX_DIM);
             goto fail;
         }
@@ -347,7 +296,7 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
     if (vio_check_dims(path, d, type, &n, err, errlen) != 0)
         goto fail;
     if (npoints != (double)n) {
-        set_err(err, errlen, "%s: VTK legacy: POINT_DATA %.0f is not the %zu points of "
+        err_set(err, errlen, "%s: VTK legacy: POINT_DATA %.0f is not the %zu points of "
                 "DIMENSIONS %llu %llu %llu", path, npoints, n, (unsigned long long)d[0],
                 (unsigned long long)d[1], (unsigned long long)d[2]);
         goto fail;
@@ -357,41 +306,41 @@ int vio_read_vtk(const char *path, vio_source *out, char *err, size_t errlen)
     const size_t w = vio_sample_bytes(type);
     if (binary) {
         const off_t pos = ftello(f);
-        const unsigned long long left = (unsigned long long)st.st_size - (unsigned long long)pos;
+        const unsigned long long left = fsize - (unsigned long long)pos;
         if (left < (unsigned long long)n * w) {
-            set_err(err, errlen, "%s: VTK legacy: truncated: %zu samples of %s need %zu bytes, "
+            err_set(err, errlen, "%s: VTK legacy: truncated: %zu samples of %s need %zu bytes, "
                     "the file has %llu after the header", path, n, vio_sample_name(type), n * w,
                     left);
             goto fail;
         }
-    } else if ((unsigned long long)st.st_size < (unsigned long long)n * 2 - 1) {
+    } else if (fsize < (unsigned long long)n * 2 - 1) {
         /* each ASCII sample takes at least a digit and a separator: refuse before allocating */
-        set_err(err, errlen, "%s: VTK legacy: truncated: %zu ASCII samples cannot fit in %lld "
-                "bytes", path, n, (long long)st.st_size);
+        err_set(err, errlen, "%s: VTK legacy: truncated: %zu ASCII samples cannot fit in %lld "
+                "bytes", path, n, (long long)fsize);
         goto fail;
     }
     out->data = malloc(n * w);
     if (!out->data) {
-        set_err(err, errlen, "%s: out of memory for %zu bytes of voxels", path, n * w);
+        err_set(err, errlen, "%s: out of memory for %zu bytes of voxels", path, n * w);
         goto fail;
     }
     if (binary) {
         if (fread(out->data, w, n, f) != n) {
-            set_err(err, errlen, "%s: VTK legacy: read error (short read)", path);
+            err_set(err, errlen, "%s: VTK legacy: read error (short read)", path);
             goto fail_free;
         }
-        swap_big_endian(out->data, n, w);
+        vio_swap_bytes(out->data, n, w);
     } else {
         char tok[64];
         for (size_t i = 0; i < n; i++) {
             r = read_token(f, tok);
             if (r == 0) {
-                set_err(err, errlen, "%s: VTK legacy: truncated: the file ends after %zu of %zu "
+                err_set(err, errlen, "%s: VTK legacy: truncated: the file ends after %zu of %zu "
                         "ASCII samples", path, i, n);
                 goto fail_free;
             }
             if (r < 0 || store_ascii(tok, type, out->data, i) != 0) {
-                set_err(err, errlen, "%s: VTK legacy: ASCII sample %zu \"%.20s\" is not a valid %s "
+                err_set(err, errlen, "%s: VTK legacy: ASCII sample %zu \"%.20s\" is not a valid %s "
                         "sample", path, i, r < 0 ? "(too long)" : tok, vio_sample_name(type));
                 goto fail_free;
             }

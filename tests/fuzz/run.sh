@@ -65,6 +65,11 @@ reason() {
 status=0
 summary=()
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1}
+# Leaks inside Debian's libraries on bad input (Teem's gzip state, OpenJPEG through GDCM: each
+# named in tests/lsan.supp) are not qvr's; slow unwinding lets the suppressions see those
+# libraries' frames under zlib's.
+export ASAN_OPTIONS=$ASAN_OPTIONS:fast_unwind_on_malloc=0
+export LSAN_OPTIONS=${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$HERE/../lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 for h in "$@"; do
     bin=$FUZZ_DIR/fuzz_$h
@@ -108,7 +113,10 @@ for h in "$@"; do
         if [ "$MODE" = fuzz ]; then
             run=(-fork="$JOBS" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
         else
-            run=(-print_final_stats=1)
+            # make test: a fixed seed and a fixed number of runs, so that the same tree gives the
+            # same result every time (time-boxed fuzzing finds new inputs at random: that is
+            # make fuzz's job); SECONDS still caps the slow harnesses (GDCM).
+            run=(-print_final_stats=1 -seed=1 -runs="${FUZZ_TEST_RUNS:-2000}")
         fi
         start=$(date +%s)
         "$bin" "${opts[@]}" "${run[@]}" -max_total_time="$SECONDS_EACH" "$work" > "$log" 2>&1

@@ -32,6 +32,7 @@ feature_name() {
     case $1 in
     os-full) echo "all features" ;;
     os-raycast) echo "ray caster alone (uniform EA, f2b, ortho, u8)" ;;
+    os-raycast-prebuilt) echo "ray caster alone, volumes with their own min-max blocks (no builder)" ;;
     os-no-preint) echo "all features but pre-integrated steps" ;;
     os-no-refine) echo "all features but refinement" ;;
     *) echo "$1" ;;
