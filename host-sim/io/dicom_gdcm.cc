@@ -325,6 +325,12 @@ bool check_element_lengths(const char *what, const char *file)
         if (!sequence)
             pos += len;
     }
+    /* Debian's GDCM asserts (aborting the process) on a stream that ends inside the file meta
+     * group or inside an element's header (tests/fuzz/regress/open/dicom-ends-after-preamble). */
+    if (meta)
+        fail("%s: the file ends inside its DICOM file meta group (truncated)", what);
+    if (pos < size)
+        fail("%s: the file ends inside the header of an element (truncated)", what);
     return true;
 }
 
