@@ -8,8 +8,12 @@
 #                     VTK and VolPack at equal error: "bar: N of M met") last. About 5 minutes;
 #                     the peers are optional (a missing one is reported), and so is every new
 #                     qvr setting (one the core refuses is reported and skipped).
+#                     qvr's rows include splatting (qvr-splat-gauss/-cone/-band1, qvr-hsplat-e2/-e8),
+#                     against the same reference, in the plots and their own table;
+#                     BENCH_README=- leaves README.md alone (the tables stay in build/bench/).
 #   make bench-smoke  a tiny version (ml41 and blobs at 64x64, one frame, no timing assertions)
-#                     with the peer-alignment test and the two-thread = one-thread image check;
+#                     with the peer-alignment test, the two-thread = one-thread image check and
+#                     one splatting row with the hsplat(lod_error 0) = flat splat check;
 #                     part of `make test`.
 # qvr-bench links with -pthread (its threads=N settings).
 # Packages: .ci/install-bench.sh. Code and details: tools/bench/.

@@ -86,29 +86,42 @@ TFREE_cortex-m := -ffreestanding -fno-builtin
 TFREE_riscv    := -ffreestanding -fno-builtin
 
 # ---- feature configurations (the build matrix) ----------------------------------------------
-PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE
+PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT
 lc = $(shell echo $(1) | tr A-Z a-z)
 MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
 CFGDEF_default :=
 CFGDEF_minimal := $(foreach f,$(PORT_FEATURES),-DQVR_ENABLE_$(f)=0)
 $(foreach f,$(PORT_FEATURES),$(eval CFGDEF_no-$(call lc,$(f)) := -DQVR_ENABLE_$(f)=0))
+# The hierarchy needs the flat splatter (src/qvr_config.h): no-splat leaves out both; HSPLAT=1 with
+# SPLAT=0 is not a configuration.
+CFGDEF_no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
 # Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
 # emission-absorption, front to back, orthographic, u8: the minimal set).
 # os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
 # feature's flash (QVR_ENABLE_PREINT, QVR_ENABLE_REFINE; their RAM is in qvr_mem_required).
 # os-raycast-prebuilt: the ray caster alone for volumes that bring their min-max blocks
 # (qvr export-c --blocks), without the builder (QVR_ENABLE_BLOCK_BUILD=0).
-SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine
+# Splatting (issue 11): os-splat is the ray caster alone plus the flat splatter (QVR_ENABLE_SPLAT:
+# its flash is os-splat - os-raycast), os-hsplat that plus the hierarchy (QVR_ENABLE_HSPLAT: its
+# flash is os-hsplat - os-splat); os-no-splat is all features but both (os-full - os-no-splat:
+# splatting's share of the full build). Their RAM is in qvr_mem_required (the "mem" lines).
+SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine os-splat os-hsplat os-no-splat
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
 CFGDEF_os-raycast-prebuilt := $(CFGDEF_minimal) -DQVR_ENABLE_BLOCK_BUILD=0
 CFGDEF_os-no-preint := -DQVR_ENABLE_PREINT=0
 CFGDEF_os-no-refine := -DQVR_ENABLE_REFINE=0
+CFGDEF_os-splat := $(filter-out -DQVR_ENABLE_SPLAT=0,$(CFGDEF_minimal))
+CFGDEF_os-hsplat := $(filter-out -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0,$(CFGDEF_minimal))
+CFGDEF_os-no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
 CFGOPT_os-raycast-prebuilt := -Os
 CFGOPT_os-no-preint := -Os
 CFGOPT_os-no-refine := -Os
+CFGOPT_os-splat := -Os
+CFGOPT_os-hsplat := -Os
+CFGOPT_os-no-splat := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
@@ -117,6 +130,11 @@ ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS) tf16-8
 # frames do not depend on the optimisation level either.
 TARGET_RUNS = $(foreach v,$(VOLSETS),default:$(v)) tf16-8:ml41u16 os-full:brain64
 TOPT_DEFAULT := -O2
+# The micro:bit builds everything at -Os: its 256 KiB of flash hold the brain64 image (172 KB of
+# voxels) with the whole core only at -Os (with splatting the -O2 core is about 94 KB and the image
+# overflows the flash by 16.6 KB; at -Os it leaves 24 KB). Its frames are still compared with the
+# x86-64 -O2 build's, so the optimisation-level check covers it too.
+TOPT_cortex-m0 := -Os
 # Target builds are quiet (there are hundreds of them); V=1 shows the commands.
 PORT_Q := $(if $(filter 1,$(V)),,@)
 
@@ -170,7 +188,7 @@ $(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(PORT_EXPORT_SRCS) | $(BUILD)/q
 # ---- per (target, config) rules ---------------------------------------------------------------
 # $(1) target, $(2) config. Objects: $(TGT)/$(1)/$(2)/obj/<source path>.o
 define PORT_TARGET_RULES
-TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2))
+TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_$(1)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2))
 TCORE_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$$(PORT_CORE_SRCS))
 TPORT_OBJS_$(1)_$(2) := $$(patsubst %,$(TGT)/$(1)/$(2)/obj/%.o,$$(basename $$(PORT_SRCS_$(TKIND_$(1)))))
 TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS))

@@ -135,8 +135,20 @@ typedef struct {
 typedef enum {
     QVR_METHOD_EMISSION_ABSORPTION = 0, /**< Levoy classification + emission-absorption */
     QVR_METHOD_SABELLA = 1,             /**< Sabella: B = int rho^g exp(-tau int rho^g) */
-    QVR_METHOD_MIP = 2                  /**< maximum intensity projection through the TF */
+    QVR_METHOD_MIP = 2,                 /**< maximum intensity projection through the TF */
+    QVR_METHOD_SPLAT = 3,               /**< splatting (Westover): the emission-absorption model
+                                             of method 0, in object order, one footprint per
+                                             voxel, composited in sheets (QVR_ENABLE_SPLAT) */
+    QVR_METHOD_HSPLAT = 4               /**< hierarchical splatting (Laur and Hanrahan): a
+                                             pyramid of mean classified nodes, a node drawn as one
+                                             footprint where its error allows (QVR_ENABLE_HSPLAT) */
 } qvr_method;
+
+/** Splatting reconstruction kernels, isotropic in index space (voxel steps), radius R. */
+typedef enum {
+    QVR_KERNEL_GAUSS = 0, /**< Gaussian of standard deviation R/3, truncated at R (renormalised) */
+    QVR_KERNEL_CONE = 1   /**< cone (radial tent) 1 - r/R for r < R */
+} qvr_splat_kernel;
 
 typedef enum {
     QVR_INTEGRATE_UNIFORM = 0, /**< uniform steps, trilinear samples, midpoint rule */
@@ -185,7 +197,36 @@ typedef struct {
                                      interpolation; 0 (default) casts every ray */
     uint32_t refine_levels;     /**< log2 of the coarsest refinement square, 1..QVR_MAX_REFINE_LEVELS
                                      (default 3); used only when refine_tol > 0 */
+    /* Splatting (methods QVR_METHOD_SPLAT and QVR_METHOD_HSPLAT; must keep their defaults for
+     * the ray-casting methods, and the splatting methods need integration UNIFORM, step 1 and
+     * refine_tol 0: they have no step and no rays. A core built without QVR_ENABLE_SPLAT does
+     * not read them) */
+    qvr_splat_kernel splat_kernel; /**< default QVR_KERNEL_GAUSS */
+    qvr_q16 splat_radius;       /**< kernel radius R in voxel steps, Q16.16 in
+                                     [QVR_SPLAT_RADIUS_MIN, QVR_SPLAT_RADIUS_MAX]; 0 = the
+                                     kernel's default (QVR_SPLAT_RADIUS_GAUSS, _CONE) */
+    uint32_t splat_rows;        /**< image rows per object-order pass (a band): each band
+                                     traverses the voxels whose footprints reach it; 0 (default)
+                                     = the whole row range in one pass. Working memory grows
+                                     with it (QVR_SPLAT_PIXEL_BYTES per band pixel) */
+    qvr_q16 lod_error;          /**< HSPLAT: a node of 2^L voxels per axis whose RMS error (of
+                                     its voxels' classified TF RGBA against the node's mean, in
+                                     8-bit LSB) times 2^L (the depth over which a ray accumulates
+                                     it) is below this (Q16.16 in [0, 255]) is drawn whole;
+                                     0 (default) = never (the flat splatter's image, byte for
+                                     byte) */
+    qvr_q16 lod_pixels;         /**< HSPLAT: a node whose projected footprint diameter is below
+                                     this many pixels (Q16.16 in [0, 64]) is drawn whole;
+                                     0 (default) = never */
 } qvr_render_config;
+
+/** Splatting kernel radius limits and defaults, Q16.16 voxel steps. */
+#define QVR_SPLAT_RADIUS_MIN ((qvr_q16)32768)       /* 0.5 */
+#define QVR_SPLAT_RADIUS_MAX ((qvr_q16)(4 * 65536)) /* 4 */
+#define QVR_SPLAT_RADIUS_GAUSS ((qvr_q16)117965)    /* 1.8: sigma 0.6 */
+#define QVR_SPLAT_RADIUS_CONE ((qvr_q16)(65536 + 32768)) /* 1.5 */
+/** Working-memory bytes per pixel of a splatting band (image accumulator and sheet). */
+#define QVR_SPLAT_PIXEL_BYTES 32u
 
 /**
  * Default early-termination threshold: 1 - 2^-9 (UQ16.16 65408). The light it neglects is
@@ -206,6 +247,14 @@ typedef struct {
     uint64_t blocks_leapt;     /**< transparent blocks crossed without visiting their cells */
     uint32_t rays_terminated_early;
     uint32_t pixels_interpolated; /**< pixels filled by refinement instead of a ray */
+    /* splatting (not written by a core built without QVR_ENABLE_SPLAT) */
+    uint64_t splats;           /**< footprints drawn (voxels, and pyramid nodes drawn whole) */
+    uint64_t splat_pixels;     /**< footprint pixels evaluated */
+    uint64_t nodes_visited;    /**< HSPLAT: pyramid nodes visited (above the voxels) */
+    uint64_t voxels_skipped;   /**< voxels never visited: in transparent blocks or nodes, or
+                                    outside the band's reach (counted once per band) */
+    uint32_t sheets;           /**< sheets composited into the image (summed over bands) */
+    uint32_t bands;            /**< object-order passes (bands) */
 } qvr_stats;
 
 /**
@@ -224,7 +273,6 @@ typedef struct qvr_context {
     uint32_t magic;                /* QVR__MAGIC after a successful qvr_init */
     bool tf_ready;
     qvr_volume vol;
-    qvr_render_config cfg;
     uint32_t nblk[3];              /* min-max blocks per axis */
     const uint16_t *block_minmax;  /* min, max voxel value per block (voxels of its cells): the
                                       volume's own table, or built in working memory */
@@ -248,6 +296,10 @@ typedef struct qvr_context {
     void *worker_mem;              /* qvr_render()'s own worker memory (strip buffer, ...) */
     size_t worker_mem_size;
     uint32_t *nonzero_prefix;      /* scratch for qvr_set_tf: prefix counts of sigma > 0 */
+    void *lod_nodes;               /* HSPLAT: the pyramid's nodes, levels 1..lod_levels */
+    uint32_t lod_levels;           /* levels above the voxels (node edge 2^L voxels) */
+    uint32_t lod_first[15];        /* index of level L's first node (L = 1..lod_levels) */
+    qvr_render_config cfg;
 } qvr_context;
 
 /** A config with documented defaults for a width x height image. */

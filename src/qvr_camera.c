@@ -11,7 +11,6 @@
  */
 #include "qvr_internal.h"
 
-static int64_t qvr__abs64(int64_t x) { return x < 0 ? -x : x; }
 
 /* n / d rounded toward zero (as C's division), by the divisor of |d|: exact, no division. */
 static inline int64_t qvr__div_trunc(int64_t n, int32_t d, const qvr__divisor *ad)
@@ -133,6 +132,14 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     const int32_t up[3] = {qvr__mul_q30(right[1], fwd[2]) - qvr__mul_q30(right[2], fwd[1]),
                            qvr__mul_q30(right[2], fwd[0]) - qvr__mul_q30(right[0], fwd[2]),
                            qvr__mul_q30(right[0], fwd[1]) - qvr__mul_q30(right[1], fwd[0])};
+#if QVR_ENABLE_SPLAT
+    for (int a = 0; a < 3; a++) {
+        fr->right[a] = right[a];
+        fr->up[a] = up[a];
+        fr->fwd[a] = fwd[a];
+    }
+    fr->view_height_q16 = hv;
+#endif
 
     /* Tangent of half the field of view, Q16.16, and the default distances. */
     int32_t sf = 0, cf = 1 << 30;
@@ -141,6 +148,11 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     if (dist == 0)
         dist = fr->perspective ? (int64_t)(((uint64_t)1 << 46) / (uint32_t)sf) : 2 * 65536;
     if (dist <= 0) return QVR_ERR_CAMERA;
+#if QVR_ENABLE_SPLAT
+    fr->dist_q16 = dist;
+    fr->tan_sin_q30 = sf;
+    fr->tan_cos_q30 = cf;
+#endif
 
     /* R and G_a. */
     const uint32_t n[3] = {v->nx, v->ny, v->nz};
@@ -161,6 +173,9 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     fr->g_min_q20 = 0;
     for (int a = 0; a < 3; a++) {
         G[a] = (int64_t)((r << 30) / srel[a]);                            /* Q.20 */
+#if QVR_ENABLE_SPLAT
+        fr->G_q20[a] = G[a];
+#endif
         if (G[a] > fr->g_min_q20) fr->g_min_q20 = G[a];
         fr->center[a] = (int64_t)(n[a] - 1) << 23;                        /* IX */
         fr->nmax[a] = (int64_t)(n[a] - 1) << 24;
@@ -177,6 +192,14 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     }
     fr->tan_per_row_q32 = 0;
     fr->dir_cached = false;
+#if QVR_ENABLE_SPLAT
+    {
+        /* the forward vector's unit distances per index length (splatting's footprint scale) */
+        int32_t fdir[3];
+        int64_t fh;
+        if (!qvr__direction(fr, fr->dir0, 65536u, fdir, &fr->fwd_k, &fh)) return QVR_ERR_CAMERA;
+    }
+#endif
     if (!fr->perspective) {
         for (int a = 0; a < 3; a++) {
             fr->origin_a[a] = qvr_mul_shr_i64(qvr__smul64(hv, right[a]), G[a], 34) / (2 * (int64_t)H);

@@ -80,6 +80,17 @@
                                        them (qvr_volume.block_minmax, qvr export-c --blocks), which
                                        saves the builder's flash and the table's RAM */
 #endif
+#ifndef QVR_ENABLE_SPLAT
+#define QVR_ENABLE_SPLAT 1        /**< splatting (QVR_METHOD_SPLAT) and its footprint tables */
+#endif
+#ifndef QVR_ENABLE_HSPLAT
+#define QVR_ENABLE_HSPLAT QVR_ENABLE_SPLAT /**< hierarchical splatting (QVR_METHOD_HSPLAT): the
+                                       pyramid built by qvr_set_tf; needs QVR_ENABLE_SPLAT, and
+                                       follows it unless set */
+#endif
+#if QVR_ENABLE_HSPLAT && !QVR_ENABLE_SPLAT
+#error "QVR_ENABLE_HSPLAT needs QVR_ENABLE_SPLAT"
+#endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
 #endif

@@ -23,6 +23,13 @@ qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
     c.sabella_tau = QVR_Q16_ONE;
     c.refine_tol = 0;
     c.refine_levels = 3;
+#if QVR_ENABLE_SPLAT
+    c.splat_kernel = QVR_KERNEL_GAUSS;
+    c.splat_radius = 0;
+    c.splat_rows = 0;
+    c.lod_error = 0;
+    c.lod_pixels = 0;
+#endif
     return c;
 }
 
@@ -101,7 +108,7 @@ qvr_status qvr__config_check(const qvr_render_config *c)
         return QVR_ERR_IMAGE_SIZE;
     if (c->strip_rows < 1 || c->strip_rows > c->height) return QVR_ERR_STRIP;
     if (qvr_pixel_bytes(c->format) == 0) return QVR_ERR_FORMAT;
-    if (c->method > QVR_METHOD_MIP || c->integration > QVR_INTEGRATE_PREINT ||
+    if (c->method > (QVR_ENABLE_SPLAT ? QVR_METHOD_HSPLAT : QVR_METHOD_MIP) || c->integration > QVR_INTEGRATE_PREINT ||
         c->order > QVR_ORDER_BACK_TO_FRONT)
         return QVR_ERR_PARAM;
 #if !QVR_ENABLE_CELL
@@ -130,6 +137,31 @@ qvr_status qvr__config_check(const qvr_render_config *c)
 #if !QVR_ENABLE_DITHER
     if (c->dither) return QVR_ERR_PARAM;
 #endif
+#if QVR_ENABLE_SPLAT
+    {
+        /* splatting has no rays: no step, no integration scheme, no refinement; its own options
+         * mean nothing to the ray-casting methods (without QVR_ENABLE_SPLAT they are not read) */
+        const bool splat = c->method == QVR_METHOD_SPLAT || c->method == QVR_METHOD_HSPLAT;
+        if (splat) {
+#if !QVR_ENABLE_HSPLAT
+            if (c->method == QVR_METHOD_HSPLAT) return QVR_ERR_PARAM;
+#endif
+            if (c->integration != QVR_INTEGRATE_UNIFORM || c->step != QVR_Q16_ONE || c->refine_tol != 0)
+                return QVR_ERR_PARAM;
+            if (c->splat_kernel != QVR_KERNEL_GAUSS && c->splat_kernel != QVR_KERNEL_CONE) return QVR_ERR_PARAM;
+            if (c->splat_radius != 0 &&
+                (c->splat_radius < QVR_SPLAT_RADIUS_MIN || c->splat_radius > QVR_SPLAT_RADIUS_MAX))
+                return QVR_ERR_PARAM;
+            if (c->splat_rows > c->height) return QVR_ERR_PARAM;
+            if (c->lod_error < 0 || c->lod_error > 255 * 65536 || c->lod_pixels < 0 || c->lod_pixels > 64 * 65536)
+                return QVR_ERR_PARAM;
+            if (c->method == QVR_METHOD_SPLAT && (c->lod_error != 0 || c->lod_pixels != 0)) return QVR_ERR_PARAM;
+        } else if (c->splat_kernel != QVR_KERNEL_GAUSS || c->splat_radius != 0 || c->splat_rows != 0 ||
+                   c->lod_error != 0 || c->lod_pixels != 0) {
+            return QVR_ERR_PARAM;
+        }
+    }
+#endif
     if (c->step < 64 || c->step > 4 * 65536) return QVR_ERR_PARAM;
     if (c->unit_distance != 0 && (c->unit_distance < 4096 || c->unit_distance > 1024 * 65536))
         return QVR_ERR_PARAM;
@@ -143,7 +175,7 @@ qvr_status qvr__config_check(const qvr_render_config *c)
 
 /* Sub-buffer sizes, each rounded up to 8 bytes. */
 typedef struct {
-    size_t minmax, dist, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, worker, total;
+    size_t minmax, dist, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, lod, worker, total;
 } qvr__layout;
 
 static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
@@ -165,7 +197,8 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     size_t entries = (size_t)qvr__tf_entries(v) + 1;
     /* the pre-integration tables serve the cell scheme and pre-integrated uniform steps */
     bool integrals = c->integration == QVR_INTEGRATE_CELL || c->integration == QVR_INTEGRATE_PREINT;
-    bool uniform = c->integration == QVR_INTEGRATE_UNIFORM || c->integration == QVR_INTEGRATE_PREINT;
+    const bool splat = QVR_ENABLE_SPLAT && (c->method == QVR_METHOD_SPLAT || c->method == QVR_METHOD_HSPLAT);
+    bool uniform = !splat && (c->integration == QVR_INTEGRATE_UNIFORM || c->integration == QVR_INTEGRATE_PREINT);
     l->minmax = v->block_minmax ? 0 : qvr__round8(blocks * 2 * sizeof(uint16_t));
     l->dist = qvr__round8(blocks);
     l->sigma = qvr__round8(entries * sizeof(uint32_t));
@@ -176,9 +209,13 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     l->color_int = integrals ? qvr__round8(entries * 3 * sizeof(uint64_t)) : 0;
     l->color_sigma = integrals ? qvr__round8(entries * 3 * sizeof(uint32_t)) : 0;
     l->prefix = qvr__round8((entries + 1) * sizeof(uint32_t));
+    l->lod = 0;
+#if QVR_ENABLE_HSPLAT
+    if (c->method == QVR_METHOD_HSPLAT) l->lod = qvr__round8(qvr__lod_bytes(v));
+#endif
     l->worker = qvr__round8(qvr__worker_bytes(c));
     l->total = l->minmax + l->dist + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
-               l->color_int + l->color_sigma + l->prefix + l->worker + 8; /* + 8: alignment of mem itself */
+               l->color_int + l->color_sigma + l->prefix + l->lod + l->worker + 8; /* + 8: alignment of mem itself */
 }
 
 size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
@@ -241,6 +278,12 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     ctx->tf_color_int = l.color_int ? (uint64_t *)(void *)p : NULL; p += l.color_int;
     ctx->tf_color_sigma = l.color_sigma ? (uint32_t *)(void *)p : NULL; p += l.color_sigma;
     ctx->nonzero_prefix = (uint32_t *)(void *)p; p += l.prefix;
+#if QVR_ENABLE_HSPLAT
+    ctx->lod_nodes = NULL;
+    ctx->lod_levels = 0;
+    if (l.lod) qvr__lod_layout(ctx, p);
+    p += l.lod;
+#endif
     ctx->worker_mem = p;
     ctx->worker_mem_size = l.worker;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;

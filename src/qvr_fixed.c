@@ -88,6 +88,10 @@ uint32_t qvr_isqrt64(uint64_t x)
 uint64_t qvr_udiv64(uint64_t n, uint64_t d)
 {
     if (d == 0) return UINT64_MAX;
+#ifdef __SIZEOF_INT128__
+    /* 64-bit targets divide 64 bits natively: the same exact quotient, without the loop */
+    return n / d;
+#endif
     uint64_t q = 0, r = 0;
     for (int i = 63; i >= 0; i--) {
         r = (r << 1) | ((n >> i) & 1u);
@@ -186,3 +190,34 @@ uint32_t qvr__tau(uint32_t sigma_q28, qvr__len len)
     return t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
 }
 
+/* ---- splatting: footprint shape and slab gain ---- */
+
+uint32_t qvr_slab_gain_uq31(uint32_t x)
+{
+    if (x >= QVR_GAIN_X_MAX_UQ26) return (uint32_t)qvr_udiv64((uint64_t)1 << 57, x);
+    const uint32_t k = x >> (26 - QVR_GAIN_KNOTS_LOG2);
+    const uint32_t f = x & ((1u << (26 - QVR_GAIN_KNOTS_LOG2)) - 1u);
+    const uint32_t a = qvr_slab_gain_table[k];
+    /* the table falls (g is decreasing), so a - b >= 0; (a - b) f < 2^25 * 2^21 */
+    const uint64_t p = qvr__umul64(a - qvr_slab_gain_table[k + 1], f);
+    return a - (uint32_t)((p + (1u << (25 - QVR_GAIN_KNOTS_LOG2))) >> (26 - QVR_GAIN_KNOTS_LOG2));
+}
+
+/* ---- signed scaling ---- */
+
+int64_t qvr_shift_sat_i64(int64_t v, int s)
+{
+    if (v == 0) return 0;
+    const uint64_t m = (uint64_t)qvr__abs64(v);
+    uint64_t r;
+    if (s >= 0) r = s >= 63 || qvr__bitlen64(m) + s > 63 ? (uint64_t)INT64_MAX : m << s;
+    else r = -s >= 64 ? 0 : m >> -s;
+    return v < 0 ? -(int64_t)r : (int64_t)r;
+}
+
+int64_t qvr_signed_muldiv_i64(int64_t a, uint64_t b, uint64_t c)
+{
+    const uint64_t m = qvr_muldiv_u64((uint64_t)qvr__abs64(a), b, c);
+    const int64_t v = m > (uint64_t)INT64_MAX ? INT64_MAX : (int64_t)m;
+    return a < 0 ? -v : v;
+}

@@ -137,6 +137,9 @@ static inline int64_t qvr__mul_count_i64(int64_t n, int64_t a)
     return a < 0 ? -(int64_t)p : (int64_t)p;
 }
 
+/** |x| for int64 x > INT64_MIN (every caller's values are far inside the range). */
+static inline int64_t qvr__abs64(int64_t x) { return x < 0 ? -x : x; }
+
 /** Number of significant bits of x (0 for 0): the one bit-length helper of the core. */
 static inline int qvr__bitlen64(uint64_t x)
 {
@@ -271,7 +274,8 @@ uint32_t qvr_isqrt64(uint64_t x);
 /** Unsigned 64 / 32 -> 64 division by shift and subtract (set-up only; no libgcc call). */
 uint64_t qvr_udiv64_32(uint64_t n, uint32_t d);
 
-/** Unsigned 64 / 64 -> 64 division by shift and subtract (set-up only; no libgcc call). */
+/** Unsigned 64 / 64 -> 64 division, floor (UINT64_MAX for d = 0): shift and subtract on 32-bit
+ *  targets (no libgcc call), the native division on 64-bit ones: the same quotient. */
 uint64_t qvr_udiv64(uint64_t n, uint64_t d);
 
 /* ---- lengths with a normalised mantissa (the optical depth of a segment) ---- */
@@ -315,3 +319,60 @@ static inline uint32_t qvr__alpha(uint32_t sigma, qvr__len ds)
  *  intermediate; saturates at UINT64_MAX. c = 0 gives UINT64_MAX. */
 uint64_t qvr_muldiv_u64(uint64_t a, uint64_t b, uint64_t c);
 
+/* ---- splatting: footprint shape and slab gain ---- */
+/* (Its own guard: this part of the file lies after QVR_FIXED_H's #endif.) */
+#ifndef QVR_FIXED_SPLAT_H
+#define QVR_FIXED_SPLAT_H
+
+/** log2 of the intervals of the footprint shape tables (qvr_splat_*_table, qvr_tables.h):
+ *  q = d^2/R^2 in [0, 1] in 2^8 = 256 steps. Defined here, once; qvr_tables.h includes this. */
+#define QVR_SPLAT_TABLE_LOG2 8
+#define QVR_SPLAT_TABLE_N (1 << QVR_SPLAT_TABLE_LOG2)
+
+/**
+ * A footprint's shape F(d)/F(0) at q = d^2/R^2 from a shape table (qvr_splat_gauss_table or
+ * qvr_splat_cone_table: QVR_SPLAT_TABLE_N + 1 entries in UQ1.15, non-increasing). q: UQ8.24
+ * (any value; q >= 1.0 = 2^24, outside the kernel, gives 0). Result: UQ1.15 in [0, 32768],
+ * exactly table[0] = 32768 at q = 0, non-increasing in q for a non-increasing table.
+ * Linear between entries with exactly 8 fraction bits: i = q >> 16, r = (q >> 8) & 255,
+ * t[i] + floor((t[i+1] - t[i]) r / 256), the floor by an arithmetic right shift (as the core
+ * assumes elsewhere, e.g. qvr__mul_q30); the product fits 25 bits, no overflow. The low 8 bits
+ * of q are ignored (truncation of q, at most slope * 2^-16). Error against the exact shape: at
+ * most QVR_SPLAT_GAUSS_MAX_ERR_LSB / QVR_SPLAT_CONE_MAX_ERR_LSB LSB of 2^-15 (qvr_tables.h).
+ * The splatter's inner loop: one compare, two loads, one multiply.
+ */
+static inline uint32_t qvr__footprint_shape(const uint16_t *table, uint32_t q_uq24)
+{
+    if (q_uq24 >= ((uint32_t)1 << 24)) return 0;
+    const uint32_t i = q_uq24 >> (24 - QVR_SPLAT_TABLE_LOG2);
+    const int32_t r = (int32_t)((q_uq24 >> (24 - QVR_SPLAT_TABLE_LOG2 - 8)) & 255u);
+    const int32_t t0 = table[i];
+    return (uint32_t)(t0 + ((((int32_t)table[i + 1] - t0) * r) >> 8));
+}
+
+/**
+ * Slab gain g(x) = (1 - exp(-x)) / x (g(0) = 1): the factor that turns a slab's emission
+ * integral into its premultiplied colour. x: UQ6.26 (any value). Result: UQ1.31 in (0, 2^31],
+ * exactly 2^31 at x = 0, non-increasing in x.
+ * x < 24: linear between the knots of qvr_slab_gain_table (32 per unit): k = x >> 21, fraction
+ * f = the 21 bits below; t[k] - round((t[k] - t[k+1]) f / 2^21), the product exact in 64 bits
+ * (at most 2^46), ties rounded toward t[k+1]; the result lies in [t[k+1], t[k]].
+ * x >= 24: floor(2^57 / x_raw) = 2^31 / x (truncated), g = 1/x there within e^-24 < 2^-34
+ * relative; one division (qvr_udiv64, no libgcc call), at most 2^31/24.
+ * Error at most QVR_GAIN_MAX_ERR_LSB LSB of 2^-31 (qvr_tables.h), the linear interpolation's
+ * in the first interval; at most 1 LSB for x >= 24.
+ */
+uint32_t qvr_slab_gain_uq31(uint32_t x_uq26);
+
+#endif /* QVR_FIXED_SPLAT_H */
+
+#ifndef QVR_FIXED_SCALE_H
+#define QVR_FIXED_SCALE_H
+/** v * 2^s for a signed 64-bit v and any s (negative: a right shift rounding toward zero, so
+ *  mirrored values stay mirrored), saturating at +-INT64_MAX. */
+int64_t qvr_shift_sat_i64(int64_t v, int s);
+
+/** sign(a) * floor(|a| * b / c) for signed a and unsigned b, c > 0, exact through a 128-bit
+ *  intermediate (qvr_muldiv_u64), saturating at +-INT64_MAX. */
+int64_t qvr_signed_muldiv_i64(int64_t a, uint64_t b, uint64_t c);
+#endif

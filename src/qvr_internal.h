@@ -71,6 +71,13 @@ typedef struct {
     uint32_t step_q16;      /* uniform step in smallest spacings */
     uint32_t unit_q16;      /* unit distance in smallest spacings */
     int32_t px0, px1, py0, py1; /* pixels inside the projected bounding box (inclusive) */
+    /* what object-order methods (splatting) project with */
+    int32_t right[3], up[3], fwd[3]; /* world camera basis, Q2.30 */
+    int64_t G_q20[3];       /* index units per R along each axis, Q.20 */
+    int32_t view_height_q16; /* orthographic view height in R, Q16.16 */
+    int64_t dist_q16;       /* eye distance from the target in R, Q16.16 */
+    int32_t tan_sin_q30, tan_cos_q30; /* sin and cos of half the field of view (perspective) */
+    qvr__len fwd_k;         /* unit distances per index-space length along the forward vector */
 } qvr_frame;
 
 /* One ray, clipped to the domain, ready for the DDA. */
@@ -111,6 +118,26 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st);
 /* Unit distances per full uniform step, cfg.step / cfg.unit_distance, in UQ32.32. */
 uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg);
+
+/* qvr_splat.c */
+#if QVR_ENABLE_SPLAT
+/* One finished image row of a splatted band: per pixel premultiplied colour c[3] and
+ * transmittance T, UQ1.31 (4 words per pixel). Returns QVR_OK or the sink's abort. */
+typedef qvr_status (*qvr__row_fn)(void *job, uint32_t py, const uint32_t *rgbt);
+/* Bytes of a worker's band memory (without alignment slack). */
+size_t qvr__splat_worker_bytes(const qvr_render_config *c);
+/* Renders rows [row0, row1) in bands, handing each finished row to row_fn. */
+qvr_status qvr__splat_rows(const qvr_context *ctx, const qvr_frame *fr, uint32_t row0, uint32_t row1,
+                           void *mem, qvr_stats *st, qvr__row_fn row_fn, void *job);
+#endif
+#if QVR_ENABLE_HSPLAT
+/* Bytes of the pyramid for a volume (0 when it has no level above the voxels). */
+size_t qvr__lod_bytes(const qvr_volume *vol);
+/* Lays out the pyramid's levels at mem (qvr_init). */
+void qvr__lod_layout(qvr_context *ctx, void *mem);
+/* Builds the pyramid from the TF tables (qvr_set_tf). */
+void qvr__lod_build(qvr_context *ctx);
+#endif
 
 /* qvr_tf.c */
 uint32_t qvr__tf_entries(const qvr_volume *vol);

@@ -45,6 +45,8 @@ typedef struct {
     uint8_t *pix;               /* pixel buffer; pixel row y is at row (y - pix_y0) */
     uint32_t pix_y0;
     size_t stride;
+    qvr_sink_fn sink;           /* object-order methods: where finished strips go */
+    void *user;
 } qvr__frame_job;
 
 static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, uint32_t px,
@@ -281,6 +283,25 @@ static qvr_status qvr__emit(qvr__frame_job *J, qvr_sink_fn sink, void *user, uin
     return QVR_OK;
 }
 
+#if QVR_ENABLE_SPLAT
+/* A finished row of a splatted band (4 words per pixel: c[3], T) into the strip buffer; a full
+ * strip, or the range's last row, goes to the sink. */
+static qvr_status qvr__splat_row(void *job, uint32_t py, const uint32_t *rgbt)
+{
+    qvr__frame_job *J = (qvr__frame_job *)job;
+    for (uint32_t px = 0; px < J->ctx->cfg.width; px++) {
+        const qvr_ray_result r = {{rgbt[4 * px], rgbt[4 * px + 1], rgbt[4 * px + 2]}, rgbt[4 * px + 3], 0};
+        qvr__put(J, &r, px, py);
+    }
+    if (py + 1 - J->pix_y0 == J->ctx->cfg.strip_rows || py + 1 == J->row1) {
+        qvr_status s = qvr__emit(J, J->sink, J->user, py + 1 - J->pix_y0);
+        if (s != QVR_OK) return s;
+        J->pix_y0 = py + 1;
+    }
+    return QVR_OK;
+}
+#endif
+
 size_t qvr__worker_bytes(const qvr_render_config *c)
 {
     const size_t row = (size_t)c->width * qvr_pixel_bytes(c->format);
@@ -293,6 +314,10 @@ size_t qvr__worker_bytes(const qvr_render_config *c)
         const size_t wg = ((size_t)c->width + S - 1) / S * S + 1;
         return ((row * rows + 7u) & ~(size_t)7u) + ((S + 1) * (S + 1) + 2 * wg) * sizeof(qvr_ray_result);
     }
+#endif
+#if QVR_ENABLE_SPLAT
+    if (c->method == QVR_METHOD_SPLAT || c->method == QVR_METHOD_HSPLAT)
+        return ((row * rows + 7u) & ~(size_t)7u) + qvr__splat_worker_bytes(c);
 #endif
     return row * rows;
 }
@@ -313,6 +338,10 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
     qvr_stats *st = stats ? stats : &local;
     st->rays_cast = st->pixels_skipped = st->rays_terminated_early = st->pixels_interpolated = 0;
     st->samples = st->cells_visited = st->blocks_leapt = 0;
+#if QVR_ENABLE_SPLAT
+    st->splats = st->splat_pixels = st->nodes_visited = st->voxels_skipped = 0;
+    st->sheets = st->bands = 0;
+#endif
     qvr_frame fr;
     qvr_status s = qvr__frame_setup(ctx, cam, &fr);
     if (s != QVR_OK) return s;
@@ -357,6 +386,14 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
             }
         }
         return QVR_OK;
+    }
+#endif
+#if QVR_ENABLE_SPLAT
+    if (cfg->method == QVR_METHOD_SPLAT || cfg->method == QVR_METHOD_HSPLAT) {
+        J.sink = sink;
+        J.user = user;
+        return qvr__splat_rows(ctx, &fr, row0, row1,
+                               mem + ((J.stride * strip + 7u) & ~(size_t)7u), st, qvr__splat_row, &J);
     }
 #endif
     for (uint32_t py = row0; py < row1; py++) {

@@ -6,11 +6,18 @@
 
 #include <stdint.h>
 
+/* QVR_SPLAT_TABLE_LOG2 and QVR_SPLAT_TABLE_N are defined once, in qvr_fixed.h (its splatting
+ * section), whose qvr__footprint_shape needs them; qvr_fixed.h does not include this file. */
+#include "qvr_fixed.h"
+
 #define QVR_EXP_KNOTS_LOG2 5                         /**< knots per unit of x: 32 */
 #define QVR_EXP_TABLE_N (24 << QVR_EXP_KNOTS_LOG2)    /**< intervals: x in [0, 24) */
 #define QVR_EXP_X_MAX_UQ26 ((uint32_t)24 << 26)       /**< exp(-x) = 0 from here on */
 #define QVR_LN_TABLE_N 256
 #define QVR_SIN_TABLE_N 256
+#define QVR_GAIN_KNOTS_LOG2 5                        /**< slab gain knots per unit of x: 32 */
+#define QVR_GAIN_TABLE_N (24 << QVR_GAIN_KNOTS_LOG2)  /**< intervals: x in [0, 24) */
+#define QVR_GAIN_X_MAX_UQ26 ((uint32_t)24 << 26)      /**< g(x) = 1/x from here on */
 
 /** Worst-case error of qvr_exp_neg_uq26 in LSB of 2^-31, as measured by tests/test_fixed.c. */
 #define QVR_EXP_MAX_ERR_LSB 4
@@ -18,10 +25,28 @@
 #define QVR_NEGLOG_MAX_ERR_LSB 2
 /** Worst-case error of qvr_sincos_deg_q16 in LSB of 2^-30. */
 #define QVR_SIN_MAX_ERR_LSB 3
+/** Worst-case error of qvr__footprint_shape on qvr_splat_gauss_table, in LSB of 2^-15, over every
+ *  UQ8.24 input (measured by tools/gen_tables.c and tests/test_fixed.c: 14.597, in the last
+ *  interval, the rim's square root; elsewhere at most 3.65). */
+#define QVR_SPLAT_GAUSS_MAX_ERR_LSB 15
+/** The same for qvr_splat_cone_table: 24.970, in the first interval (the (q/2) ln q term's
+ *  infinite slope at q = 0); 6.98 in the second, at most 5.03 beyond; see the table's comment. */
+#define QVR_SPLAT_CONE_MAX_ERR_LSB 25
+/** Worst-case error of qvr_slab_gain_uq31 in LSB of 2^-31 (86365.8 measured: linear
+ *  interpolation in the first interval, 4.0e-5 of 1.0; at most 1 LSB for x >= 24). */
+#define QVR_GAIN_MAX_ERR_LSB 86366
 
 extern const uint32_t qvr_exp_table[QVR_EXP_TABLE_N + 1];
 extern const uint32_t qvr_ln_table[QVR_LN_TABLE_N + 1];
 extern const int32_t qvr_sin_table[QVR_SIN_TABLE_N + 1];
 extern const uint32_t qvr_rad_per_deg_lsb_q46;
+
+/* Splatting (issue 11): footprint shapes F(d)/F(0) in UQ1.15 by q = d^2/R^2 at q = k/N, read
+ * through qvr__footprint_shape; the peaks F(0) for R = 1 in UQ8.24 ([0] Gaussian, [1] cone);
+ * the slab gain (1 - e^-x)/x in UQ1.31 at x = k/32, read through qvr_slab_gain_uq31. */
+extern const uint16_t qvr_splat_gauss_table[QVR_SPLAT_TABLE_N + 1];
+extern const uint16_t qvr_splat_cone_table[QVR_SPLAT_TABLE_N + 1];
+extern const uint32_t qvr_splat_peak_q24[2];
+extern const uint32_t qvr_slab_gain_table[QVR_GAIN_TABLE_N + 1];
 
 #endif

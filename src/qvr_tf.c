@@ -118,6 +118,9 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
         for (uint32_t i = 0; i < entries; i++) ctx->tf_alpha_step[i] = qvr__alpha(ctx->tf_sigma[i], ds);
     }
     qvr__blocks_classify(ctx);
+#if QVR_ENABLE_HSPLAT
+    if (ctx->lod_nodes) qvr__lod_build(ctx);
+#endif
     ctx->tf_ready = true;
     return QVR_OK;
 }

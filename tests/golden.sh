@@ -6,6 +6,8 @@
 # A difference means the core's output changed: if that is intended (a better rounding, a new
 # table), run `make update-golden`, look at the images, and commit them with the change.
 # The scenes use only built-in demo volumes (no downloaded data) and are small (<= 48x48).
+# GOLDEN_ONLY="NAME ..." renders (checks, updates) only the named scenes, e.g. to add new goldens
+# without rewriting the others: GOLDEN_ONLY=ml41-splat-gauss-ortho tests/golden.sh update ...
 set -euo pipefail
 mode=${1:?usage: golden.sh check|update QVR OUTDIR}
 qvr=${2:?}
@@ -21,6 +23,11 @@ scenes=(
   "blobs-mip-rgb565|--demo blobs --method mip --tf gray-ramp --azimuth 10 --elevation 80 --view-height 56 --size 40x32 --format rgb565"
   "ml41-sabella-step05|--demo ml41 --method sabella --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
   "blobs16-ramp-noleap-ert1|--demo blobs16 --tf vtk-ramp --no-leap --ert 1 --azimuth 45 --elevation 45 --view-height 30 --size 32x32 --format rgb888"
+  # splatting (issue 11): the flat splatter with the Gaussian footprint table, orthographic; the
+  # hierarchy under perspective (each voxel's footprint from the ray through its centre) at
+  # lod_error 8 LSB, where some nodes are drawn whole (2896 splats against the flat splatter's 2923).
+  "ml41-splat-gauss-ortho|--demo ml41 --tf vtk-ramp --method splat --kernel gauss --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
+  "blobs-hsplat-e8-persp|--demo blobs --tf vtk-ramp --method hsplat --lod-error 8 --perspective --fov 40 --azimuth 60 --elevation 15 --size 40x40 --format rgb888"
 )
 
 fail=0
@@ -28,6 +35,7 @@ n=0
 for entry in "${scenes[@]}"; do
     name=${entry%%|*}
     opts=${entry#*|}
+    if [ -n "${GOLDEN_ONLY:-}" ] && [[ " $GOLDEN_ONLY " != *" $name "* ]]; then continue; fi
     n=$((n + 1))
     # shellcheck disable=SC2086 # the options are meant to be split into words
     if ! "$qvr" render $opts -o "$out/$name.png" --raw16 "$out/$name.rgba" >"$out/$name.log" 2>&1; then

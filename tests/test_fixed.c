@@ -49,6 +49,8 @@ uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem)
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r) { return qvr__lerp_u32(a, b, r); }
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b) { return qvr__mul_uq31_uq15(a, b); }
 int64_t m0_mul_count_i64(int64_t n, int64_t a) { return qvr__mul_count_i64(n, a); }
+uint32_t m0_footprint_shape(const uint16_t *table, uint32_t q);
+uint32_t m0_footprint_shape(const uint16_t *table, uint32_t q) { return qvr__footprint_shape(table, q); }
 #else /* the test program */
 /* ------------------------------------------------------------------------------------------ */
 
@@ -66,6 +68,7 @@ uint64_t m0_divisor_divmod(uint64_t n, uint64_t m, uint64_t *rem);
 uint32_t m0_lerp_u32(uint32_t a, uint32_t b, uint32_t r);
 uint32_t m0_mul_uq31_uq15(uint32_t a, uint32_t b);
 int64_t m0_mul_count_i64(int64_t n, int64_t a);
+uint32_t m0_footprint_shape(const uint16_t *table, uint32_t q);
 
 #define RANDOM_PAIRS 2000000 /* per primitive; about 0.1 s natively, a few s under ASan */
 
@@ -350,6 +353,7 @@ void m0_qvr_sincos_deg_q16(int32_t d, int32_t *s, int32_t *c);
 uint32_t m0_qvr_isqrt64(uint64_t x);
 uint64_t m0_qvr_udiv64_32(uint64_t n, uint32_t d);
 uint64_t m0_qvr_udiv64(uint64_t n, uint64_t d);
+uint32_t m0_qvr_slab_gain_uq31(uint32_t x);
 #define M0_SAME(expr_native, expr_m0, what, arg)                                               \
     do {                                                                                       \
         if ((expr_native) != (expr_m0))                                                        \
@@ -736,6 +740,283 @@ static void test_bitlen_len_alpha(void **state)
     assert_true(worst_len <= ldexp(1, -32));
     assert_true(worst_alpha <= 16.0 + QVR_EXP_MAX_ERR_LSB + 1.0);
 }
+
+/* ---- splatting (issue 11): footprint shape tables, peaks, qvr__footprint_shape, slab gain ----
+ * References: the line integrals by Simpson quadrature of the kernels themselves (independent of
+ * the closed forms that tools/gen_tables.c uses), the closed forms checked against them, then the
+ * closed forms at every input of the helper. R = 1, q = d^2. */
+
+static const double test_pi = 3.14159265358979323846;
+
+/* Unnormalised kernels h(r), r in [0, 1]: Gaussian with s = 1/3 (r^2/(2 s^2) = 4.5 r^2), cone. */
+static double kern_gauss(double r) { return exp(-4.5 * r * r); }
+static double kern_cone(double r) { return 1.0 - r; }
+
+/* Composite Simpson, n even. For these smooth integrands with n = 4000 the error is below 1e-11
+ * (the cone's worst, d = 1/16: fourth derivative of sqrt(d^2 + t^2) ~ 3/d^3, h^4/180 * 3/d^3 * L). */
+static double simpson(double (*h)(double), double d2, double a, double b, int n, int radial)
+{
+    double step = (b - a) / n, acc = 0;
+    for (int i = 0; i <= n; i++) {
+        double t = a + i * step, w = (i == 0 || i == n) ? 1 : (i & 1) ? 4 : 2;
+        acc += w * (radial ? 4.0 * test_pi * t * t * h(t) : h(sqrt(d2 + t * t)));
+    }
+    return acc * step / 3.0;
+}
+
+/* The line integral of h at squared distance q (unnormalised): 2 int_0^L h(sqrt(q + t^2)) dt. */
+static double line_quad(double (*h)(double), double q)
+{
+    return q >= 1.0 ? 0.0 : 2.0 * simpson(h, q, 0.0, sqrt(1.0 - q), 4000, 0);
+}
+
+/* Closed forms of the shape F(d)/F(0) (as in tools/gen_tables.c; checked against line_quad). */
+static double shape_gauss(double q)
+{
+    return q >= 1.0 ? 0.0 : exp(-4.5 * q) * erf(3.0 * sqrt((1.0 - q) / 2.0)) / erf(3.0 / sqrt(2.0));
+}
+static double shape_cone(double q)
+{
+    if (q <= 0.0) return 1.0;
+    if (q >= 1.0) return 0.0;
+    double l = sqrt(1.0 - q);
+    return l - q * log((1.0 + l) / sqrt(q));
+}
+
+typedef struct {
+    const char *name;
+    const uint16_t *table;
+    double (*kernel)(double);
+    double (*shape)(double);
+    double max_err_lsb; /* QVR_SPLAT_*_MAX_ERR_LSB */
+    uint32_t peak_q24;
+} splat_kernel;
+
+static splat_kernel splat_kernels(int which)
+{
+    splat_kernel k = {"gauss", qvr_splat_gauss_table, kern_gauss, shape_gauss,
+                      QVR_SPLAT_GAUSS_MAX_ERR_LSB, qvr_splat_peak_q24[0]};
+    if (which) {
+        splat_kernel c = {"cone", qvr_splat_cone_table, kern_cone, shape_cone,
+                          QVR_SPLAT_CONE_MAX_ERR_LSB, qvr_splat_peak_q24[1]};
+        k = c;
+    }
+    return k;
+}
+
+/* F(0) for R = 1 from quadrature alone: the 3D mass normalises, the line through the centre. */
+static double peak_quad(double (*h)(double))
+{
+    return 2.0 * simpson(h, 0.0, 0.0, 1.0, 4000, 0) / simpson(h, 0.0, 0.0, 1.0, 4000, 1);
+}
+
+static void test_splat_tables(void **state)
+{
+    (void)state;
+    assert_int_equal(QVR_SPLAT_TABLE_N, 256);
+    for (int w = 0; w < 2; w++) {
+        splat_kernel k = splat_kernels(w);
+        double f0 = line_quad(k.kernel, 0.0), worst_entry = 0, worst_form = 0;
+        assert_int_equal(k.table[0], 32768);
+        assert_int_equal(k.table[QVR_SPLAT_TABLE_N], 0);
+        for (int i = 0; i <= QVR_SPLAT_TABLE_N; i++) {
+            double q = (double)i / QVR_SPLAT_TABLE_N;
+            double ref = line_quad(k.kernel, q) / f0;
+            /* every entry is the rounded reference: 0.5 LSB, plus the quadrature's < 1e-11 */
+            double e = fabs(k.table[i] - 32768.0 * ref);
+            if (e > worst_entry) worst_entry = e;
+            if (e > 0.5 + 1e-6) fail_msg("%s table[%d] = %u, reference %.6f", k.name, i, k.table[i], 32768.0 * ref);
+            if (i && k.table[i] > k.table[i - 1]) fail_msg("%s table rises at %d", k.name, i);
+            /* the closed form against quadrature at the knot and mid-interval (1e-9: quadrature
+             * < 1e-11, the closed forms' double rounding ~1e-15) */
+            double qm = (i + 0.5) / QVR_SPLAT_TABLE_N;
+            double fe = fmax(fabs(k.shape(q) - ref),
+                             i < QVR_SPLAT_TABLE_N ? fabs(k.shape(qm) - line_quad(k.kernel, qm) / f0) : 0.0);
+            if (fe > worst_form) worst_form = fe;
+        }
+        printf("    splat %s table: entries within %.4f LSB of the quadrature; closed form within %.2g\n",
+               k.name, worst_entry, worst_form);
+        if (worst_form > 1e-9) fail_msg("%s closed form disagrees with quadrature by %g", k.name, worst_form);
+        /* peak: round(2^24 F(0)); the quadrature's relative error < 1e-11 is < 1e-3 LSB */
+        double f0_ref = peak_quad(k.kernel);
+        double pe = fabs((double)k.peak_q24 - ldexp(f0_ref, 24));
+        printf("    splat %s peak: %u = 2^24 * %.9f (quadrature %.9f), off %.4f LSB\n", k.name,
+               k.peak_q24, ldexp((double)k.peak_q24, -24), f0_ref, pe);
+        if (pe > 0.5 + 1e-3) fail_msg("%s peak %u off by %.4f LSB of 2^-24", k.name, k.peak_q24, pe);
+    }
+    /* closed-form cross-checks: cone F(0) = 3/pi; Gaussian 9 erf(3/sqrt 2) / (2 pi P) */
+    const double p_in = erf(3.0 / sqrt(2.0)) - 3.0 * sqrt(2.0 / test_pi) * exp(-4.5);
+    assert_true(fabs(ldexp((double)qvr_splat_peak_q24[1], -24) - 3.0 / test_pi) <= ldexp(0.5, -24) + 1e-12);
+    assert_true(fabs(ldexp((double)qvr_splat_peak_q24[0], -24) - 9.0 * erf(3.0 / sqrt(2.0)) / (2.0 * test_pi * p_in)) <=
+                ldexp(0.5, -24) + 1e-12);
+}
+
+static void test_footprint_shape(void **state)
+{
+    (void)state;
+    for (int w = 0; w < 2; w++) {
+        splat_kernel k = splat_kernels(w);
+        double max_err = 0, sum_abs_fx = 0, sum_abs_lin = 0, sum_fx = 0;
+        uint32_t worst = 0, prev = 32768;
+        /* Every UQ8.24 input below 1.0: all 256 intervals and all 256 fractions, each with its
+         * ignored low 8 bits. */
+        for (uint32_t q = 0; q < (1u << 24); q++) {
+            uint32_t got = qvr__footprint_shape(k.table, q);
+            if (got != m0_footprint_shape(k.table, q))
+                fail_msg("%s footprint_shape(%#x): native and MUL64=0 builds differ", k.name, q);
+            if (got > prev) fail_msg("%s footprint_shape rises at q = %#x: %u > %u", k.name, q, got, prev);
+            prev = got;
+            double want = 32768.0 * k.shape(ldexp((double)q, -24));
+            double e = fabs((double)got - want);
+            if (e > max_err) max_err = e, worst = q;
+            sum_abs_fx += e;
+            uint32_t i = q >> 16;
+            double lin = k.table[i] + ((double)k.table[i + 1] - k.table[i]) * ldexp((double)(q & 0xFFFFu), -16);
+            sum_abs_lin += fabs(lin - want);
+            sum_fx += got;
+        }
+        assert_int_equal(qvr__footprint_shape(k.table, 0), 32768);
+        const uint32_t beyond[] = {1u << 24, (1u << 24) + 1, 0x01FFFFFFu, 0x80000000u, UINT32_MAX};
+        for (size_t j = 0; j < sizeof beyond / sizeof beyond[0]; j++) {
+            assert_int_equal(qvr__footprint_shape(k.table, beyond[j]), 0);
+            assert_int_equal(m0_footprint_shape(k.table, beyond[j]), 0);
+        }
+        test_rng r = {test_seed(31)};
+        for (int n = 0; n < 100000; n++) {
+            uint32_t q = rng_u32(&r) | (1u << 24);
+            if (qvr__footprint_shape(k.table, q) != 0) fail_msg("%s footprint_shape(%#x) != 0", k.name, q);
+        }
+        printf("    footprint_shape %s: max error %.3f LSB of 2^-15 at q = %#x (bound %g)\n", k.name,
+               max_err, worst, k.max_err_lsb);
+        /* The bound is the measured worst rounded up (an exhaustive measurement here): above it
+         * fails, and so does a bound that has become loose by a whole LSB. */
+        if (max_err > k.max_err_lsb || max_err <= k.max_err_lsb - 1.0)
+            fail_msg("%s footprint_shape error %.3f LSB at %#x: QVR_SPLAT_*_MAX_ERR_LSB = %g is not its ceiling",
+                     k.name, max_err, worst, k.max_err_lsb);
+
+        /* The 2D integral over the disc, pi F(0) int_0^1 shape(q) dq, must be 1 (the kernel's 3D
+         * integral). The helper is constant on each 2^-16 step of q, the table's interpolant is
+         * linear (trapezoid rule). Bound: |I - 1| <= pi F(0) int |shape~ - shape| dq + pi |F~(0) -
+         * F(0)| int shape~, the first from the mean absolute error over the 2^24 inputs (a left sum
+         * of a function of total variation <= 2, off by at most 2^-23) and the second from the
+         * peak's rounding (2^-25). */
+        const double f0 = ldexp((double)k.peak_q24, -24);
+        double trap = 0;
+        for (int i = 0; i <= QVR_SPLAT_TABLE_N; i++) trap += (i == 0 || i == QVR_SPLAT_TABLE_N) ? k.table[i] / 2.0 : k.table[i];
+        double i_table = f0 * test_pi * trap / QVR_SPLAT_TABLE_N / 32768.0;
+        double i_fx = f0 * test_pi * ldexp(sum_fx, -24) / 32768.0;
+        double tol_table = test_pi * f0 * (ldexp(sum_abs_lin, -24) / 32768.0 + ldexp(1, -23)) + test_pi * ldexp(1, -25);
+        double tol_fx = test_pi * f0 * (ldexp(sum_abs_fx, -24) / 32768.0 + ldexp(1, -23)) + test_pi * ldexp(1, -25);
+        printf("    footprint_shape %s: 2D integral table %.7f (bound %.1e), helper %.7f (bound %.1e)\n",
+               k.name, i_table, tol_table, i_fx, tol_fx);
+        if (fabs(i_table - 1.0) > tol_table || fabs(i_fx - 1.0) > tol_fx)
+            fail_msg("%s footprint does not integrate to 1: table %.7f, helper %.7f", k.name, i_table, i_fx);
+    }
+}
+
+static long double gain_ref_lsb(uint32_t x)
+{
+    long double xl = (long double)x / 67108864.0L;
+    return x == 0 ? 2147483648.0L : -expm1l(-xl) / xl * 2147483648.0L;
+}
+
+static void check_gain(uint32_t x, double *max_err, uint32_t *worst)
+{
+    uint32_t got = qvr_slab_gain_uq31(x);
+    M0_SAME(got, m0_qvr_slab_gain_uq31(x), "slab_gain_uq31", x);
+    if (got == 0 || got > QVR_UQ31_ONE) fail_msg("slab_gain_uq31(%#x) = %#x outside (0, 2^31]", x, got);
+    double e = (double)fabsl((long double)got - gain_ref_lsb(x));
+    if (e > *max_err) *max_err = e, *worst = x;
+}
+
+static void test_slab_gain(void **state)
+{
+    (void)state;
+    /* the table: every entry the rounded long-double value (0.5 LSB; long double's own error
+     * is ~1e-19 relative, 1e-9 LSB) */
+    for (int k = 0; k <= QVR_GAIN_TABLE_N; k++) {
+        uint32_t x = (uint32_t)k << (26 - QVR_GAIN_KNOTS_LOG2);
+        long double want = gain_ref_lsb(x);
+        if (fabsl((long double)qvr_slab_gain_table[k] - want) > 0.5L + 1e-6L)
+            fail_msg("slab gain table[%d] = %u, want %.3Lf", k, qvr_slab_gain_table[k], want);
+        if (k && qvr_slab_gain_table[k] >= qvr_slab_gain_table[k - 1]) fail_msg("gain table not falling at %d", k);
+        /* at a knot the function is the entry itself */
+        assert_int_equal(qvr_slab_gain_uq31(x), qvr_slab_gain_table[k]);
+    }
+    assert_int_equal(qvr_slab_gain_uq31(0), QVR_UQ31_ONE);
+    assert_int_equal(qvr_slab_gain_uq31(QVR_GAIN_X_MAX_UQ26), (uint32_t)((1ull << 57) / QVR_GAIN_X_MAX_UQ26));
+    assert_int_equal(qvr_slab_gain_uq31(UINT32_MAX), (uint32_t)((1ull << 57) / UINT32_MAX));
+    double max_err = 0, first_interval = 0;
+    uint32_t worst = 0;
+    const uint32_t edges[] = {0, 1, 2, 1u << 20, (1u << 21) - 1, 1u << 21, (1u << 21) + 1, 1u << 26,
+                              QVR_GAIN_X_MAX_UQ26 - 2, QVR_GAIN_X_MAX_UQ26 - 1, QVR_GAIN_X_MAX_UQ26,
+                              QVR_GAIN_X_MAX_UQ26 + 1, 0x80000000u, UINT32_MAX - 1, UINT32_MAX};
+    for (size_t j = 0; j < sizeof edges / sizeof edges[0]; j++) check_gain(edges[j], &max_err, &worst);
+    /* the first interval exhaustively: g'' is largest there (g is completely monotone), so it
+     * holds the worst error, which the documented bound must be the ceiling of */
+    for (uint32_t x = 0; x < (1u << 21); x++) check_gain(x, &first_interval, &worst);
+    /* non-increasing across every knot and across the switch to 2^57/x at 24 */
+    for (uint32_t k = 1; k <= QVR_GAIN_TABLE_N; k++) {
+        uint32_t knot = k << (26 - QVR_GAIN_KNOTS_LOG2);
+        for (uint32_t x = knot - 64; x < knot + 64; x++)
+            if (qvr_slab_gain_uq31(x + 1) > qvr_slab_gain_uq31(x)) fail_msg("slab_gain_uq31 rises at %#x", x + 1);
+    }
+    test_rng r = {test_seed(32)};
+    for (int n = 0; n < RANDOM_PAIRS; n++) {
+        uint32_t x = rng_u32(&r);
+        check_gain(n & 1 ? x : x % QVR_GAIN_X_MAX_UQ26, &max_err, &worst); /* half below 24 */
+        check_gain(rng_u32_spread(&r), &max_err, &worst);
+    }
+    max_err = fmax(max_err, first_interval);
+    printf("    slab_gain_uq31: max error %.1f LSB of 2^-31 at x = %#x (first interval %.1f; bound %g)\n",
+           max_err, worst, first_interval, (double)QVR_GAIN_MAX_ERR_LSB);
+    if (max_err > (double)QVR_GAIN_MAX_ERR_LSB || first_interval <= (double)QVR_GAIN_MAX_ERR_LSB - 1.0)
+        fail_msg("slab_gain_uq31 error %.1f LSB (first interval %.1f): QVR_GAIN_MAX_ERR_LSB = %g is not its ceiling",
+                 max_err, first_interval, (double)QVR_GAIN_MAX_ERR_LSB);
+}
+/* qvr_shift_sat_i64 and qvr_signed_muldiv_i64 (the splatter's set-up scaling) against 128-bit
+ * arithmetic on edge and random inputs, native and MUL64=0 builds alike. */
+#ifdef QVR_TEST_HAVE_M0_CORE
+int64_t m0_qvr_shift_sat_i64(int64_t v, int s);
+int64_t m0_qvr_signed_muldiv_i64(int64_t a, uint64_t b, uint64_t c);
+#endif
+static int64_t want_shift(int64_t v, int s)
+{
+    __int128 m = v < 0 ? -(__int128)v : (__int128)v, r;
+    if (s >= 0) r = s >= 64 ? (m ? (__int128)INT64_MAX : 0) : m << s;
+    else r = -s >= 64 ? 0 : m >> -s;
+    if (r > INT64_MAX) r = INT64_MAX;
+    return v < 0 ? -(int64_t)r : (int64_t)r;
+}
+static void test_signed_scaling(void **state)
+{
+    (void)state;
+    test_rng r = {test_seed(31)};
+    const int64_t edge[] = {0, 1, -1, 2, -3, INT64_MAX, -INT64_MAX, (int64_t)1 << 62, -((int64_t)1 << 62), 12345678901LL};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++)
+        for (int sh = -70; sh <= 70; sh++) {
+            int64_t got = qvr_shift_sat_i64(edge[i], sh);
+            if (got != want_shift(edge[i], sh)) fail_msg("shift_sat(%lld, %d) = %lld", (long long)edge[i], sh, (long long)got);
+            M0_SAME(got, m0_qvr_shift_sat_i64(edge[i], sh), "shift_sat", edge[i]);
+        }
+    for (int k = 0; k < 400000; k++) {
+        int64_t v = (int64_t)(rng_u64(&r) >> (rng_u32(&r) % 63 + 1));
+        if (rng_u32(&r) & 1) v = -v;
+        int sh = (int)(rng_u32(&r) % 129) - 64;
+        int64_t got = qvr_shift_sat_i64(v, sh);
+        if (got != want_shift(v, sh)) fail_msg("shift_sat(%lld, %d) = %lld", (long long)v, sh, (long long)got);
+        M0_SAME(got, m0_qvr_shift_sat_i64(v, sh), "shift_sat", v);
+        uint64_t b = rng_u64(&r) >> (rng_u32(&r) % 64), c = rng_u64(&r) >> (rng_u32(&r) % 64);
+        if (c == 0) c = 1;
+        unsigned __int128 m = (unsigned __int128)(uint64_t)(v < 0 ? -v : v) * b / c;
+        int64_t w = m > (unsigned __int128)INT64_MAX ? INT64_MAX : (int64_t)m;
+        if (v < 0) w = -w;
+        int64_t gm = qvr_signed_muldiv_i64(v, b, c);
+        if (gm != w) fail_msg("signed_muldiv(%lld, %llu, %llu) = %lld, want %lld", (long long)v,
+                              (unsigned long long)b, (unsigned long long)c, (long long)gm, (long long)w);
+        M0_SAME(gm, m0_qvr_signed_muldiv_i64(v, b, c), "signed_muldiv", v);
+    }
+}
 #endif /* QVR_TEST_HAVE_CORE */
 
 int main(void)
@@ -761,6 +1042,10 @@ int main(void)
         cmocka_unit_test(test_lerp_u32),
         cmocka_unit_test(test_mul_count_and_shr),
         cmocka_unit_test(test_bitlen_len_alpha),
+        cmocka_unit_test(test_splat_tables),
+        cmocka_unit_test(test_footprint_shape),
+        cmocka_unit_test(test_slab_gain),
+        cmocka_unit_test(test_signed_scaling),
 #endif
     };
 #ifndef QVR_TEST_HAVE_CORE

@@ -33,6 +33,7 @@ void cli_defaults(cli_options *o)
     o->width = o->height = 256;
     o->format = QVR_PIXEL_RGB888;
     o->refine_levels = 3;
+    o->splat_kernel = QVR_KERNEL_GAUSS;
     o->threads = pool_default_threads();
     o->repeat = 1;
     o->command = CLI_CMD_RENDER;
@@ -189,6 +190,40 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
             goto fail;
         }
         c->refine_levels = o->refine_levels;
+    }
+    /* Splatting: cli_check let these through only for --method splat / hsplat (the lod bounds
+     * for hsplat only); the core's defaults (0) stand for every option not given. */
+    c->splat_kernel = o->splat_kernel;
+    if (o->have_kernel_radius) {
+        if (q16_opt("--kernel-radius", o->kernel_radius, &c->splat_radius, err, errlen) != 0)
+            goto fail;
+        /* [0.5, 4] rounds half up into [QVR_SPLAT_RADIUS_MIN, _MAX] exactly (both are
+         * multiples of 2^-16); checked anyway, the core's range being the contract */
+        if (c->splat_radius < QVR_SPLAT_RADIUS_MIN || c->splat_radius > QVR_SPLAT_RADIUS_MAX) {
+            err_set(err, errlen, "--kernel-radius %g: quantises outside [0.5, 4]",
+                    o->kernel_radius);
+            goto fail;
+        }
+    }
+    if (o->have_splat_rows)
+        c->splat_rows = o->splat_rows;
+    if (o->have_lod_error) {
+        if (q16_opt("--lod-error", o->lod_error, &c->lod_error, err, errlen) != 0)
+            goto fail;
+        if (o->lod_error > 0.0 && c->lod_error < 1) {
+            err_set(err, errlen, "--lod-error %g: quantises to 0 (Q16.16); use 0 or at least "
+                    "1/65536", o->lod_error);
+            goto fail;
+        }
+    }
+    if (o->have_lod_pixels) {
+        if (q16_opt("--lod-pixels", o->lod_pixels, &c->lod_pixels, err, errlen) != 0)
+            goto fail;
+        if (o->lod_pixels > 0.0 && c->lod_pixels < 1) {
+            err_set(err, errlen, "--lod-pixels %g: quantises to 0 (Q16.16); use 0 or at least "
+                    "1/65536", o->lod_pixels);
+            goto fail;
+        }
     }
     if (o->have_background)
         for (int k = 0; k < 3; k++)

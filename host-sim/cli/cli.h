@@ -71,6 +71,13 @@ typedef struct {
     bool have_refine, have_refine_levels;
     double refine;                /* --refine TOL: 8-bit LSB, 0..255; default 0 = off */
     uint32_t refine_levels;       /* --refine-levels L: 1..QVR_MAX_REFINE_LEVELS, default 3 */
+    /* splatting (--method splat, hsplat) */
+    qvr_splat_kernel splat_kernel; /* --kernel: default gauss */
+    bool have_kernel_radius, have_splat_rows, have_lod_error, have_lod_pixels;
+    double kernel_radius;         /* --kernel-radius R: voxel steps, [0.5, 4]; default the kernel's */
+    uint32_t splat_rows;          /* --splat-rows N: 1..height; default the whole image */
+    double lod_error;             /* --lod-error E: 8-bit LSB, [0, 255]; hsplat only, default 0 */
+    double lod_pixels;            /* --lod-pixels P: pixels, [0, 64]; hsplat only, default 0 */
     /* how the core renders (qvr render, qvr stream; not a property of the scene) */
     bool have_threads, have_repeat;
     uint32_t threads;             /* --threads N: default the online CPUs (pool_default_threads) */

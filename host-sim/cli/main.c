@@ -29,7 +29,8 @@ static const char commands_text[] =
     "                the fixed-point core\n"
     "  qvr reference [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
     "                the same scene in double precision (the accuracy yardstick; it takes the\n"
-    "                scene options of qvr render so that one command line describes one scene)\n"
+    "                scene options of qvr render so that one command line describes one scene;\n"
+    "                --method splat|hsplat: the emission-absorption integral they approximate)\n"
     "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
     "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
     "                per channel R G B A and overall, of two --raw16 images\n"
@@ -81,6 +82,14 @@ static int help(FILE *f, const char *cmd)
     else
         fprintf(f, "qvr %s [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n\n",
                 cmd);
+    if (bit == CLI_CMD_REFERENCE)
+        fputs("  the scene of qvr render with the same options, in double precision. Options that\n"
+              "  shape only the core's approximation (--step, --order, --ert, --no-leap,\n"
+              "  --strip-rows, --integrate uniform|cell, and the splatting options --kernel,\n"
+              "  --kernel-radius, --splat-rows, --lod-error, --lod-pixels) are accepted with the\n"
+              "  methods qvr render takes them with, and do not change it. --method splat and\n"
+              "  hsplat give the reference of a splatting scene: the emission-absorption\n"
+              "  integral, exactly as --method raycast.\n\n", f);
     cli_print_options_help(f, bit);
     fputs(status_text, f);
     return 0;
@@ -105,15 +114,42 @@ static int fail(const char *cmd, const char *msg)
     return 2;
 }
 
-static void print_core_stats(const qvr_stats *st, const scene_run *run, bool json)
+/* The working memory the pyramid of an hsplat scene takes: qvr_mem_required of the scene minus
+ * that of the same scene flat (--method splat); 0 if either query fails. */
+static size_t pyramid_bytes(const scene_desc *s)
 {
+    qvr_render_config flat = s->cfg;
+    flat.method = QVR_METHOD_SPLAT;
+    flat.lod_error = 0;
+    flat.lod_pixels = 0;
+    size_t all = qvr_mem_required(&s->vol, &s->cfg), without = qvr_mem_required(&s->vol, &flat);
+    return all && without && without <= all ? all - without : 0;
+}
+
+/* --stats / --stats-json of qvr render: the ray caster's counters always; for splat and hsplat
+ * also the splatting counters; for hsplat the cost of the pyramid too (qvr_set_tf's time, which
+ * rebuilds it, and the working memory with the pyramid's share). */
+static void print_core_stats(const qvr_stats *st, const scene_run *run, const scene_desc *s,
+                             bool json)
+{
+    const bool splat = s->cfg.method == QVR_METHOD_SPLAT || s->cfg.method == QVR_METHOD_HSPLAT;
+    const bool hier = s->cfg.method == QVR_METHOD_HSPLAT;
     if (json) {
         printf("{\"rays_cast\":%u,\"pixels_skipped\":%u,\"samples\":%llu,\"cells_visited\":%llu,"
-               "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u,\"pixels_interpolated\":%u,"
-               "\"threads\":%u,\"render_ms_median\":%.3f,\"setup_ms\":%.3f}\n",
+               "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u,\"pixels_interpolated\":%u,",
                st->rays_cast, st->pixels_skipped, (unsigned long long)st->samples,
                (unsigned long long)st->cells_visited, (unsigned long long)st->blocks_leapt,
-               st->rays_terminated_early, st->pixels_interpolated, run->threads,
+               st->rays_terminated_early, st->pixels_interpolated);
+        if (splat)
+            printf("\"splats\":%llu,\"splat_pixels\":%llu,\"nodes_visited\":%llu,"
+                   "\"voxels_skipped\":%llu,\"sheets\":%u,\"bands\":%u,",
+                   (unsigned long long)st->splats, (unsigned long long)st->splat_pixels,
+                   (unsigned long long)st->nodes_visited, (unsigned long long)st->voxels_skipped,
+                   st->sheets, st->bands);
+        if (hier)
+            printf("\"set_tf_ms\":%.3f,\"mem_required\":%zu,\"pyramid_bytes\":%zu,",
+                   run->set_tf_ms, run->mem_bytes, pyramid_bytes(s));
+        printf("\"threads\":%u,\"render_ms_median\":%.3f,\"setup_ms\":%.3f}\n", run->threads,
                run->render_ms_median, run->setup_ms);
         return;
     }
@@ -124,6 +160,19 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, bool jso
     printf("blocks_leapt %llu\n", (unsigned long long)st->blocks_leapt);
     printf("rays_terminated_early %u\n", st->rays_terminated_early);
     printf("pixels_interpolated %u\n", st->pixels_interpolated);
+    if (splat) {
+        printf("splats %llu\n", (unsigned long long)st->splats);
+        printf("splat_pixels %llu\n", (unsigned long long)st->splat_pixels);
+        printf("nodes_visited %llu\n", (unsigned long long)st->nodes_visited);
+        printf("voxels_skipped %llu\n", (unsigned long long)st->voxels_skipped);
+        printf("sheets %u\n", st->sheets);
+        printf("bands %u\n", st->bands);
+    }
+    if (hier) {
+        printf("set_tf ms %.3f\n", run->set_tf_ms);
+        printf("mem_required %zu\n", run->mem_bytes);
+        printf("pyramid_bytes %zu\n", pyramid_bytes(s));
+    }
     printf("threads %u\n", run->threads);
     printf("render ms median %.3f\n", run->render_ms_median);
     printf("setup ms %.3f\n", run->setup_ms);
@@ -197,8 +246,8 @@ static int cmd_render(int argc, char **argv)
     uint16_t *rgba16 = NULL;
     qvr_stats stats = {0};
     /* The first frame (the PNG's, else the raw16 one) is rendered --repeat times and timed. */
-    scene_run run = {o.threads, o.repeat, 0.0, 0.0};
-    scene_run run16 = {o.threads, 1, 0.0, 0.0};
+    scene_run run = {o.threads, o.repeat, 0.0, 0.0, 0.0, 0};
+    scene_run run16 = {o.threads, 1, 0.0, 0.0, 0.0, 0};
     int rc = 0;
     /* The PNG is the core's own output in --format; the raw16 file is a second frame in RGBA16
      * (so both are exactly what the core produces in that format). */
@@ -240,7 +289,7 @@ static int cmd_render(int argc, char **argv)
     }
     rc = write_outputs(cmd, &o, pixels, rgba16);
     if (rc == 0 && (o.stats || o.stats_json))
-        print_core_stats(&stats, &run, o.stats_json);
+        print_core_stats(&stats, &run, &s, o.stats_json);
 done:
     free(pixels);
     free(rgba16);
@@ -258,6 +307,17 @@ static int cmd_reference(int argc, char **argv)
     scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
+    /* The yardstick of a splatting scene is the integral it approximates (qvr help reference):
+     * the emission-absorption model of --method raycast, with the same volume, TF, unit distance
+     * and camera; the kernel, bands and level of detail only shape the approximation. */
+    if (s.cfg.method == QVR_METHOD_SPLAT || s.cfg.method == QVR_METHOD_HSPLAT) {
+        s.cfg.method = QVR_METHOD_EMISSION_ABSORPTION;
+        s.cfg.splat_kernel = QVR_KERNEL_GAUSS;
+        s.cfg.splat_radius = 0;
+        s.cfg.splat_rows = 0;
+        s.cfg.lod_error = 0;
+        s.cfg.lod_pixels = 0;
+    }
     const size_t npix = (size_t)o.width * o.height;
     double *rgba = malloc(npix * 4 * sizeof *rgba);
     void *pixels = malloc(npix * 3);

@@ -28,7 +28,7 @@ _Static_assert(sizeof(qvr_method) == sizeof(int) && sizeof(qvr_integration) == s
                    sizeof(qvr_order) == sizeof(int) && sizeof(qvr_pixel_format) == sizeof(int) &&
                    sizeof(qvr_projection) == sizeof(int) && sizeof(vio_raw_type) == sizeof(int) &&
                    sizeof(anim_kind) == sizeof(int) && sizeof(yuv_pix) == sizeof(int) &&
-                   sizeof(v4l2o_io) == sizeof(int),
+                   sizeof(v4l2o_io) == sizeof(int) && sizeof(qvr_splat_kernel) == sizeof(int),
                "the option table stores enumerations as int");
 
 typedef enum {
@@ -60,7 +60,12 @@ typedef enum {
 } opt_need;
 
 enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SABELLA,
-       M_MIP = 1u << QVR_METHOD_MIP };
+       M_MIP = 1u << QVR_METHOD_MIP, M_SPL = 1u << QVR_METHOD_SPLAT,
+       M_HSP = 1u << QVR_METHOD_HSPLAT };
+/* The ray casters (per-ray options: step, integration, refinement) and the object-order
+ * splatters (kernel, bands, level of detail). */
+#define M_RAYS (M_EA | M_SAB | M_MIP)
+#define M_SPLATS (M_SPL | M_HSP)
 enum { I_UNI = 1u << QVR_INTEGRATE_UNIFORM, I_CELL = 1u << QVR_INTEGRATE_CELL,
        I_PRE = 1u << QVR_INTEGRATE_PREINT };
 enum { G_NONE, G_VOLUME, G_PROJECTION, G_STATS, G_WINDOW, G_SINK };
@@ -103,9 +108,12 @@ typedef struct {
     const char *elsewhere;  /* why it does not apply to the other commands (optional) */
 } opt_row;
 
-static const char *const method_names[] = {"raycast", "sabella", "mip", NULL};
+/* Index k of method_names is the method value k (mask_names and the messages rely on it). */
+static const char *const method_names[] = {"raycast", "sabella", "mip", "splat", "hsplat", NULL};
 static const int method_values[] = {QVR_METHOD_EMISSION_ABSORPTION, QVR_METHOD_SABELLA,
-                                    QVR_METHOD_MIP};
+                                    QVR_METHOD_MIP, QVR_METHOD_SPLAT, QVR_METHOD_HSPLAT};
+static const char *const kernel_names[] = {"gauss", "cone", NULL};
+static const int kernel_values[] = {QVR_KERNEL_GAUSS, QVR_KERNEL_CONE};
 static const char *const integrate_names[] = {"uniform", "cell", "preint", NULL};
 static const int integrate_values[] = {QVR_INTEGRATE_UNIFORM, QVR_INTEGRATE_CELL,
                                        QVR_INTEGRATE_PREINT};
@@ -160,7 +168,7 @@ static const opt_row rows[] = {
      .help = "the same window from the P1-th and P2-th percentiles of the file's values"},
     /* ---- transfer function ---- */
     {"--tf", "FILE|PRESET", K_STR, S_TF, R_ | F_ | S_, OFF(tf_spec), NOHAVE,
-     .methods = M_EA | M_MIP, .defval = "vtk-ramp",
+     .methods = M_EA | M_MIP | M_SPLATS, .defval = "vtk-ramp",
      .help = "a preset (" TF_PRESET_NAMES ") or a TF file of lines `value r g b alpha` (value "
              "as the core sees the voxel: 0..255 u8, 0..65535 u16; r g b alpha in [0,1]); a bare "
              "preset name is the preset even if a file of that name exists (a note says so): "
@@ -168,25 +176,32 @@ static const opt_row rows[] = {
     /* ---- rendering ---- */
     {"--method", "M", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(method), NOHAVE, ENUM(method),
      .defval = "raycast",
-     .help = "raycast (emission-absorption), sabella (grey, from the voxel value: no TF), mip"},
+     .help = "raycast (emission-absorption), sabella (grey, from the voxel value: no TF), mip, "
+             "splat (the emission-absorption model in object order: one footprint per voxel, "
+             "Westover), hsplat (hierarchical splatting over a pyramid, Laur and Hanrahan); "
+             "qvr reference renders splat and hsplat scenes as raycast, the exact "
+             "emission-absorption integral they approximate"},
     {"--integrate", "I", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(integration), NOHAVE,
-     ENUM(integrate), .defval = "uniform",
+     ENUM(integrate), .methods = M_RAYS, .defval = "uniform",
      .help = "uniform steps, cell (per-cell pre-integrated) or preint (uniform steps, each "
              "segment pre-integrated; not with mip, not in qvr reference)"},
     {"--step", "S", K_DEC, S_RENDER, R_ | F_ | S_, OFF(step), NOHAVE, .lo = 1.0 / 1024, .hi = 4,
-     .range_text = "[1/1024, 4]", .integrations = I_UNI | I_PRE, .defval = "1",
+     .range_text = "[1/1024, 4]", .methods = M_RAYS, .integrations = I_UNI | I_PRE,
+     .defval = "1",
      .help = "uniform sample spacing in smallest-voxel-spacing units"},
     {"--order", "O", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(order), NOHAVE, ENUM(order),
-     .methods = M_EA | M_SAB, .defval = "f2b", .help = "compositing order"},
+     .methods = M_EA | M_SAB | M_SPLATS, .defval = "f2b",
+     .help = "compositing order (the splatters: the order sheets are composited in)"},
     {"--ert", "T", K_DEC, S_RENDER, R_ | F_ | S_, OFF(ert), OFF(have_ert), .lo = 0,
-     .lo_open = true, .hi = 1, .methods = M_EA | M_SAB, .need = NEED_F2B,
+     .lo_open = true, .hi = 1, .methods = M_EA | M_SAB | M_SPLATS, .need = NEED_F2B,
      .defval = "1-2^-9, light neglected < half an 8-bit LSB",
-     .help = "stop a ray once its opacity reaches T; 1 = never early"},
-    {"--no-leap", NULL, K_FLAG, S_RENDER, R_ | F_ | S_, OFF(no_leap), NOHAVE,
-     .help = "do not leap transparent blocks"},
+     .help = "stop a ray once its opacity reaches T (the splatters: a pixel takes no more "
+             "splats); 1 = never early"},
+    {"--no-leap", NULL, K_FLAG, S_RENDER, R_ | F_ | S_, OFF(no_leap), NOHAVE, .methods = M_RAYS,
+     .help = "do not leap transparent blocks (the splatters always skip them)"},
     {"--unit-distance", "U", K_DEC, S_RENDER, R_ | F_ | S_, OFF(unit_distance),
      OFF(have_unit_distance), .lo = 1.0 / 16, .hi = 1024, .range_text = "[1/16, 1024]",
-     .methods = M_EA | M_SAB, .defval = "1",
+     .methods = M_EA | M_SAB | M_SPLATS, .defval = "1",
      .help = "opacity unit distance in smallest voxel spacings"},
     {"--gamma", "G", K_DEC, S_RENDER, R_ | F_ | S_, OFF(gamma), OFF(have_gamma), .lo = 0.1,
      .hi = 8, .methods = M_SAB, .defval = "1", .help = "Sabella exponent"},
@@ -199,14 +214,37 @@ static const opt_row rows[] = {
      .help = "ordered 4x4 dithering of rgb565 output",
      .elsewhere = "the reference renders without dithering"},
     {"--refine", "TOL", K_DEC, S_RENDER, R_ | S_, OFF(refine), OFF(have_refine), .lo = 0,
-     .hi = 255, .defval = "0 = every ray cast",
+     .hi = 255, .methods = M_RAYS, .defval = "0 = every ray cast",
      .help = "adaptive image-space refinement: squares whose corner rays differ by at most TOL "
              "(8-bit LSB) are interpolated",
      .elsewhere = "the reference casts every ray"},
     {"--refine-levels", "L", K_UINT, S_RENDER, R_ | S_, OFF(refine_levels),
-     OFF(have_refine_levels), .lo = 1, .hi = QVR_MAX_REFINE_LEVELS, .need = NEED_REFINE,
+     OFF(have_refine_levels), .lo = 1, .hi = QVR_MAX_REFINE_LEVELS, .methods = M_RAYS,
+     .need = NEED_REFINE,
      .defval = "3", .help = "log2 of the coarsest refinement square",
      .elsewhere = "the reference casts every ray"},
+    /* splatting (the radius, error and pixel bounds become Q16.16 in cli_make_scene) */
+    {"--kernel", "K", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(splat_kernel), NOHAVE, ENUM(kernel),
+     .methods = M_SPLATS, .defval = "gauss",
+     .help = "the splatting reconstruction kernel, isotropic in voxel steps (gauss: standard "
+             "deviation R/3, truncated at R; cone: 1 - r/R)"},
+    {"--kernel-radius", "R", K_DEC, S_RENDER, R_ | F_ | S_, OFF(kernel_radius),
+     OFF(have_kernel_radius), .lo = 0.5, .hi = 4, .methods = M_SPLATS,
+     .defval = "gauss 1.8 (sigma 0.6), cone 1.5",
+     .help = "the kernel's radius R in voxel steps"},
+    {"--splat-rows", "N", K_UINT, S_RENDER, R_ | F_ | S_, OFF(splat_rows), OFF(have_splat_rows),
+     .lo = 1, .hi = QVR_MAX_IMAGE_DIM, .range_text = "1..height (at most " STR(QVR_MAX_IMAGE_DIM) ")",
+     .methods = M_SPLATS, .defval = "the whole image",
+     .help = "image rows per object-order pass (a band; each band visits the voxels whose "
+             "footprints reach it, and the working memory holds one band)"},
+    {"--lod-error", "E", K_DEC, S_RENDER, R_ | F_ | S_, OFF(lod_error), OFF(have_lod_error),
+     .lo = 0, .hi = 255, .methods = M_HSP, .defval = "0 = never: the flat splatter's image",
+     .help = "draw a pyramid node of 2^L voxels whole when the RMS error of its voxels' "
+             "classified RGBA against its mean (8-bit LSB) times 2^L is below E"},
+    {"--lod-pixels", "P", K_DEC, S_RENDER, R_ | F_ | S_, OFF(lod_pixels), OFF(have_lod_pixels),
+     .lo = 0, .hi = 64, .methods = M_HSP, .defval = "0 = never",
+     .help = "draw a pyramid node whole when its projected footprint is less than P pixels "
+             "across"},
     {"--threads", "N", K_UINT, S_RENDER, R_ | S_, OFF(threads), OFF(have_threads), .lo = 1,
      .hi = POOL_MAX_THREADS, .defval = "the online CPUs",
      .help = "render threads on one shared context; the image is the same for any N",
@@ -249,7 +287,9 @@ static const opt_row rows[] = {
              "top-down", .elsewhere = "it writes --device or --dump-dir"},
     {"--stats", NULL, K_FLAG, S_OUTPUT, R_ | F_, OFF(stats), NOHAVE, .group = G_STATS,
      .help = "render statistics as `name value` lines, with the median frame time and the setup "
-             "time (qvr reference: its field evaluations)",
+             "time; splat and hsplat add splats, splat_pixels, nodes_visited, voxels_skipped, "
+             "sheets and bands; hsplat adds the pyramid's cost: set_tf ms (qvr_set_tf rebuilds "
+             "it), mem_required and pyramid_bytes (qvr reference: its field evaluations)",
      .elsewhere = "it prints its own summary"},
     {"--stats-json", NULL, K_FLAG, S_OUTPUT, R_ | F_, OFF(stats_json), NOHAVE, .group = G_STATS,
      .help = "the same as one JSON object", .elsewhere = "it prints its own summary"},
@@ -638,6 +678,22 @@ static void mask_names(unsigned mask, const char *const *names, const char *join
                                      names[k]);
 }
 
+/* "raycast, sabella and mip": the bits of mask in names[], as a sentence lists them. */
+static void and_list(unsigned mask, const char *const *names, char *buf, size_t len)
+{
+    int total = 0, count = 0;
+    for (int k = 0; names[k]; k++)
+        total += (mask >> k) & 1u;
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int k = 0; names[k] && used < len; k++)
+        if (mask & (1u << k)) {
+            count++;
+            used += (size_t)snprintf(buf + used, len - used, "%s%s",
+                                     count == 1 ? "" : count == total ? " and " : ", ", names[k]);
+        }
+}
+
 static void command_list(unsigned cmds, char *buf, size_t len)
 {
     size_t used = 0;
@@ -750,12 +806,18 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
                 r->elsewhere ? r->elsewhere : "not one of its options", list);
         }
         if (r->methods && !(r->methods & (1u << o->method))) {
-            mask_names(r->methods, method_names, " and ", list, sizeof list);
-            BAD("%s does not apply to --method %s, which ignores it (it applies to %s)", r->name,
-                method_names[o->method], list);
+            const unsigned m = 1u << o->method;
+            and_list(r->methods, method_names, list, sizeof list);
+            BAD("%s does not apply to --method %s, which %s (it applies to --method %s)",
+                r->name, method_names[o->method],
+                (m & M_SPLATS) && !(r->methods & M_SPLATS)
+                    ? "splats voxels in object order and casts no rays"
+                    : (m & M_RAYS) && !(r->methods & M_RAYS) ? "casts rays and splats nothing"
+                                                              : "ignores it",
+                list);
         }
         if (r->integrations && !(r->integrations & (1u << o->integration))) {
-            mask_names(r->integrations, integrate_names, " and ", list, sizeof list);
+            and_list(r->integrations, integrate_names, list, sizeof list);
             BAD("%s does not apply to --integrate %s, which walks whole cells (it applies to "
                 "--integrate %s)", r->name, integrate_names[o->integration], list);
         }
@@ -816,6 +878,9 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
     if (o->have_strip_rows && o->strip_rows > o->height)
         BAD("--strip-rows %u is taller than the image (%u rows; --strip-rows 1..height)",
             o->strip_rows, o->height);
+    if (o->have_splat_rows && o->splat_rows > o->height)
+        BAD("--splat-rows %u is taller than the image (%u rows; --splat-rows 1..height)",
+            o->splat_rows, o->height);
     return check_paths(o, err, errlen);
 }
 

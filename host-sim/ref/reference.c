@@ -250,6 +250,29 @@ static inline double lin_colour(const tf_lin *L, int ch, double f)
     return clamp01(L->c0[ch] + L->dc[ch] * (f - L->f0));
 }
 
+/* The scene's TF in double: values UQ24.8 / 256, channels UQ16.16 / 65536, alpha clamped at the
+ * control points to 1 - 2^-16. */
+static void tf_load(ref_ctx *c, const qvr_tf_point *tf, size_t tf_n)
+{
+    c->tf_n = (int)tf_n;
+    for (size_t i = 0; i < tf_n; i++) {
+        c->tv[i] = tf[i].value / 256.0;
+        c->ta[i] = (tf[i].a < REF_ALPHA_MAX_RAW ? tf[i].a : REF_ALPHA_MAX_RAW) / 65536.0;
+        c->tc[i][0] = tf[i].r / 65536.0;
+        c->tc[i][1] = tf[i].g / 65536.0;
+        c->tc[i][2] = tf[i].b / 65536.0;
+    }
+}
+
+void ref_tf_eval(const qvr_tf_point *tf, size_t tf_n, double f, double *alpha, double rgb[3])
+{
+    ref_ctx c; /* only the TF fields are used */
+    tf_load(&c, tf, tf_n);
+    tf_lin L = tf_piece(&c, f);
+    *alpha = lin_alpha(&c, &L, f);
+    for (int ch = 0; ch < 3; ch++) rgb[ch] = lin_colour(&L, ch, f);
+}
+
 /* ---- emission-absorption ----------------------------------------------------------------- */
 
 /* Whether bisection must stop without meeting the tolerance: at the depth limit, when the leaf
@@ -734,6 +757,57 @@ void ref_sincos_deg_q16(qvr_q16 deg, double *s, double *co)
     }
 }
 
+/* ---- camera ------------------------------------------------------------------------------ */
+
+void ref_camera_setup(const qvr_volume *vol, const qvr_camera *cam, const qvr_render_config *cfg,
+                      ref_camera *k)
+{
+    double r2 = 0.0, smaxs = 0.0;
+    uint32_t n[3] = { vol->nx, vol->ny, vol->nz };
+    for (int a = 0; a < 3; a++) {
+        double sp = vol->spacing[a] / 65536.0;
+        smaxs = fmax(smaxs, sp);
+        double ext = (n[a] - 1) * sp;
+        r2 += ext * ext;
+    }
+    double R = r2 > 0.0 ? 0.5 * sqrt(r2) : 0.5 * smaxs;
+    double sa, ca, se, ce;
+    ref_sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
+    ref_sincos_deg_q16(cam->elevation_deg, &se, &ce);
+    k->persp = cam->projection == QVR_PERSPECTIVE;
+    double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * (REF_PI / 180.0);
+    k->tanh_fov = tan(0.5 * fov);
+    k->dist = cam->distance_r ? cam->distance_r / 65536.0 * R
+                              : (k->persp ? R / sin(0.5 * fov) : 2.0 * R);
+    k->hview = cam->view_height_r ? cam->view_height_r / 65536.0 * R : 2.0 * R;
+    k->eye[0] = k->dist * ce * sa; k->eye[1] = -k->dist * ce * ca; k->eye[2] = k->dist * se;
+    k->fwd[0] = -ce * sa; k->fwd[1] = ce * ca; k->fwd[2] = -se;
+    k->right[0] = k->fwd[1]; k->right[1] = -k->fwd[0]; k->right[2] = 0.0; /* forward x Z */
+    double rn = sqrt(k->right[0] * k->right[0] + k->right[1] * k->right[1]);
+    if (rn > 0.0) { k->right[0] /= rn; k->right[1] /= rn; }
+    else { k->right[0] = ca; k->right[1] = sa; }
+    k->up[0] = k->right[1] * k->fwd[2] - k->right[2] * k->fwd[1];
+    k->up[1] = k->right[2] * k->fwd[0] - k->right[0] * k->fwd[2];
+    k->up[2] = k->right[0] * k->fwd[1] - k->right[1] * k->fwd[0];
+    k->W = cfg->width;
+    k->H = cfg->height;
+    k->aspect = k->W / k->H;
+}
+
+void ref_camera_ray(const ref_camera *k, uint32_t px, uint32_t py, double o[3], double d[3])
+{
+    double u = 2.0 * (px + 0.5) / k->W - 1.0, v = 1.0 - 2.0 * (py + 0.5) / k->H;
+    for (int a = 0; a < 3; a++) {
+        if (k->persp) {
+            o[a] = k->eye[a];
+            d[a] = k->fwd[a] + u * k->tanh_fov * k->aspect * k->right[a] + v * k->tanh_fov * k->up[a];
+        } else {
+            o[a] = k->eye[a] + u * (k->hview * k->aspect) / 2.0 * k->right[a] + v * (k->hview / 2.0) * k->up[a];
+            d[a] = k->fwd[a];
+        }
+    }
+}
+
 /* ---- validation -------------------------------------------------------------------------- */
 
 /* The same checks, in the same order, as the core: qvr_init (volume, then configuration),
@@ -890,23 +964,12 @@ qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n
     c->stride[2] = (size_t)vol->nx * vol->ny;
     if (vol->type == QVR_VOXEL_U8) { c->v8 = vol->voxels; c->vmax = 255; }
     else { c->v16 = vol->voxels; c->vmax = 65535; }
-    double smin = INFINITY, r2 = 0.0, smaxs = 0.0;
+    double smin = INFINITY;
     for (int a = 0; a < 3; a++) {
         c->sp[a] = vol->spacing[a] / 65536.0;
         smin = fmin(smin, c->sp[a]);
-        smaxs = fmax(smaxs, c->sp[a]);
-        double ext = (c->n[a] - 1) * c->sp[a];
-        r2 += ext * ext;
     }
-    double R = r2 > 0.0 ? 0.5 * sqrt(r2) : 0.5 * smaxs;
-    c->tf_n = (int)tf_n;
-    for (size_t i = 0; i < tf_n; i++) {
-        c->tv[i] = tf[i].value / 256.0;
-        c->ta[i] = (tf[i].a < REF_ALPHA_MAX_RAW ? tf[i].a : REF_ALPHA_MAX_RAW) / 65536.0;
-        c->tc[i][0] = tf[i].r / 65536.0;
-        c->tc[i][1] = tf[i].g / 65536.0;
-        c->tc[i][2] = tf[i].b / 65536.0;
-    }
+    tf_load(c, tf, tf_n);
     c->method = cfg->method;
     c->unit_world = (cfg->unit_distance ? cfg->unit_distance / 65536.0 : 1.0) * smin;
     c->gamma = cfg->sabella_gamma / 65536.0;
@@ -923,42 +986,14 @@ qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n
         return QVR_ERR_MEM;
     }
 
-    /* camera */
-    double sa, ca, se, ce;
-    ref_sincos_deg_q16(cam->azimuth_deg, &sa, &ca);
-    ref_sincos_deg_q16(cam->elevation_deg, &se, &ce);
-    int persp = cam->projection == QVR_PERSPECTIVE;
-    double fov = (cam->fov_deg ? cam->fov_deg / 65536.0 : 30.0) * (REF_PI / 180.0);
-    double tanh_fov = tan(0.5 * fov);
-    double dist = cam->distance_r ? cam->distance_r / 65536.0 * R
-                                  : (persp ? R / sin(0.5 * fov) : 2.0 * R);
-    double hview = cam->view_height_r ? cam->view_height_r / 65536.0 * R : 2.0 * R;
-    double eye[3] = { dist * ce * sa, -dist * ce * ca, dist * se };
-    double fwd[3] = { -ce * sa, ce * ca, -se };
-    double right[3] = { fwd[1], -fwd[0], 0.0 }; /* forward x Z */
-    double rn = sqrt(right[0] * right[0] + right[1] * right[1]);
-    if (rn > 0.0) { right[0] /= rn; right[1] /= rn; }
-    else { right[0] = ca; right[1] = sa; }
-    double up[3] = { right[1] * fwd[2] - right[2] * fwd[1], right[2] * fwd[0] - right[0] * fwd[2],
-                     right[0] * fwd[1] - right[1] * fwd[0] };
-    double W = cfg->width, H = cfg->height, aspect = W / H;
-
-    for (uint32_t py = 0; py < cfg->height; py++) {
-        double v = 1.0 - 2.0 * (py + 0.5) / H;
+    ref_camera k;
+    ref_camera_setup(vol, cam, cfg, &k);
+    for (uint32_t py = 0; py < cfg->height; py++)
         for (uint32_t px = 0; px < cfg->width; px++) {
-            double u = 2.0 * (px + 0.5) / W - 1.0, o[3], d[3];
-            for (int a = 0; a < 3; a++) {
-                if (persp) {
-                    o[a] = eye[a];
-                    d[a] = fwd[a] + u * tanh_fov * aspect * right[a] + v * tanh_fov * up[a];
-                } else {
-                    o[a] = eye[a] + u * (hview * aspect) / 2.0 * right[a] + v * (hview / 2.0) * up[a];
-                    d[a] = fwd[a];
-                }
-            }
+            double o[3], d[3];
+            ref_camera_ray(&k, px, py, o, d);
             trace(c, o, d, rgba + 4 * ((size_t)py * cfg->width + px));
         }
-    }
     if (opts) { opts->evaluations = c->evals; opts->rays_over_budget = c->budget_rays; }
     if (c->budget_rays)
         fprintf(stderr, "qvr reference: %llu rays used up the refinement budget; their error may "

@@ -59,6 +59,12 @@ static void stats_add(qvr_stats *a, const qvr_stats *b)
     a->blocks_leapt += b->blocks_leapt;
     a->rays_terminated_early += b->rays_terminated_early;
     a->pixels_interpolated += b->pixels_interpolated;
+    a->splats += b->splats;
+    a->splat_pixels += b->splat_pixels;
+    a->nodes_visited += b->nodes_visited;
+    a->voxels_skipped += b->voxels_skipped;
+    a->sheets += b->sheets;
+    a->bands += b->bands;
 }
 
 /* Takes chunks until none is left (or one failed). */
@@ -195,9 +201,12 @@ pool *pool_create(const qvr_render_config *cfg, uint32_t threads, char *err, siz
 }
 
 /* Chunk height: a multiple of the row granule, of the strip height when that stays small, and
- * about four chunks per worker for load balance. */
+ * about four chunks per worker for load balance. The splatting methods traverse the volume once
+ * per row range, so they get one chunk per worker. */
 static uint32_t pool_chunk_rows(const qvr_render_config *cfg, uint32_t n)
 {
+    if (cfg->method == QVR_METHOD_SPLAT || cfg->method == QVR_METHOD_HSPLAT)
+        return (uint32_t)((cfg->height + n - 1) / n);
     uint32_t g = qvr_row_granule(cfg);
     uint32_t base = g;
     uint32_t s = cfg->strip_rows;

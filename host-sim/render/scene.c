@@ -82,11 +82,15 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
     if (ctx && mem && ms) {
         double t0 = now_ms();
         st = qvr_init(ctx, mem, mem_size, &s->vol, &s->cfg);
+        double tinit = now_ms();
         if (st == QVR_OK)
             st = qvr_set_tf(ctx, s->tf, s->tf_n);
         double t1 = now_ms();
-        if (run)
+        if (run) {
             run->setup_ms = t1 - t0;
+            run->set_tf_ms = t1 - tinit;
+            run->mem_bytes = mem_size;
+        }
         if (st == QVR_OK) {
             char err[256];
             p = pool_create(&s->cfg, threads, err, sizeof err);

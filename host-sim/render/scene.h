@@ -45,6 +45,11 @@ typedef struct {
     uint32_t repeat;          /* in: frames rendered with the same context; 0 = 1 */
     double setup_ms;          /* out: qvr_init + qvr_set_tf (min-max blocks, TF tables) */
     double render_ms_median;  /* out: the median frame time of the repeat frames */
+    double set_tf_ms;         /* out: qvr_set_tf alone (TF tables, transparent-block flags and,
+                                 for QVR_METHOD_HSPLAT, the pyramid it rebuilds) */
+    size_t mem_bytes;         /* out: qvr_mem_required: the context's working memory (blocks,
+                                 TF tables, the hsplat pyramid, one worker's memory); the render
+                                 pool's workers have their own on top (render_pool.h) */
 } scene_run;
 
 /*

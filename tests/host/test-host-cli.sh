@@ -8,6 +8,10 @@
 #     pixels_interpolated and threads keys (values not checked: no timing assertions).
 #  3. every bad value of a new option, --refine-levels without --refine, and the options qvr
 #     reference and qvr stream refuse: exit status 2, exactly one line on stderr, no output file.
+#  4. splatting (--method splat|hsplat): every refusal of its options and of the per-ray options
+#     with it (exit 2, one line, existing outputs untouched), the help, qvr reference of a
+#     splatting scene (the raycast integral, byte for byte), and renders: PNG size, --stats
+#     counters, hsplat at E = 0 equal to splat, --splat-rows bands and threads invariant.
 set -uo pipefail
 qvr=${1:?usage: test-host-cli.sh QVR OUTDIR}
 out=${2:?}
@@ -147,5 +151,189 @@ checks=$((checks + 1))
 "$qvr" reference --demo blobs --size 8x8 --integrate cell -o "$out/ref-cell.png" >/dev/null 2>&1 ||
     bad "qvr reference --integrate cell refused"
 
+# ---- 4. splatting (--method splat|hsplat, issue 11) --------------------------------------------
+# 4a. every refusal of a splatting option: exit 2, exactly one line containing $want (a grep -F
+#     text), and the outputs that existed before are untouched (an existing -o PNG and --raw16
+#     file, or an existing frame in the --dump-dir folder of qvr stream), nothing new written.
+splat_refused() { # want, command, option words...
+    local want=$1; shift
+    local cmd=$1; shift
+    local o="$out/keep.png" r="$out/keep.rgba" d="$out/keep-dir"
+    rm -rf "$o" "$r" "$d"; mkdir -p "$d"
+    printf 'keep png\n' >"$o"; printf 'keep raw\n' >"$r"; printf 'keep frame\n' >"$d/frame-0000.yuyv"
+    local extra=(-o "$o" --raw16 "$r")
+    [ "$cmd" = stream ] && extra=(--dump-dir "$d" --frames 1)
+    "$qvr" "$cmd" --demo blobs --size 16x16 "$@" "${extra[@]}" >"$out/keep.out" 2>"$out/keep.err"
+    local rc=$?
+    checks=$((checks + 1))
+    [ $rc -eq 2 ] || bad "qvr $cmd $*: exit status $rc, expected 2 ($(cat "$out/keep.err"))"
+    [ "$(wc -l <"$out/keep.err")" -eq 1 ] || bad "qvr $cmd $*: not one line on stderr: $(cat "$out/keep.err")"
+    [ -s "$out/keep.out" ] && bad "qvr $cmd $*: printed on stdout: $(cat "$out/keep.out")"
+    grep -qF -- "$want" "$out/keep.err" || bad "qvr $cmd $*: the message lacks '$want': $(cat "$out/keep.err")"
+    [ "$(cat "$o")" = "keep png" ] && [ "$(cat "$r")" = "keep raw" ] &&
+        [ "$(cat "$d/frame-0000.yuyv")" = "keep frame" ] || bad "qvr $cmd $*: an existing output was changed"
+    [ "$(ls -A "$d")" = frame-0000.yuyv ] || bad "qvr $cmd $*: wrote into the --dump-dir folder"
+    ls "$out"/keep.png.* "$out"/keep.rgba.* >/dev/null 2>&1 && bad "qvr $cmd $*: left a temporary file"
+}
+n_splat_refusals=0
+for cmd in render reference stream; do
+    # a splatting option with a ray-casting method
+    splat_refused "--kernel does not apply to --method raycast, which casts rays and splats nothing (it applies to --method splat and hsplat)" $cmd --kernel gauss
+    splat_refused "--kernel-radius does not apply to --method sabella" $cmd --method sabella --kernel-radius 2
+    splat_refused "--splat-rows does not apply to --method mip" $cmd --method mip --splat-rows 4
+    splat_refused "--lod-error does not apply to --method raycast" $cmd --lod-error 4
+    splat_refused "--lod-pixels does not apply to --method raycast" $cmd --lod-pixels 2
+    # the level of detail is the hierarchy's
+    splat_refused "--lod-error does not apply to --method splat, which ignores it (it applies to --method hsplat)" $cmd --method splat --lod-error 4
+    splat_refused "--lod-pixels does not apply to --method splat" $cmd --method splat --lod-pixels 2
+    # per-ray options with a splatting method
+    splat_refused "--step does not apply to --method splat, which splats voxels in object order and casts no rays (it applies to --method raycast, sabella and mip)" $cmd --method splat --step 0.5
+    splat_refused "--integrate does not apply to --method hsplat" $cmd --method hsplat --integrate cell
+    splat_refused "--integrate does not apply to --method splat" $cmd --method splat --integrate uniform
+    splat_refused "--no-leap does not apply to --method splat, which splats voxels in object order and casts no rays" $cmd --method splat --no-leap
+    splat_refused "--gamma does not apply to --method splat" $cmd --method splat --gamma 2
+    splat_refused "--tau does not apply to --method hsplat" $cmd --method hsplat --tau 2
+    # out of range
+    splat_refused "--kernel-radius 0.4: expected a number in [0.5, 4]" $cmd --method splat --kernel-radius 0.4
+    splat_refused "--kernel-radius 4.5: expected a number in [0.5, 4]" $cmd --method splat --kernel-radius 4.5
+    splat_refused "--kernel-radius : expected a number in [0.5, 4]" $cmd --method splat --kernel-radius=
+    splat_refused "--kernel box: expected one of gauss, cone" $cmd --method splat --kernel box
+    splat_refused "--splat-rows 0: expected an integer in 1..height (at most 4096)" $cmd --method splat --splat-rows 0
+    splat_refused "--splat-rows 17 is taller than the image (16 rows; --splat-rows 1..height)" $cmd --method splat --splat-rows 17
+    splat_refused "--lod-error 256: expected a number in [0, 255]" $cmd --method hsplat --lod-error 256
+    splat_refused "--lod-error -1: expected a number in [0, 255]" $cmd --method hsplat --lod-error -1
+    splat_refused "--lod-error 1e-07: quantises to 0" $cmd --method hsplat --lod-error 1e-7
+    splat_refused "--lod-pixels 65: expected a number in [0, 64]" $cmd --method hsplat --lod-pixels 65
+    splat_refused "--method splatting: expected one of raycast, sabella, mip, splat, hsplat" $cmd --method splatting
+    n_splat_refusals=$((n_splat_refusals + 24))
+done
+for cmd in render stream; do
+    splat_refused "--refine does not apply to --method splat, which splats voxels in object order and casts no rays" $cmd --method splat --refine 2
+    splat_refused "--refine does not apply to --method hsplat" $cmd --method hsplat --refine 1 --refine-levels 2
+    splat_refused "--refine-levels does not apply to --method splat" $cmd --method splat --refine-levels 2
+    n_splat_refusals=$((n_splat_refusals + 3))
+done
+splat_refused "--refine does not apply to qvr reference" reference --method splat --refine 2
+n_splat_refusals=$((n_splat_refusals + 1))
+
+# 4b. the help names every option with its range and the methods it applies to
+# (continuation lines, indented 25 columns, are joined to their option's line first)
+for cmd in render reference stream; do
+    "$qvr" help $cmd | awk '/^                         /{sub(/^ +/, " "); printf "%s", $0; next}
+        NR > 1 {print ""} {printf "%s", $0} END {print ""}' >"$out/help-$cmd.txt"
+    for want in '^  --kernel K ' '^  --kernel-radius R .*\[0\.5, 4\]' '^  --splat-rows N ' \
+        '^  --lod-error E .*\[0, 255\]' '^  --lod-pixels P .*\[0, 64\]' 'splat \(the emission-absorption' \
+        'hsplat \(hierarchical'; do
+        grep -Eq -- "$want" "$out/help-$cmd.txt" || bad "qvr help $cmd: no line matching '$want'"
+        checks=$((checks + 1))
+    done
+done
+"$qvr" reference --help | tr '\n' ' ' | grep -q 'splat and *hsplat give the reference of a splatting scene: *the emission-absorption *integral' ||
+    bad "qvr reference --help does not say what --method splat|hsplat means there"
+"$qvr" render --method splat --help | grep -q -- '^  --lod-error ' || bad "qvr render --method splat --help lacks --lod-error"
+checks=$((checks + 2))
+
+# 4c. qvr reference of a splatting scene is the emission-absorption integral: the same bytes as
+#     --method raycast, whatever the splatting options (they shape only the core's approximation)
+"$qvr" reference --demo blobs --size 24x20 --azimuth 30 -o "$out/ref-ea.png" --raw16 "$out/ref-ea.rgba" 2>"$out/ref.err" ||
+    bad "qvr reference (raycast) failed: $(cat "$out/ref.err")"
+for opts in "--method splat" "--method splat --kernel cone --kernel-radius 2 --splat-rows 5" \
+    "--method hsplat --lod-error 4 --lod-pixels 2"; do
+    # shellcheck disable=SC2086
+    "$qvr" reference --demo blobs --size 24x20 --azimuth 30 $opts -o "$out/ref-s.png" --raw16 "$out/ref-s.rgba" 2>"$out/ref.err" ||
+        bad "qvr reference $opts failed: $(cat "$out/ref.err")"
+    cmp -s "$out/ref-ea.png" "$out/ref-s.png" && cmp -s "$out/ref-ea.rgba" "$out/ref-s.rgba" ||
+        bad "qvr reference $opts differs from the raycast reference of the same scene"
+    checks=$((checks + 1))
+done
+
+# 4d. rendering with the core. Before the core implements splatting (src/qvr_splat.c),
+#     qvr_init refuses the method with QVR_ERR_PARAM ("... or feature not built"); only that
+#     refusal, of the first run, is a skip: any other failure, or that one later, fails.
+png_size() { # FILE -> "WxH" from the IHDR chunk
+    od -An -j16 -N8 -tu1 "$1" | awk '{printf "%dx%d", $1*16777216+$2*65536+$3*256+$4, $5*16777216+$6*65536+$7*256+$8}'
+}
+stat_of() { # key, stats file -> value
+    awk -v k="$1" '$1 == k { print $2 }' "$2"
+}
+n_splat_runs=0
+"$qvr" render --demo ml41 --method splat --size 40x30 --azimuth 30 --elevation 20 -o "$out/splat.png" \
+    --threads 1 --strip-rows 30 --stats >"$out/splat.stats" 2>"$out/splat.err"
+rc=$?
+if [ $rc -ne 0 ] && grep -qx 'qvr render: the core refused the scene: parameter out of range or feature not built' "$out/splat.err"; then
+    echo "test-host: SKIP the splatting renders: the core does not build --method splat yet ($(cat "$out/splat.err"))"
+else
+    n_splat_runs=1
+    checks=$((checks + 1))
+    [ $rc -eq 0 ] || bad "qvr render --method splat: exit $rc: $(cat "$out/splat.err")"
+    [ "$(png_size "$out/splat.png")" = 40x30 ] || bad "--method splat: the PNG is $(png_size "$out/splat.png"), expected 40x30"
+    [ "$(stat_of bands "$out/splat.stats")" = 0 ] && [ "$(stat_of sheets "$out/splat.stats")" = 0 ] &&
+        bad "--method splat --stats: bands and sheets 0 for an image that was drawn: are the splatting counters summed over the render pool's chunks (host-sim/render/render_pool.c, stats_add)?"
+    [ "$(stat_of splats "$out/splat.stats")" -gt 0 ] 2>/dev/null || bad "--method splat --stats: splats not > 0: $(cat "$out/splat.stats")"
+    for key in splat_pixels nodes_visited voxels_skipped sheets bands; do
+        grep -Eq "^$key [0-9]+$" "$out/splat.stats" || bad "--method splat --stats: no '$key' line"
+    done
+    # one worker, one strip of the whole height: the render pool hands the core one chunk of rows
+    # (render_pool.c), so the frame is one band
+    [ "$(stat_of bands "$out/splat.stats")" = 1 ] || bad "--method splat --threads 1 --strip-rows 30 (no --splat-rows): bands $(stat_of bands "$out/splat.stats"), expected 1"
+    grep -q '^set_tf ms' "$out/splat.stats" && bad "--method splat --stats: prints the hierarchy's set_tf ms"
+    "$qvr" render --demo ml41 --method hsplat --lod-error 4 --size 40x30 --azimuth 30 --elevation 20 \
+        -o "$out/hsplat.png" --stats >"$out/hsplat.stats" 2>"$out/hsplat.err" ||
+        bad "qvr render --method hsplat --lod-error 4: $(cat "$out/hsplat.err")"
+    [ "$(png_size "$out/hsplat.png")" = 40x30 ] || bad "--method hsplat: the PNG is $(png_size "$out/hsplat.png"), expected 40x30"
+    [ "$(stat_of splats "$out/hsplat.stats")" -gt 0 ] 2>/dev/null || bad "--method hsplat --stats: splats not > 0: $(cat "$out/hsplat.stats")"
+    for key in 'nodes_visited [0-9]+' 'set_tf ms [0-9.]+' 'mem_required [1-9][0-9]*' 'pyramid_bytes [1-9][0-9]*'; do
+        grep -Eq "^$key$" "$out/hsplat.stats" || bad "--method hsplat --stats: no '$key' line: $(cat "$out/hsplat.stats")"
+    done
+    "$qvr" render --demo ml41 --method hsplat --lod-error 4 --size 40x30 --stats-json >"$out/hsplat.json" 2>&1
+    for key in '"splats":[1-9][0-9]*' '"nodes_visited":[0-9]+' '"sheets":[0-9]+' '"set_tf_ms":[0-9.]+' \
+        '"mem_required":[1-9][0-9]*' '"pyramid_bytes":[1-9][0-9]*'; do
+        grep -Eq "$key" "$out/hsplat.json" || bad "--method hsplat --stats-json: no $key in $(cat "$out/hsplat.json")"
+    done
+    # the ray caster's statistics do not grow the splatting lines
+    "$qvr" render --demo ml41 --size 16x16 --stats | grep -Eq '^(splats|bands|set_tf ms) ' &&
+        bad "--method raycast --stats prints splatting lines"
+    "$qvr" render --demo ml41 --size 16x16 --stats-json | grep -q '"splats"' &&
+        bad "--method raycast --stats-json prints splatting keys"
+    checks=$((checks + 4))
+    # at --lod-error 0 the hierarchy draws exactly the flat splatter's image (issue 11)
+    "$qvr" render --demo blobs --method splat --size 33x27 --perspective -o "$out/flat.png" --raw16 "$out/flat.rgba" 2>/dev/null &&
+        "$qvr" render --demo blobs --method hsplat --size 33x27 --perspective -o "$out/hier0.png" --raw16 "$out/hier0.rgba" 2>/dev/null &&
+        cmp -s "$out/flat.rgba" "$out/hier0.rgba" || bad "--method hsplat (--lod-error 0) differs from --method splat"
+    # bands: more passes, the same bytes
+    "$qvr" render --demo blobs --method splat --size 33x27 --perspective --splat-rows 7 --threads 1 --strip-rows 27 --stats \
+        --raw16 "$out/band7.rgba" >"$out/band7.stats" 2>&1 && cmp -s "$out/flat.rgba" "$out/band7.rgba" ||
+        bad "--splat-rows 7 differs from one pass: $(head -1 "$out/band7.stats")"
+    [ "$(stat_of bands "$out/band7.stats")" = 4 ] || bad "--splat-rows 7 on 27 rows in one chunk: bands $(stat_of bands "$out/band7.stats"), expected 4"
+    checks=$((checks + 3))
+    # the options that apply to the splatters are taken (exit 0, an image), and change the image
+    for opts in "--order b2f --kernel cone --kernel-radius 2.5" "--ert 0.5 --unit-distance 2 --fov 50" \
+        "--format rgb565 --dither --strip-rows 3 --splat-rows 5" "--tf mri --kernel-radius 0.5"; do
+        # shellcheck disable=SC2086
+        "$qvr" render --demo blobs --method splat --size 33x27 --perspective $opts -o "$out/opt.png" 2>"$out/opt.err" ||
+            bad "--method splat $opts refused: $(cat "$out/opt.err")"
+        checks=$((checks + 1))
+    done
+    "$qvr" render --demo blobs --method splat --size 33x27 --kernel cone --raw16 "$out/cone.rgba" 2>/dev/null
+    "$qvr" render --demo blobs --method splat --size 33x27 --raw16 "$out/gauss.rgba" 2>/dev/null
+    cmp -s "$out/cone.rgba" "$out/gauss.rgba" && bad "--kernel cone gives the image of --kernel gauss"
+    "$qvr" render --demo ml41 --method hsplat --size 33x27 --lod-error 40 --threads 1 --stats --raw16 "$out/lod40.rgba" >"$out/lod40.stats" 2>&1
+    "$qvr" render --demo ml41 --method hsplat --size 33x27 --threads 1 --stats --raw16 "$out/lod0.rgba" >"$out/lod0.stats" 2>&1
+    [ "$(stat_of splats "$out/lod40.stats")" -lt "$(stat_of splats "$out/lod0.stats")" ] 2>/dev/null ||
+        bad "--lod-error 40 does not draw fewer splats than 0: $(stat_of splats "$out/lod40.stats") vs $(stat_of splats "$out/lod0.stats")"
+    checks=$((checks + 2))
+    # qvr stream takes the same options (and rebuilds the pyramid for each TF of a sweep)
+    mkdir -p "$out/stream-hsplat"
+    "$qvr" stream --demo blobs --method hsplat --lod-error 4 --kernel cone --size 24x18 --frames 3 \
+        --animate tf-sweep --threads 2 --dump-dir "$out/stream-hsplat" >"$out/stream-hsplat.log" 2>&1 ||
+        bad "qvr stream --method hsplat: $(head -1 "$out/stream-hsplat.log")"
+    [ "$(ls "$out/stream-hsplat" | wc -l)" -eq 3 ] || bad "qvr stream --method hsplat --frames 3 wrote $(ls "$out/stream-hsplat" | wc -l) frames"
+    checks=$((checks + 1))
+    # the image does not depend on the thread count (section 1's rule) for the splatters either
+    same_for_threads "splat-cone" --demo ml41 --method splat --kernel cone --size 45x37 --strip-rows 5
+    same_for_threads "hsplat-lod" --demo blobs --method hsplat --lod-error 8 --lod-pixels 2 --size 45x37 --perspective --fov 40
+    n_splat_runs=$((n_splat_runs + 2))
+fi
+
 if [ $fail -ne 0 ]; then echo "test-host: FAIL (outputs in $out)"; exit 1; fi
-echo "test-host: passed ($checks checks: thread-count invariance on $((n_scenes + 2)) scenes and a stream, --repeat keys, refusals)"
+echo "test-host: passed ($checks checks: thread-count invariance on $((n_scenes + 2)) scenes and a stream, --repeat keys, refusals; splatting: $n_splat_refusals refusals, help, the reference of a splatting scene, $n_splat_runs splatting render groups)"

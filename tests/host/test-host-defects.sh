@@ -196,7 +196,10 @@ EXPECT='--unit-distance 0.001: expected a number in \[1/16, 1024\]' r --unit-dis
 EXPECT='--step 8: expected a number in \[1/1024, 4\]' r --step 8
 EXPECT='--threads 0: expected an integer in 1..256' r --threads 0
 EXPECT='--size 5000x10: expected WxH, each 1..4096' refused render --demo blobs --size 5000x10 -o refused.png
-EXPECT='--method phong: expected one of raycast, sabella, mip' r --method phong
+EXPECT='--method phong: expected one of raycast, sabella, mip, splat, hsplat' r --method phong
+EXPECT='--kernel-radius 5: expected a number in \[0\.5, 4\]' r --method splat --kernel-radius 5
+EXPECT='--kernel does not apply to --method raycast, which casts rays and splats nothing' r --kernel cone
+EXPECT='--step does not apply to --method hsplat, which splats voxels in object order and casts no rays' r --method hsplat --step 2
 EXPECT='--fps 0: expected a number in \[0.1, 1000\]' s --dump-dir sub --fps 0
 "$qvr" render --demo blobs --size 16x16 --spacing 1,1,4096 -o ok.png 2>err.txt ||
     bad "--spacing 1,1,4096 (exactly the anisotropy limit) refused: $(cat err.txt)"
@@ -211,7 +214,7 @@ done
 # ---- 7. help -----------------------------------------------------------------------------------
 "$qvr" help >help.txt
 for opt in --device --dump-dir --fps --frames --period --animate --pix --late --io --timeout --quiet \
-    --window-pct --refine --tolerance; do
+    --window-pct --refine --tolerance --kernel --kernel-radius --splat-rows --lod-error --lod-pixels; do
     grep -q -- "^  $opt " help.txt || bad "qvr help does not list $opt"
     checks=$((checks + 1))
 done

@@ -1,35 +1,344 @@
 /*
- * test_options.c - the option table's generated texts (make test-host).
+ * test_options.c - the option table's generated texts and its splatting rows (make test-host).
  *
- *   test_options            checks that cli_volume_usage (a string constant, because
+ *   test_options            1. checks that cli_volume_usage (a string constant, because
  *                           cli/commands.h declares it as one) is exactly what the table's
  *                           volume rows generate, so the help of info/convert/export-c cannot
- *                           drift from the ranges the parser enforces; exit 0 or 1
+ *                           drift from the ranges the parser enforces;
+ *                           2. the splatting options (--method splat|hsplat, --kernel,
+ *                           --kernel-radius, --splat-rows, --lod-error, --lod-pixels): what the
+ *                           parser stores, what cli_make_scene hands the core (Q16.16, rounded
+ *                           half up), every refusal (one line naming the option and the range or
+ *                           the methods it applies to), and that the per-command help lists them
+ *                           with the same ranges; exit 0 or 1
  *   test_options --print    prints the generated text (to update cli_volume_usage)
  */
+#include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "cli/cli.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 
-int main(int argc, char **argv)
+static int failures, checks;
+
+static void fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static void fail(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    printf("test_options: FAIL: ");
+    vprintf(fmt, ap);
+    printf("\n");
+    va_end(ap);
+    failures++;
+}
+
+/* Parses "qvr CMD words..." (words split at blanks) into *o; returns cli_parse's result and
+ * leaves its message in err. */
+static int parse(const char *cmd, const char *words, cli_options *o, char *err, size_t errlen)
+{
+    static char buf[1024];
+    char *argv[64];
+    int argc = 0;
+    argv[argc++] = "qvr";
+    argv[argc++] = (char *)cmd;
+    snprintf(buf, sizeof buf, "%s", words);
+    for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
+        argv[argc++] = t;
+    argv[argc] = NULL;
+    cli_defaults(o);
+    o->command = cli_command_bit(cmd);
+    err[0] = '\0';
+    return cli_parse(o, argc, argv, 2, err, errlen);
+}
+
+/* qvr CMD words must parse. */
+static void accepted(const char *cmd, const char *words, cli_options *o)
+{
+    char err[512];
+    checks++;
+    if (parse(cmd, words, o, err, sizeof err) != 0)
+        fail("qvr %s %s: refused: %s", cmd, words, err);
+}
+
+/* qvr CMD words must be refused with one line that contains every '|'-separated part of want
+ * (the option, and the range or the methods it applies to). */
+static void refused(const char *cmd, const char *words, const char *want)
+{
+    cli_options o;
+    char err[512];
+    checks++;
+    if (parse(cmd, words, &o, err, sizeof err) == 0) {
+        fail("qvr %s %s: accepted, expected a refusal containing '%s'", cmd, words, want);
+        return;
+    }
+    if (strchr(err, '\n'))
+        fail("qvr %s %s: the message is not one line: %s", cmd, words, err);
+    char parts[256];
+    snprintf(parts, sizeof parts, "%s", want);
+    for (char *p = strtok(parts, "|"); p; p = strtok(NULL, "|"))
+        if (!strstr(err, p))
+            fail("qvr %s %s: the message lacks '%s': %s", cmd, words, p, err);
+}
+
+/* The help of one command, into a malloc'd string. */
+static char *help_of(unsigned cmd)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (!f)
+        return NULL;
+    cli_print_options_help(f, cmd);
+    fclose(f);
+    return text;
+}
+
+static void test_volume_usage(void)
 {
     char buf[8192];
     size_t n = cli_volume_usage_generated(buf, sizeof buf);
+    checks++;
+    if (n + 1 >= sizeof buf) {
+        fail("the generated volume usage does not fit %zu bytes", sizeof buf);
+        return;
+    }
+    if (strcmp(buf, cli_volume_usage) != 0)
+        fail("cli_volume_usage differs from the option table's volume rows; generated:\n%s", buf);
+}
+
+static void test_splat_parse(void)
+{
+    cli_options o;
+    accepted("render", "--method splat", &o);
+    if (o.method != QVR_METHOD_SPLAT || o.splat_kernel != QVR_KERNEL_GAUSS || o.have_kernel_radius ||
+        o.have_splat_rows || o.have_lod_error || o.have_lod_pixels)
+        fail("--method splat: method %d kernel %d, or a splatting option set without being given",
+             (int)o.method, (int)o.splat_kernel);
+    accepted("render", "--method splat --kernel cone --kernel-radius 0.5 --splat-rows 7 --size 9x7",
+             &o);
+    if (o.splat_kernel != QVR_KERNEL_CONE || !o.have_kernel_radius || o.kernel_radius != 0.5 ||
+        !o.have_splat_rows || o.splat_rows != 7)
+        fail("--kernel cone --kernel-radius 0.5 --splat-rows 7: kernel %d radius %g rows %u",
+             (int)o.splat_kernel, o.kernel_radius, o.splat_rows);
+    accepted("render", "--method hsplat --lod-error 255 --lod-pixels 64 --kernel-radius 4", &o);
+    if (o.method != QVR_METHOD_HSPLAT || o.lod_error != 255 || o.lod_pixels != 64 ||
+        o.kernel_radius != 4)
+        fail("--method hsplat --lod-error 255 --lod-pixels 64: %g %g", o.lod_error, o.lod_pixels);
+    /* the options that apply to splatting too: opacity unit, order, leaping, strips, camera */
+    accepted("render", "--method splat --unit-distance 2 --order b2f --strip-rows 3 "
+             "--perspective --fov 40 --tf mri --threads 2 --repeat 2", &o);
+    accepted("render", "--method hsplat --ert 0.9 --format rgb565 --dither -o x.png", &o);
+    /* stream and reference take the same scene options */
+    accepted("stream", "--method hsplat --kernel cone --lod-error 4 --dump-dir .", &o);
+    accepted("reference", "--method hsplat --kernel cone --kernel-radius 2 --splat-rows 4 "
+             "--lod-error 4 --lod-pixels 2", &o);
+    accepted("reference", "--method splat", &o);
+}
+
+static void test_splat_refusals(void)
+{
+    static const char *const cmds[] = {"render", "reference", "stream"};
+    for (int c = 0; c < 3; c++) {
+        const char *cmd = cmds[c];
+        /* a splatting option with a ray-casting method */
+        refused(cmd, "--kernel gauss", "--kernel does not apply to --method raycast|splat and hsplat");
+        refused(cmd, "--method sabella --kernel-radius 2",
+                "--kernel-radius does not apply to --method sabella|splat and hsplat");
+        refused(cmd, "--method mip --splat-rows 4",
+                "--splat-rows does not apply to --method mip|splat and hsplat");
+        refused(cmd, "--lod-error 4", "--lod-error does not apply to --method raycast|hsplat");
+        refused(cmd, "--method mip --lod-pixels 1", "--lod-pixels does not apply to --method mip|hsplat");
+        /* the level of detail is the hierarchy's */
+        refused(cmd, "--method splat --lod-error 4",
+                "--lod-error does not apply to --method splat|(it applies to --method hsplat)");
+        refused(cmd, "--method splat --lod-pixels 2", "--lod-pixels does not apply to --method splat");
+        /* per-ray options with a splatting method */
+        refused(cmd, "--method splat --step 0.5",
+                "--step does not apply to --method splat|casts no rays|raycast, sabella and mip");
+        refused(cmd, "--method hsplat --integrate cell",
+                "--integrate does not apply to --method hsplat|casts no rays");
+        refused(cmd, "--method splat --integrate uniform", "--integrate does not apply to --method splat");
+        refused(cmd, "--method hsplat --no-leap",
+                "--no-leap does not apply to --method hsplat|casts no rays|raycast, sabella and mip");
+        refused(cmd, "--method splat --gamma 2", "--gamma does not apply to --method splat|sabella");
+        refused(cmd, "--method hsplat --tau 2", "--tau does not apply to --method hsplat|sabella");
+        /* ranges */
+        refused(cmd, "--method splat --kernel-radius 0.49", "--kernel-radius 0.49: expected a number in [0.5, 4]");
+        refused(cmd, "--method splat --kernel-radius 4.01", "--kernel-radius 4.01|[0.5, 4]");
+        refused(cmd, "--method splat --kernel-radius abc", "--kernel-radius abc|[0.5, 4]");
+        refused(cmd, "--method splat --kernel box", "--kernel box: expected one of gauss, cone");
+        refused(cmd, "--method splat --splat-rows 0", "--splat-rows 0: expected an integer in 1..height");
+        refused(cmd, "--method splat --splat-rows 2.5", "--splat-rows 2.5|1..height");
+        refused(cmd, "--method splat --size 16x16 --splat-rows 17",
+                "--splat-rows 17 is taller than the image (16 rows; --splat-rows 1..height)");
+        refused(cmd, "--method hsplat --lod-error 256", "--lod-error 256: expected a number in [0, 255]");
+        refused(cmd, "--method hsplat --lod-error -1", "--lod-error -1|[0, 255]");
+        refused(cmd, "--method hsplat --lod-pixels 65", "--lod-pixels 65: expected a number in [0, 64]");
+        refused(cmd, "--method hsplat --kernel cone --kernel gauss", "--kernel is given twice");
+        refused(cmd, "--method splatter", "--method splatter: expected one of raycast, sabella, mip, splat, hsplat");
+    }
+    /* refinement is a ray caster's (and not the reference's at all) */
+    refused("render", "--method splat --refine 2", "--refine does not apply to --method splat|casts no rays");
+    refused("stream", "--method hsplat --refine 1 --refine-levels 2 --dump-dir .",
+            "--refine does not apply to --method hsplat");
+    refused("render", "--method splat --refine-levels 2", "--refine-levels does not apply to --method splat");
+    refused("reference", "--method splat --refine 2", "--refine does not apply to qvr reference");
+}
+
+/* What cli_make_scene hands the core. */
+static void test_splat_scene(void)
+{
+    static const struct {
+        const char *words;
+        qvr_method method;
+        qvr_splat_kernel kernel;
+        qvr_q16 radius, lod_error, lod_pixels;
+        uint32_t rows;
+    } cases[] = {
+        /* not given: the core's defaults (0: the kernel's own radius, one pass, no LOD) */
+        {"--method splat", QVR_METHOD_SPLAT, QVR_KERNEL_GAUSS, 0, 0, 0, 0},
+        {"--method splat --kernel cone", QVR_METHOD_SPLAT, QVR_KERNEL_CONE, 0, 0, 0, 0},
+        /* 1.8 * 65536 = 117964.8 rounds half up to 117965 = QVR_SPLAT_RADIUS_GAUSS */
+        {"--method splat --kernel-radius 1.8", QVR_METHOD_SPLAT, QVR_KERNEL_GAUSS,
+         QVR_SPLAT_RADIUS_GAUSS, 0, 0, 0},
+        {"--method splat --kernel-radius 0.5 --splat-rows 5", QVR_METHOD_SPLAT, QVR_KERNEL_GAUSS,
+         QVR_SPLAT_RADIUS_MIN, 0, 0, 5},
+        {"--method hsplat --kernel cone --kernel-radius 4 --lod-error 4 --lod-pixels 1.5",
+         QVR_METHOD_HSPLAT, QVR_KERNEL_CONE, QVR_SPLAT_RADIUS_MAX, 4 * 65536, 98304, 0},
+        /* 0.1 * 65536 = 6553.6 -> 6554 */
+        {"--method hsplat --lod-error 0.1 --lod-pixels 0", QVR_METHOD_HSPLAT, QVR_KERNEL_GAUSS, 0,
+         6554, 0, 0},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        char words[256], err[512];
+        cli_options o;
+        scene_desc s;
+        snprintf(words, sizeof words, "--demo blobs --size 16x12 %s", cases[k].words);
+        checks++;
+        if (parse("render", words, &o, err, sizeof err) != 0) {
+            fail("%s: refused: %s", words, err);
+            continue;
+        }
+        if (cli_make_scene(&o, &s, err, sizeof err) != 0) {
+            fail("%s: cli_make_scene: %s", words, err);
+            continue;
+        }
+        const qvr_render_config *c = &s.cfg;
+        if (c->method != cases[k].method || c->splat_kernel != cases[k].kernel ||
+            c->splat_radius != cases[k].radius || c->lod_error != cases[k].lod_error ||
+            c->lod_pixels != cases[k].lod_pixels || c->splat_rows != cases[k].rows)
+            fail("%s: the core gets method %d kernel %d radius %d lod_error %d lod_pixels %d "
+                 "rows %u", words, (int)c->method, (int)c->splat_kernel, (int)c->splat_radius,
+                 (int)c->lod_error, (int)c->lod_pixels, c->splat_rows);
+        /* the core's rules for splatting (qvr.h): uniform, step 1, no refinement */
+        if (c->integration != QVR_INTEGRATE_UNIFORM || c->step != 65536 || c->refine_tol != 0)
+            fail("%s: integration %d step %d refine_tol %d, the core needs uniform, 65536, 0",
+                 words, (int)c->integration, (int)c->step, (int)c->refine_tol);
+        scene_free(&s);
+    }
+    /* a ray caster keeps the splatting fields at their defaults (the core refuses others) */
+    {
+        char err[512];
+        cli_options o;
+        scene_desc s;
+        checks++;
+        if (parse("render", "--demo blobs --size 8x8 --method mip", &o, err, sizeof err) != 0 ||
+            cli_make_scene(&o, &s, err, sizeof err) != 0) {
+            fail("--method mip: %s", err);
+        } else {
+            if (s.cfg.splat_kernel != QVR_KERNEL_GAUSS || s.cfg.splat_radius || s.cfg.splat_rows ||
+                s.cfg.lod_error || s.cfg.lod_pixels)
+                fail("--method mip: splatting fields not at their defaults");
+            scene_free(&s);
+        }
+    }
+    /* a bound that quantises to 0 would silently mean "never": refused */
+    static const char *const tiny[] = {"--method hsplat --lod-error 1e-6",
+                                       "--method hsplat --lod-pixels 1e-6"};
+    for (int k = 0; k < 2; k++) {
+        char words[128], err[512];
+        cli_options o;
+        scene_desc s;
+        snprintf(words, sizeof words, "--demo blobs --size 8x8 %s", tiny[k]);
+        checks++;
+        if (parse("render", words, &o, err, sizeof err) != 0) {
+            fail("%s: refused by the parser: %s", words, err);
+            continue;
+        }
+        if (cli_make_scene(&o, &s, err, sizeof err) == 0) {
+            fail("%s: accepted (it quantises to 0, the default 'never')", words);
+            scene_free(&s);
+        } else if (!strstr(err, "quantises to 0")) {
+            fail("%s: message %s", words, err);
+        }
+    }
+}
+
+static void test_splat_help(void)
+{
+    static const unsigned cmds[] = {CLI_CMD_RENDER, CLI_CMD_REFERENCE, CLI_CMD_STREAM};
+    /* each option's line and the range its message names */
+    static const char *const want[] = {
+        "splat (the emission-absorption model in object order",
+        "hsplat (hierarchical splatting",
+        "qvr reference renders splat and hsplat scenes as raycast",
+        "\n  --kernel K ", "gauss, cone (default gauss)",
+        "\n  --kernel-radius R ", "[0.5, 4]", "gauss 1.8 (sigma 0.6), cone 1.5",
+        "\n  --splat-rows N ", "1..height (at most 4096)",
+        "\n  --lod-error E ", "[0, 255]", "[--method hsplat]",
+        "\n  --lod-pixels P ", "[0, 64]",
+        "[--method splat, hsplat]",
+        "[--method raycast, sabella, mip]",
+    };
+    for (int c = 0; c < 3; c++) {
+        char *text = help_of(cmds[c]);
+        checks++;
+        if (!text) {
+            fail("open_memstream failed");
+            return;
+        }
+        /* the help wraps lines at 96 columns with a 25-column indent: unwrap before matching */
+        char *flat = malloc(strlen(text) + 1);
+        size_t n = 0;
+        for (const char *p = text; *p; p++) {
+            if (*p == '\n' && !strncmp(p + 1, "                         ", 25)) {
+                flat[n++] = ' ';
+                p += 25;
+                continue;
+            }
+            flat[n++] = *p;
+        }
+        flat[n] = '\0';
+        for (size_t k = 0; k < sizeof want / sizeof *want; k++)
+            if (!strstr(flat, want[k]))
+                fail("qvr help %s lacks '%s'", cli_command_name(cmds[c]), want[k]);
+        free(flat);
+        free(text);
+    }
+}
+
+int main(int argc, char **argv)
+{
     if (argc > 1 && !strcmp(argv[1], "--print")) {
+        char buf[8192];
+        cli_volume_usage_generated(buf, sizeof buf);
         fputs(buf, stdout);
         return 0;
     }
-    if (n + 1 >= sizeof buf) {
-        printf("test_options: FAIL: the generated volume usage does not fit %zu bytes\n", sizeof buf);
+    test_volume_usage();
+    test_splat_parse();
+    test_splat_refusals();
+    test_splat_scene();
+    test_splat_help();
+    if (failures) {
+        printf("test_options: FAIL (%d of %d checks)\n", failures, checks);
         return 1;
     }
-    if (strcmp(buf, cli_volume_usage) != 0) {
-        printf("test_options: FAIL: cli_volume_usage differs from the option table's volume rows;"
-               " generated:\n%s", buf);
-        return 1;
-    }
-    printf("test_options: cli_volume_usage matches the option table (%zu bytes)\n", n);
+    printf("test_options: passed (%d checks: cli_volume_usage matches the option table; the "
+           "splatting options' parsing, quantisation, refusals and help)\n", checks);
     return 0;
 }

@@ -14,10 +14,12 @@ TGT=$1 PLUGIN=$2 TARGETS=$3 VOLSETS=$4
 : "${PORT_TIMEOUT:=60}"
 : "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip}"
 ROOT=$(pwd)
+# TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
+case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
 OUT=$TGT/bench
 rm -rf "$OUT"
 mkdir -p "$OUT"
-PLUGIN=$ROOT/$PLUGIN
+case $PLUGIN in /*) ;; *) PLUGIN=$ROOT/$PLUGIN ;; esac
 
 clock_mhz() { # the usual clock of a board with that core (the assumption of the fps column)
     case $1 in
@@ -39,9 +41,9 @@ helpers_of() { # the helper symbols to count on a target
 # count T V S R -> writes $OUT/T-S-R.{log,cnt}
 count() {
     t=$1 v=$2 s=$3 r=$4
-    elf=$ROOT/$TGT/$t/default/qvr_test_$v.elf
+    elf=$TGT/$t/default/qvr_test_$v.elf
     cnt=$OUT/$t-$s-$r.cnt
-    popt="$PLUGIN,out=$ROOT/$cnt"
+    popt="$PLUGIN,out=$cnt"
     for h in $(helpers_of "$t"); do
         a=$(nm "$elf" 2>/dev/null | awk -v h="$h" '$3 == h { print $1 }')
         [ -n "$a" ] && popt="$popt,addr=0x$a"
@@ -95,7 +97,7 @@ for t in $TARGETS; do
             per=$(awk 'FNR == 1 { f++ } $1 == "insns" { ins[f] = $2 } END { print ins[2] - ins[1] }' "$c1" "$c2")
             # Helper calls per frame, by name (the plugin reports addresses with bit 0 cleared).
             mul=0 div=0 other=
-            elf=$ROOT/$TGT/$t/default/qvr_test_$v.elf
+            elf=$TGT/$t/default/qvr_test_$v.elf
             for h in $(helpers_of "$t"); do
                 a=$(nm "$elf" 2>/dev/null | awk -v h="$h" '$3 == h { print $1 }')
                 [ -z "$a" ] && continue
@@ -113,7 +115,9 @@ for t in $TARGETS; do
             printf '%-10s %-20s %10s insns/frame %7s samples %7s insns/sample  mul64 %s div64 %s fps %s other:%s\n' \
                 "$t" "$s" "$per" "$samples" "$ips" "$mul" "$div" "$fps" "${other:- none}"
             echo "| $t | $s | $per | $samples | $ips | $mul | $div |${other:- none} | $fps |" >>"$md"
-            echo "$t $s $ips" >>"$OUT/per-sample.txt"
+            # Object-order scenes (splatting: BENCH_KINDS="... c64-splat-cone c160-splat-band1") take
+            # no ray samples: their instructions per frame stand alone.
+            [ "$ips" != - ] && echo "$t $s $ips" >>"$OUT/per-sample.txt"
         done
     done
 done
@@ -153,7 +157,7 @@ echo
 echo "helper calls per frame by calling function ($BENCH_SITES_SCENE):"
 for t in $TARGETS; do
     case $t in cortex-* | rv32imc) ;; *) continue ;; esac
-    elf=$ROOT/$TGT/$t/default/qvr_test_$sv.elf
+    elf=$TGT/$t/default/qvr_test_$sv.elf
     dump=cross-objdump
     case $t in rv32imc) dump=riscv64-unknown-elf-objdump ;; *) dump=arm-none-eabi-objdump ;; esac
     # "ADDR FUNCTION HELPER" for every call instruction to a helper.
@@ -167,7 +171,7 @@ for t in $TARGETS; do
     a2l=${dump%objdump}addr2line
     awk '{ print "0x" $1 }' "$OUT/$t-sites.raw" | "$a2l" -e "$elf" | sed "s|^$ROOT/||; s| (discriminator [0-9]*)||" >"$OUT/$t-sites.lines"
     paste -d ' ' "$OUT/$t-sites.raw" "$OUT/$t-sites.lines" >"$OUT/$t-sites.txt"
-    popt1="$PLUGIN,out=$ROOT/$OUT/$t-sites-1.cnt" popt2="$PLUGIN,out=$ROOT/$OUT/$t-sites-2.cnt"
+    popt1="$PLUGIN,out=$OUT/$t-sites-1.cnt" popt2="$PLUGIN,out=$OUT/$t-sites-2.cnt"
     while read -r a fn h line; do
         popt1="$popt1,addr=0x$a" popt2="$popt2,addr=0x$a"
     done <"$OUT/$t-sites.txt"

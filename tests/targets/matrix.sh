@@ -11,13 +11,15 @@ set -u
 TGT=$1 CONFIGS=$2 VOLSETS=$3 TARGETS=$4
 : "${PORT_TIMEOUT:=60}"
 ROOT=$(pwd)
+# TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
+case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
 OUT=$TGT/matrix
 rm -rf "$OUT"
 pass=0 fail=0
 for c in $CONFIGS; do
     for v in $VOLSETS; do
         mkdir -p "$OUT/$c/$v"
-        (cd "$OUT/$c/$v" && timeout "$PORT_TIMEOUT" "$ROOT/$TGT/x86-64/$c/qvr_test_$v.elf" >console.log 2>&1)
+        (cd "$OUT/$c/$v" && timeout "$PORT_TIMEOUT" "$TGT/x86-64/$c/qvr_test_$v.elf" >console.log 2>&1)
         echo $? >"$OUT/$c/$v/rc"
     done
 done

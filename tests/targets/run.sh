@@ -14,6 +14,8 @@ TGT=$1 RUNS=$2 FRAMECMP=$3 TARGETS=$4
 # Configurations whose frames must equal the default configuration's (optimisation level only).
 : "${SAME_AS_DEFAULT:=os-full}"
 ROOT=$(pwd)
+# TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
+case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
 OUT=$TGT/run
 rm -rf "$OUT"
 mkdir -p "$OUT"
@@ -25,7 +27,7 @@ run_image() {
     t=$1 c=$2 v=$3
     d=$OUT/$t/$c-$v
     mkdir -p "$d"
-    elf=$ROOT/$TGT/$t/$c/qvr_test_$v.elf
+    elf=$TGT/$t/$c/qvr_test_$v.elf
     var=TRUN_$(echo "$t" | tr - _)
     eval "cmd=\${$var}"
     # Semihosting console text arrives on QEMU's stderr, the RISC-V UART on stdout: merge both.

@@ -29,6 +29,12 @@ typedef struct {
     int32_t azimuth_deg, elevation_deg; /* whole degrees */
     qvr_q16 step;                       /* 0 = the config default */
     uint32_t strip_rows;                /* 0 = 8 */
+    /* Splatting (QVR_METHOD_SPLAT, QVR_METHOD_HSPLAT only; all 0 for the ray-casting scenes,
+     * which keep the config's defaults): */
+    qvr_splat_kernel kernel;            /* cfg.splat_kernel */
+    qvr_q16 splat_radius;               /* cfg.splat_radius, Q16.16 voxel steps; 0 = the kernel's default */
+    uint32_t splat_rows;                /* cfg.splat_rows, rows per band; 0 = the whole frame */
+    qvr_q16 lod_error;                  /* cfg.lod_error (HSPLAT), Q16.16 8-bit LSB; 0 = never */
 } target_scene;
 
 extern const target_scene target_scenes[];

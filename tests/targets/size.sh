@@ -12,6 +12,8 @@ set -u
 TGT=$1 TARGETS=$2 CONFIGS=$3 VOLSETS=$4
 : "${PORT_TIMEOUT:=60}"
 ROOT=$(pwd)
+# TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
+case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
 md=$TGT/size.md
 tmp=$TGT/size-run
 rm -rf "$tmp"
@@ -35,6 +37,9 @@ feature_name() {
     os-raycast-prebuilt) echo "ray caster alone, volumes with their own min-max blocks (no builder)" ;;
     os-no-preint) echo "all features but pre-integrated steps" ;;
     os-no-refine) echo "all features but refinement" ;;
+    os-splat) echo "ray caster alone + flat splatting (SPLAT)" ;;
+    os-hsplat) echo "ray caster alone + flat and hierarchical splatting (SPLAT, HSPLAT)" ;;
+    os-no-splat) echo "all features but splatting (SPLAT=0, HSPLAT=0)" ;;
     *) echo "$1" ;;
     esac
 }
@@ -99,6 +104,8 @@ for t in $TARGETS; do
         if [ "$t" = cortex-m4f ] && [ "$c" = os-raycast ]; then
             verdict="$flash $ram"
         fi
+        # Flash per configuration on the boards, for the splatting lines below.
+        case $t in cortex-m4f | cortex-m0) eval "flash_$(echo "$t-$c" | tr -- '-' '_')=$flash" ;; esac
     done
 done
 
@@ -108,35 +115,79 @@ for t in cortex-m4f x86-64; do
         mkdir -p "$tmp/$t/$v"
         var=TRUN_$(echo "$t" | tr - _)
         eval "cmd=\${$var}"
-        (cd "$tmp/$t/$v" && timeout "$PORT_TIMEOUT" $cmd "$ROOT/$TGT/$t/default/qvr_test_$v.elf" >console.log 2>&1)
+        (cd "$tmp/$t/$v" && timeout "$PORT_TIMEOUT" $cmd "$TGT/$t/default/qvr_test_$v.elf" >console.log 2>&1)
     done
 done
 ctx32=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/ctx=/, "", $i); print $i; exit } }' "$tmp"/cortex-m4f/*/console.log)
 ctx64=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/ctx=/, "", $i); print $i; exit } }' "$tmp"/x86-64/*/console.log)
 {
     echo
-    echo "qvr_mem_required() per golden scene (bytes; the strip buffer is width x bytes per pixel x strip rows of it), and qvr_context_size(): ${ctx32:-?} bytes on 32-bit targets, ${ctx64:-?} on 64-bit."
+    echo "qvr_mem_required() per golden scene (bytes; the strip buffer is width x bytes per pixel x strip rows of it; a splatting scene's band is width x QVR_SPLAT_PIXEL_BYTES (32) x band rows, inside qvr_mem_required), and qvr_context_size(): ${ctx32:-?} bytes on 32-bit targets, ${ctx64:-?} on 64-bit."
     echo
-    echo "| scene | image | strip buffer | qvr_mem_required, 32-bit | qvr_mem_required, 64-bit |"
-    echo "|---|---|---:|---:|---:|"
+    echo "| scene | image | strip buffer | splat band | qvr_mem_required, 32-bit | qvr_mem_required, 64-bit |"
+    echo "|---|---|---:|---:|---:|---:|"
 } >>"$md"
 echo
 echo "qvr_context_size(): ${ctx32:-?} bytes (32-bit), ${ctx64:-?} bytes (64-bit)"
-printf '%-22s %-12s %8s %10s %10s\n' scene image strip "mem 32-bit" "mem 64-bit"
+printf '%-26s %-12s %8s %8s %10s %10s\n' scene image strip band "mem 32-bit" "mem 64-bit"
+field() { # LINE KEY: the value of KEY=... in a console line
+    echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p" | head -n 1
+}
 cat "$tmp"/cortex-m4f/*/console.log | awk '$1 == "scene" && $6 == "ok" { print $2 }' | while read -r s; do
     l32=$(cat "$tmp"/cortex-m4f/*/console.log | awk -v s="$s" '$1 == "scene" && $2 == s')
     l64=$(cat "$tmp"/x86-64/*/console.log | awk -v s="$s" '$1 == "scene" && $2 == s')
-    m32=$(echo "$l32" | sed -n 's/.* mem=\([0-9]*\).*/\1/p')
-    m64=$(echo "$l64" | sed -n 's/.* mem=\([0-9]*\).*/\1/p')
+    m32=$(field "$l32" mem)
+    m64=$(field "$l64" mem)
+    rows=$(field "$l32" strip) # the strip height the image used (target_test.c)
+    band=$(field "$l32" band)
     set -- $l32
-    rows=$(awk -v s="$s" '
-        /SCENES_FOR\(vol/ { in_macro = 1 }
-        in_macro && index($0, "\"-" substr(s, index(s, "-") + 1) "\"") { n = split($0, f, ","); r = f[n - 1]; gsub(/[^0-9]/, "", r); print r; exit }' tests/targets/scenes.c)
     [ -z "$rows" ] || [ "$rows" = 0 ] && rows=8
     [ "$rows" -gt "$4" ] && rows=$4
     strip=$(($3 * $5 * rows))
-    printf '%-22s %-12s %8d %10s %10s\n' "$s" "${3}x${4}x$5" "$strip" "${m32:-?}" "${m64:-?}"
-    echo "| $s | ${3}x${4}, $5 B/px | $strip | ${m32:-?} | ${m64:-?} |" >>"$md"
+    bandb=-
+    [ -n "$band" ] && bandb=$(($3 * 32 * band))
+    printf '%-26s %-12s %8d %8s %10s %10s\n' "$s" "${3}x${4}x$5" "$strip" "$bandb" "${m32:-?}" "${m64:-?}"
+    echo "| $s | ${3}x${4}, $5 B/px | $strip | $bandb | ${m32:-?} | ${m64:-?} |" >>"$md"
+done
+
+# Splatting's RAM for typical displays (the "mem" lines: qvr_mem_required() for RGB565 160x120 and
+# 320x240, the whole frame in one band, bands of 8 rows and of one row, flat and hierarchical,
+# next to the ray caster with one strip of 8 rows), per volume, on the 32-bit Cortex-M4F.
+{
+    echo
+    echo "Splatting's working memory for typical displays (qvr_mem_required() on 32-bit targets, bytes, RGB565; band = rows per object-order pass, a full frame is one band; the ray caster renders strips of 8 rows; hsplat adds the pyramid):"
+    echo
+    echo "| volume | image | ray caster (strip 8) | splat, full frame | splat, band 8 | splat, band 1 | hsplat, full frame | hsplat, band 8 | hsplat, band 1 |"
+    echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
+} >>"$md"
+echo
+echo "splatting's working memory (qvr_mem_required, 32-bit, RGB565; full frame / band of 8 rows / band of 1 row):"
+for v in $VOLSETS; do
+    log=$tmp/cortex-m4f/$v/console.log
+    [ -f "$log" ] || continue
+    for z in $(awk '$1 == "mem" { print $3 }' "$log" | sort -u -t x -k1,1n); do
+        h=${z#*x}
+        get() { awk -v m="$1" -v z="$z" -v b="band=$2" '$1 == "mem" && $2 == m && $3 == z && $5 == b { sub(/bytes=/, "", $7); print $7; exit }' "$log"; }
+        rc=$(get raycast 0)
+        sf=$(get splat "$h") s8=$(get splat 8) s1=$(get splat 1)
+        hf=$(get hsplat "$h") h8=$(get hsplat 8) h1=$(get hsplat 1)
+        printf '  %-8s %-8s raycast %8s  splat %8s %8s %8s  hsplat %8s %8s %8s\n' "$v" "$z" "${rc:-?}" "${sf:-?}" "${s8:-?}" "${s1:-?}" "${hf:-?}" "${h8:-?}" "${h1:-?}"
+        echo "| $v | $z | ${rc:-?} | ${sf:-?} | ${s8:-?} | ${s1:-?} | ${hf:-?} | ${h8:-?} | ${h1:-?} |" >>"$md"
+    done
+done
+# Splatting's flash on the boards: the differences between the size configurations.
+splat_line() { # TARGET
+    tv=$(echo "$1" | tr -- '-' '_')
+    eval "r=\${flash_${tv}_os_raycast:-} sp=\${flash_${tv}_os_splat:-} hs=\${flash_${tv}_os_hsplat:-} full=\${flash_${tv}_os_full:-} ns=\${flash_${tv}_os_no_splat:-}"
+    [ -n "$r" ] && [ -n "$sp" ] && [ -n "$hs" ] && [ -n "$full" ] && [ -n "$ns" ] || return 0
+    echo "$1 splatting at -Os: flat splatter $((sp - r)) bytes flash over the ray caster alone ($r -> $sp), the hierarchy $((hs - sp)) more ($hs); in the full build splatting is $((full - ns)) bytes ($ns -> $full)"
+}
+for t in cortex-m4f cortex-m0; do
+    l=$(splat_line "$t")
+    [ -n "$l" ] || continue
+    echo
+    echo "$l"
+    printf '\n%s\n' "$l" >>"$md"
 done
 
 if [ -n "$verdict" ]; then
@@ -145,6 +196,10 @@ if [ -n "$verdict" ]; then
     msg="Cortex-M4F ray caster alone at -Os: $1 bytes flash (aim: at most 16384), $2 bytes static RAM + ${ctx32:-?} bytes context (aim: at most 4096 beyond the volume, the TF tables and one strip buffer)"
     echo "$msg"
     printf '\n%s\n' "$msg" >>"$md"
+    # The figure of the previous make size (port/README.md, rewritten after this script): a new
+    # feature behind its switch must not make the ray caster alone grow.
+    prev=$(sed -n 's/^Cortex-M4F ray caster alone at -Os: \([0-9]*\) bytes flash.*/\1/p' port/README.md 2>/dev/null | head -n 1)
+    [ -n "$prev" ] && echo "  (the previous make size in port/README.md: $prev bytes; change $(($1 - prev)) bytes)"
 fi
 # Where the Cortex-M4F ray caster's flash goes: the largest input sections of the core.
 map=$TGT/cortex-m4f/os-raycast/qvr_test_ml41.elf.map

@@ -7,11 +7,15 @@
  *
  * Console protocol (one line each, parsed by run.sh and bench.sh):
  *   image volume=NAME target=T endian=little|big bits=32|64 work=BYTES ctx=BYTES
- *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES
+ *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES strip=ROWS [band=ROWS splats=N]
  *   scene NAME W H BPP disabled FEATURE STATUS   (a feature compiled out; the expected refusal)
  *   scene NAME W H BPP nomem NEED HAVE            (the board's RAM is too small for the scene)
  *   scene NAME W H BPP error WHAT                 (any failure: this scene fails on this target)
+ *   mem METHOD WxH FORMAT band=ROWS strip=ROWS bytes=BYTES   (qvr_mem_required of the splatting
+ *                                   methods for typical displays, after the scenes; make size)
  *   done ok=N disabled=N nomem=N errors=N
+ * band= is the splatting band height (rows per object-order pass; the frame's height for
+ * splat_rows 0), given only for the splatting methods.
  * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian, so it is the same
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
  *
@@ -128,7 +132,16 @@ static const char *disabled_feature(const target_scene *s, const qvr_volume *vol
         return "perspective";
     if (!QVR_ENABLE_DITHER && s->dither)
         return "dither";
+    if (!QVR_ENABLE_SPLAT && (s->method == QVR_METHOD_SPLAT || s->method == QVR_METHOD_HSPLAT))
+        return "splat";
+    if (!QVR_ENABLE_HSPLAT && s->method == QVR_METHOD_HSPLAT)
+        return "hsplat";
     return NULL;
+}
+
+static bool scene_is_splat(const target_scene *s)
+{
+    return s->method == QVR_METHOD_SPLAT || s->method == QVR_METHOD_HSPLAT;
 }
 
 static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camera *cam)
@@ -144,6 +157,12 @@ static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camer
         cfg->strip_rows = s->height;
     if (s->step)
         cfg->step = s->step;
+    if (scene_is_splat(s)) { /* the ray-casting scenes keep the splatting defaults */
+        cfg->splat_kernel = s->kernel;
+        cfg->splat_radius = s->splat_radius;
+        cfg->splat_rows = s->splat_rows;
+        cfg->lod_error = s->lod_error;
+    }
     cfg->background[0] = 4096; /* a dark blue-grey, so background handling is covered too */
     cfg->background[1] = 8192;
     cfg->background[2] = 16384;
@@ -261,8 +280,56 @@ static int run_scene(const target_scene *s, const work_area *w)
     put_u64(stats.rays_cast);
     put(" mem=");
     put_u64(need);
+    put(" strip=");
+    put_u64(cfg.strip_rows);
+    if (scene_is_splat(s)) {
+        put(" band=");
+        put_u64(cfg.splat_rows && cfg.splat_rows < s->height ? cfg.splat_rows : s->height);
+        put(" splats=");
+        put_u64(stats.splats);
+    }
     put("\n");
     return 0;
+}
+
+/* qvr_mem_required() of the splatting methods for typical displays (RGB565 160x120 and 320x240):
+ * the whole frame in one band, bands of 8 rows and of one row, flat and hierarchical, next to the
+ * ray caster's one strip of 8 rows; "mem ..." lines for make size (tests/targets/size.sh). 0 means
+ * the method is compiled out. */
+static void print_splat_mem(void)
+{
+    static const uint32_t sizes[2][2] = {{160, 120}, {320, 240}};
+    static const uint32_t bands[3] = {0, 8, 1};
+    for (int z = 0; z < 2; z++) {
+        for (int m = 0; m < 3; m++) {
+            for (int b = 0; b < (m == 0 ? 1 : 3); b++) {
+                qvr_render_config cfg = qvr_config_default(sizes[z][0], sizes[z][1]);
+                cfg.format = QVR_PIXEL_RGB565;
+                cfg.strip_rows = 8;
+                const char *what = "raycast";
+                if (m > 0) {
+                    cfg.method = m == 1 ? QVR_METHOD_SPLAT : QVR_METHOD_HSPLAT;
+                    what = m == 1 ? "splat" : "hsplat";
+                    cfg.splat_rows = bands[b];
+                    if (cfg.splat_rows && cfg.splat_rows < cfg.strip_rows)
+                        cfg.strip_rows = cfg.splat_rows;
+                }
+                put("mem ");
+                put(what);
+                put(" ");
+                put_u64(sizes[z][0]);
+                put("x");
+                put_u64(sizes[z][1]);
+                put(" rgb565 band=");
+                put_u64(m == 0 ? 0 : cfg.splat_rows ? cfg.splat_rows : sizes[z][1]);
+                put(" strip=");
+                put_u64(cfg.strip_rows);
+                put(" bytes=");
+                put_u64(qvr_mem_required(&test_volume, &cfg));
+                put("\n");
+            }
+        }
+    }
 }
 
 /* "bench SCENE REPEAT" */
@@ -371,6 +438,7 @@ int app_main(void)
         else
             errors++;
     }
+    print_splat_mem();
     put("done ok=");
     put_u64(ok);
     put(" disabled=");

@@ -21,17 +21,28 @@
  * height in multiples of the bounding radius R, default 2 = qvr's default).
  *
  * Settings are "method/scheme/step/ert/leap[/key=value...]", e.g. "raycast/uniform/0.5/0.998/1";
- * --settings takes a comma-separated list of them. method: raycast | mip; scheme: uniform | cell |
- * preint (QVR_INTEGRATE_PREINT: uniform steps, each segment pre-integrated); ert 1 means no early
- * termination. Optional fields after the fifth, each "/key=value", in any order:
+ * --settings takes a comma-separated list of them. method: raycast | mip | splat | hsplat; scheme:
+ * uniform | cell | preint (QVR_INTEGRATE_PREINT: uniform steps, each segment pre-integrated), or
+ * for the splatting methods the kernel: gauss | cone (QVR_KERNEL_GAUSS, _CONE); ert 1 means no
+ * early termination. Splatting has no step: the step field must be 1 (cfg.step keeps its default).
+ * Optional fields after the fifth, each "/key=value", in any order:
  *   refine=T    cfg.refine_tol = T (8-bit LSB, decimal, > 0): adaptive image-space refinement
  *   levels=L    cfg.refine_levels = L (1..6; default 3; only with refine)
  *   threads=N   N pthreads (1..64) on one context, each with its own qvr_worker_mem_required()
  *               memory, taking row chunks (a multiple of qvr_row_granule() rows) from a shared
  *               counter until the frame is done; the frame's wall-clock time is measured
- * e.g. "raycast/uniform/2/0.998/1/refine=4/levels=3", "raycast/uniform/1/0.998/1/threads=2".
+ *   radius=R    splatting: cfg.splat_radius = R voxel steps (0.5..4; default the kernel's,
+ *               QVR_SPLAT_RADIUS_GAUSS 1.8, _CONE 1.5)
+ *   rows=N      splatting: cfg.splat_rows = N rows per band (1..4096; default the whole frame)
+ *   lod=E       hsplat: cfg.lod_error = E (8-bit LSB RMS, 0..255; default 0 = the flat image)
+ *   pixels=P    hsplat: cfg.lod_pixels = P (projected footprint diameter in pixels, 0..64)
+ * e.g. "raycast/uniform/2/0.998/1/refine=4/levels=3", "raycast/uniform/1/0.998/1/threads=2",
+ * "splat/gauss/1/0.998/1/radius=2.4", "hsplat/gauss/1/0.998/1/lod=8", "splat/gauss/1/0.998/1/rows=1".
  * The CSV setting column is "step=S;ert=T;leap=L" (cell: "ert=T;leap=L") followed by
- * ";refine=T;levels=L" with refinement and ";threads=N" with N > 1. A setting the core refuses
+ * ";refine=T;levels=L" with refinement and ";threads=N" with N > 1; splatting's is
+ * "kernel=K;radius=R;ert=T;leap=L" followed by ";lod=E" (hsplat), ";pixels=P" and ";rows=N" when
+ * given, and its renderer names the row: qvr-splat-gauss, qvr-splat-cone, qvr-splat-bandN (with
+ * rows=N), qvr-hsplat-eE (E the lod_error). A setting the core refuses
  * (e.g. QVR_ERR_PARAM from qvr_init for a scheme not landed yet) is reported on stderr and in the
  * --skipped file (scene,width,height,renderer,setting,status) and skipped; the run goes on.
  * Errors use bench_compare(): all four premultiplied RGBA channels, in 8-bit LSB (x 255),
@@ -72,6 +83,11 @@ static const char *const default_settings[] = {
     "raycast/preint/4/0.998/1/refine=8",
     /* the default setting on two threads (not part of the one-thread comparison) */
     "raycast/uniform/1/0.998/1/threads=2",
+    /* splatting (issue 11): no step, one point per kernel radius; the hierarchy at two error
+     * bounds; the flat splatter in bands of one row (a board with one strip of RAM) */
+    "splat/gauss/1/0.998/1/radius=1.5", "splat/gauss/1/0.998/1/radius=1.8", "splat/gauss/1/0.998/1/radius=2.4",
+    "splat/cone/1/0.998/1", "hsplat/gauss/1/0.998/1/lod=2", "hsplat/gauss/1/0.998/1/lod=8",
+    "splat/gauss/1/0.998/1/rows=1",
 };
 
 static int usage(const char *msg)
@@ -79,7 +95,8 @@ static int usage(const char *msg)
     fprintf(stderr, "qvr-bench: %s\n", msg);
     fprintf(stderr, "usage: qvr-bench prep DIR | ref SCENE VIEW [--method raycast|mip] -o REF.f32 |\n"
                     "       run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv [--stats F] [--skipped F]\n"
-                    "           [--settings A,B] (a setting: method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]) |\n"
+                    "           [--settings A,B] (a setting: method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]\n"
+                    "            [/radius=R][/rows=N][/lod=E][/pixels=P]; splat|hsplat: scheme gauss|cone, step 1) |\n"
                     "       score --ref REF.f32 --img IMG.f32 --size WxH [--shift DX,DY]\n"
                     "VIEW: --size WxH [--azimuth A] [--elevation E] [--view-height-r H]\n");
     return 2;
@@ -277,7 +294,13 @@ typedef struct {
     qvr_integration scheme;
     double step, ert, refine;
     int leap, levels, threads;
-    char renderer[48], tag[128];
+    /* splatting (method SPLAT or HSPLAT): kernel, radius (0 = the kernel's default), lod_error,
+     * lod_pixels, rows per band (0 = the whole frame) */
+    int splat;
+    qvr_splat_kernel kernel;
+    double radius, lod, pixels;
+    int rows;
+    char renderer[48], tag[160];
 } setting;
 
 /* One optional "key=value" field; 0 or -1. */
@@ -298,6 +321,24 @@ static int parse_field(const char *f, setting *st)
         st->threads = (int)v;
         return end && !*end && end != f + 8 && v >= 1 && v <= 64 ? 0 : -1;
     }
+    /* splatting's fields (refused for the ray-casting methods by parse_setting) */
+    if (!strncmp(f, "radius=", 7)) {
+        st->radius = strtod(f + 7, &end);
+        return end && !*end && end != f + 7 && st->radius >= 0.5 && st->radius <= 4 ? 0 : -1;
+    }
+    if (!strncmp(f, "lod=", 4)) {
+        st->lod = strtod(f + 4, &end);
+        return end && !*end && end != f + 4 && st->lod >= 0 && st->lod <= 255 ? 0 : -1;
+    }
+    if (!strncmp(f, "pixels=", 7)) {
+        st->pixels = strtod(f + 7, &end);
+        return end && !*end && end != f + 7 && st->pixels >= 0 && st->pixels <= 64 ? 0 : -1;
+    }
+    if (!strncmp(f, "rows=", 5)) {
+        long v = strtol(f + 5, &end, 10);
+        st->rows = (int)v;
+        return end && !*end && end != f + 5 && v >= 1 && v <= 4096 ? 0 : -1;
+    }
     return -1;
 }
 
@@ -314,9 +355,23 @@ static int parse_setting(const char *text, setting *st)
         st->method = QVR_METHOD_EMISSION_ABSORPTION;
     else if (!strcmp(m, "mip"))
         st->method = QVR_METHOD_MIP;
+    else if (!strcmp(m, "splat"))
+        st->method = QVR_METHOD_SPLAT, st->splat = 1;
+    else if (!strcmp(m, "hsplat"))
+        st->method = QVR_METHOD_HSPLAT, st->splat = 1;
     else
         return -1;
-    if (!strcmp(sc, "uniform"))
+    if (st->splat) { /* the scheme field names the kernel; the scheme stays uniform */
+        st->scheme = QVR_INTEGRATE_UNIFORM;
+        if (!strcmp(sc, "gauss"))
+            st->kernel = QVR_KERNEL_GAUSS;
+        else if (!strcmp(sc, "cone"))
+            st->kernel = QVR_KERNEL_CONE;
+        else
+            return -1;
+        if (step != 1)
+            return -1; /* splatting has no step */
+    } else if (!strcmp(sc, "uniform"))
         st->scheme = QVR_INTEGRATE_UNIFORM;
     else if (!strcmp(sc, "cell"))
         st->scheme = QVR_INTEGRATE_CELL;
@@ -327,7 +382,7 @@ static int parse_setting(const char *text, setting *st)
     if (!(step >= 1.0 / 1024 && step <= 4) || !(ert > 0 && ert <= 1) || (leap != 0 && leap != 1))
         return -1;
     st->step = step, st->ert = ert, st->leap = leap;
-    int have_levels = 0;
+    int have_levels = 0, have_splat_field = 0, have_lod_field = 0;
     for (const char *p = text + used; *p;) { /* "/key=value" fields */
         if (*p != '/')
             return -1;
@@ -342,12 +397,41 @@ static int parse_setting(const char *text, setting *st)
         if (parse_field(f, st) != 0)
             return -1;
         have_levels |= !strncmp(f, "levels=", 7);
+        have_splat_field |= !strncmp(f, "radius=", 7) || !strncmp(f, "rows=", 5);
+        have_lod_field |= !strncmp(f, "lod=", 4) || !strncmp(f, "pixels=", 7);
         p += n;
     }
     if (have_levels && st->refine == 0)
         return -1; /* levels without refine means nothing */
-    snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
+    if ((have_splat_field || have_lod_field) && !st->splat)
+        return -1; /* splatting's options on a ray-casting method */
+    if (have_lod_field && st->method != QVR_METHOD_HSPLAT)
+        return -1; /* the error bounds belong to the hierarchy */
+    if (st->splat && st->refine > 0)
+        return -1; /* splatting has no rays to refine */
     size_t len;
+    if (st->splat) {
+        /* one row per configuration: the kernel (flat), the band (rows=N), the error bound (hsplat) */
+        if (st->method == QVR_METHOD_HSPLAT)
+            snprintf(st->renderer, sizeof st->renderer, "qvr-hsplat-e%g", st->lod);
+        else if (st->rows > 0)
+            snprintf(st->renderer, sizeof st->renderer, "qvr-splat-band%d", st->rows);
+        else
+            snprintf(st->renderer, sizeof st->renderer, "qvr-splat-%s", sc);
+        double r = st->radius > 0 ? st->radius
+                                  : (st->kernel == QVR_KERNEL_CONE ? QVR_SPLAT_RADIUS_CONE : QVR_SPLAT_RADIUS_GAUSS) / 65536.0;
+        len = (size_t)snprintf(st->tag, sizeof st->tag, "kernel=%s;radius=%.3g;ert=%g;leap=%d", sc, r, ert, leap);
+        if (st->method == QVR_METHOD_HSPLAT)
+            len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";lod=%g", st->lod);
+        if (st->pixels > 0)
+            len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";pixels=%g", st->pixels);
+        if (st->rows > 0)
+            len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";rows=%d", st->rows);
+        if (st->threads > 1)
+            snprintf(st->tag + len, sizeof st->tag - len, ";threads=%d", st->threads);
+        return 0;
+    }
+    snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
     if (st->scheme != QVR_INTEGRATE_CELL)
         len = (size_t)snprintf(st->tag, sizeof st->tag, "step=%g;ert=%g;leap=%d", step, ert, leap);
     else
@@ -403,6 +487,12 @@ static void *worker_main(void *arg)
         w->stats.blocks_leapt += part.blocks_leapt;
         w->stats.rays_terminated_early += part.rays_terminated_early;
         w->stats.pixels_interpolated += part.pixels_interpolated;
+        w->stats.splats += part.splats;
+        w->stats.splat_pixels += part.splat_pixels;
+        w->stats.nodes_visited += part.nodes_visited;
+        w->stats.voxels_skipped += part.voxels_skipped;
+        w->stats.sheets += part.sheets;
+        w->stats.bands += part.bands;
     }
     return NULL;
 }
@@ -433,6 +523,12 @@ static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam,
         stats->blocks_leapt += ws[i].stats.blocks_leapt;
         stats->rays_terminated_early += ws[i].stats.rays_terminated_early;
         stats->pixels_interpolated += ws[i].stats.pixels_interpolated;
+        stats->splats += ws[i].stats.splats;
+        stats->splat_pixels += ws[i].stats.splat_pixels;
+        stats->nodes_visited += ws[i].stats.nodes_visited;
+        stats->voxels_skipped += ws[i].stats.voxels_skipped;
+        stats->sheets += ws[i].stats.sheets;
+        stats->bands += ws[i].stats.bands;
     }
     if (started < n && atomic_load(&job.status) == QVR_OK)
         fprintf(stderr, "qvr-bench: only %d of %d threads started\n", started, n);
@@ -452,6 +548,13 @@ static int run_setting(const scene_desc *base, const setting *st, int reps, cons
     s.cfg.leap = st->leap != 0;
     s.cfg.refine_tol = st->refine > 0 ? (qvr_q16)floor(st->refine * 65536.0 + 0.5) : 0;
     s.cfg.refine_levels = (uint32_t)st->levels;
+    if (st->splat) { /* no step: cfg.step keeps its default (parse_setting required step 1) */
+        s.cfg.splat_kernel = st->kernel;
+        s.cfg.splat_radius = st->radius > 0 ? (qvr_q16)floor(st->radius * 65536.0 + 0.5) : 0;
+        s.cfg.splat_rows = (uint32_t)st->rows;
+        s.cfg.lod_error = (qvr_q16)floor(st->lod * 65536.0 + 0.5);
+        s.cfg.lod_pixels = (qvr_q16)floor(st->pixels * 65536.0 + 0.5);
+    }
     const unsigned w = s.cfg.width, h = s.cfg.height;
     const int nthreads = st->threads;
     size_t mem_size = qvr_mem_required(&s.vol, &s.cfg);
@@ -530,9 +633,12 @@ refused:
         fprintf(csv, "%s,%u,%u,%s,%s,%.4f,,,\n", name, w, h, st->renderer, st->tag, med);
     }
     if (stats)
-        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u\n", name, w, h, st->renderer, st->tag, prep_ms,
-                qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples, (unsigned long long)qs.cells_visited,
-                (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early, qs.pixels_interpolated);
+        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u,%llu,%llu,%llu,%llu,%u,%u,%zu\n", name, w, h,
+                st->renderer, st->tag, prep_ms, qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples,
+                (unsigned long long)qs.cells_visited, (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early,
+                qs.pixels_interpolated, (unsigned long long)qs.splats, (unsigned long long)qs.splat_pixels,
+                (unsigned long long)qs.nodes_visited, (unsigned long long)qs.voxels_skipped, qs.sheets, qs.bands,
+                mem_size);
     if (save_dir) {
         char path[1200], tag[128];
         snprintf(tag, sizeof tag, "%s", st->tag);
@@ -567,7 +673,9 @@ static int cmd_run(const char *scene_path, const view_opts *vo, const char *name
         snprintf(buf, sizeof buf, "%s", settings);
         for (char *tok = strtok(buf, ","); tok && n < 64; tok = strtok(NULL, ","))
             if (parse_setting(tok, &list[n++]) != 0) {
-                fprintf(stderr, "qvr-bench: bad setting %s (method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N])\n",
+                fprintf(stderr,
+                        "qvr-bench: bad setting %s (method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]"
+                        "[/radius=R][/rows=N][/lod=E][/pixels=P])\n",
                         tok);
                 return 2;
             }

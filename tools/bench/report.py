@@ -24,6 +24,14 @@ Times compared are frame times only: VolPack's excludes vpClassifyVolume (volpac
 "Preprocessing, reported apart"), qvr's excludes qvr_init and qvr_set_tf (qvr_bench.c,
 run_setting: prep_ms, before the timed loop), VTK's is GetTimeToDraw of warm renders.
 "bar: N of M met" counts the three headline bars of every scene and size.
+
+Splatting (issue 11; renderers qvr-splat-gauss, -cone, -bandN and qvr-hsplat-eE) is not a bar
+candidate (the bar is the ray caster's); its rows are points in the plots (one per setting: the
+Gaussian at radii 1.5, 1.8, 2.4; one each for the cone, the bands and the error bounds) and have
+their own table (64x64 and 256x256): per renderer time and RMSE, and the time of the fastest
+one-thread ray-casting setting whose RMSE is at most the splat's over the splat's (equal or lower
+error), next to qvr's default ray caster; and the pyramid's set-up (prep_ms from stats.csv:
+qvr_init + qvr_set_tf) for hsplat.
 """
 import csv
 import os
@@ -44,6 +52,10 @@ DEFAULTS = [
     ('volpack', 'mode=classified;ert=1;minop=0'),
 ]
 MIP_DEFAULTS = [('qvr-mip-uniform', 'step=1;ert=1;leap=1'), ('vtk-fp', 'mip;step=1')]
+
+
+def is_splat(renderer):
+    return renderer.startswith('qvr-splat-') or renderer.startswith('qvr-hsplat-')
 BEGIN, END = '<!-- bench:begin -->', '<!-- bench:end -->'
 
 
@@ -113,7 +125,10 @@ def plots(out, rows):
                 series.append((ren, base))
             panels.append(((w, h), series))
         png = os.path.join(out, 'plot-%s.png' % scene)
-        gp = ['set terminal pngcairo size %d,480 font ",9"' % (400 * len(panels)),
+        # The key lists every series below each panel, one per line when the panel is narrow: make
+        # room for it (more series since splatting's rows).
+        nser = max(len(series) for _, series in panels) if panels else 0
+        gp = ['set terminal pngcairo size %d,%d font ",9"' % (400 * len(panels), 300 + 14 * max(nser, 6)),
               "set output '%s.tmp'" % png,
               'set multiplot layout 1,%d title "%s: time per frame against RMSE vs qvr reference '
               '(8-bit LSB), lines: Pareto fronts"' % (len(panels), scene),
@@ -122,7 +137,9 @@ def plots(out, rows):
         colours = {'qvr-raycast-uniform': '#0060c0', 'qvr-raycast-cell': '#00a060', 'qvr-raycast-preint': '#00c0c0',
                    'qvr-mip-uniform': '#8040c0', 'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080',
                    'volpack': '#a0a000', 'qvr-raycast-uniform (2 threads)': '#80b0ff',
-                   'vtk-fp (2 threads)': '#ffb080'}
+                   'vtk-fp (2 threads)': '#ffb080',
+                   'qvr-splat-gauss': '#c000c0', 'qvr-splat-cone': '#ff40a0', 'qvr-splat-band1': '#804060',
+                   'qvr-hsplat-e2': '#606000', 'qvr-hsplat-e8': '#c08000', 'qvr-hsplat-e0': '#408080'}
         for (w, h), series in panels:
             gp.append('set title "%dx%d"' % (w, h))
             parts = []
@@ -190,7 +207,58 @@ def find(rows, scene, w, h, ren, st):
     return None
 
 
-def summary(rows, srows, skipped=()):
+# The splatting table's columns: (renderer, setting prefix); the Gaussian at its default radius
+# (1.5 and 2.4 are in the plots and results.csv).
+SPLAT_COLUMNS = [('qvr-splat-gauss', 'kernel=gauss;radius=1.8;'), ('qvr-splat-cone', 'kernel=cone;'),
+                 ('qvr-splat-band1', 'kernel=gauss;radius=1.8;'), ('qvr-hsplat-e2', 'kernel=gauss;radius=1.8;'),
+                 ('qvr-hsplat-e8', 'kernel=gauss;radius=1.8;')]
+
+
+def splat_markdown(rows, stats):
+    """The splatting table: per scene and size, each splatting row next to the ray caster."""
+    srows = [r for r in rows if is_splat(r['renderer']) and fnum(r['rmse']) is not None
+             and fnum(r['time_ms_median']) and threads_of(r['setting']) == 1]
+    if not srows:
+        return []
+    prep = {(r['scene'], r['width'], r['height'], r['renderer'], r['setting']): r.get('prep_ms') for r in stats}
+    lines = ['', 'Splatting (issue 11; one thread, the same scenes, views and reference as above; not part of '
+             'the bar). Each cell: ms per frame, RMSE (8-bit LSB), and in brackets the time of the fastest '
+             'one-thread ray-casting setting whose RMSE is at most this one\'s divided by this time (> 1: '
+             'splatting is faster at equal or lower error; "-": no ray-casting setting is that coarse). '
+             'gauss: radius 1.8 (radii 1.5 and 2.4 are in the plots); band1: gauss in bands of one row; '
+             'hsplat-eE: the hierarchy at lod_error E, whose pyramid build (qvr_set_tf) is the set-up '
+             'column, apart from the frame time.', '',
+             '| scene | size | ray caster default: ms, RMSE | %s | hsplat set-up ms |' % ' | '.join(
+                 r.replace('qvr-', '') for r, _ in SPLAT_COLUMNS),
+             '|---|---|---:|%s---:|' % ('---:|' * len(SPLAT_COLUMNS))]
+    for scene in SCENES:
+        for w, h in BAR_SIZES:
+            here = [r for r in srows if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h]
+            if not here:
+                continue
+            qd = find(rows, scene, w, h, *QVR_DEFAULT)
+            cands = qvr_one_thread(rows, scene, w, h)
+            cells, setup = [], []
+            for ren, prefix in SPLAT_COLUMNS:
+                r = next((x for x in here if x['renderer'] == ren and x['setting'].startswith(prefix)), None)
+                if not r:
+                    cells.append('-')
+                    continue
+                t = float(r['time_ms_median'])
+                eq = [c for c in cands if float(c['rmse']) <= float(r['rmse'])]
+                best = min(eq, key=lambda c: float(c['time_ms_median'])) if eq else None
+                cells.append('%.3g, %.2f (%s)' % (t, float(r['rmse']),
+                                                  '%.2f' % (float(best['time_ms_median']) / t) if best else '-'))
+                pm = fnum(prep.get((r['scene'], r['width'], r['height'], r['renderer'], r['setting'])))
+                if ren.startswith('qvr-hsplat') and pm is not None:
+                    setup.append(pm)
+            lines.append('| %s | %dx%d | %s | %s | %s |' % (
+                scene, w, h, '%.3g, %.2f' % (float(qd['time_ms_median']), float(qd['rmse'])) if qd else '-',
+                ' | '.join(cells), '%.3g' % max(setup) if setup else '-'))
+    return lines
+
+
+def summary(rows, srows, skipped=(), stats=()):
     lines = ['Measured by `make bench` (one thread, orthographic, azimuth 30, elevation 20; '
              'median of at least 5 frames, and of at least 0.2 s of frames, after a warm-up; '
              'renderers interleaved per scene and size; errors against `qvr reference` over the four '
@@ -222,6 +290,7 @@ def summary(rows, srows, skipped=()):
                     scene, w, h, r['renderer'], r['setting'], t, ratio, float(r['max_lsb']), float(r['rmse']),
                     float(r['psnr_db'])))
     lines += bar_markdown(bar(rows), rows, skipped)
+    lines += splat_markdown(rows, stats)
     lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',
               '| scene | size | renderer | setting | ms | vs VTK | max LSB | RMSE | PSNR dB |',
               '|---|---|---|---|---:|---:|---:|---:|---:|']
@@ -405,7 +474,9 @@ def main():
     sc = scaling_plot(out, srows)
     kp = os.path.join(out, 'skipped.csv')
     skipped = load(kp) if os.path.exists(kp) else []
-    table = summary(rows, srows, skipped)
+    tp = os.path.join(out, 'stats.csv')
+    stats = load(tp) if os.path.exists(tp) else []
+    table = summary(rows, srows, skipped, stats)
     with open(os.path.join(out, 'summary.md'), 'w') as f:
         f.write(table)
     text = bar_text(bar(rows), skipped)

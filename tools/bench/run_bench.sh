@@ -13,8 +13,11 @@
 #        (tools/bench/report.py).
 # smoke: ml41 and blobs at 64x64, one timed frame each, no timing assertions; the peer-alignment
 #        test (each peer's blobs image against the qvr reference, with a one-pixel-shift control);
-#        the check that qvr on two threads gives the one-thread image; the report without the
-#        README; writes into BUILD/bench-smoke/ so it never overwrites a full run.
+#        the check that qvr on two threads gives the one-thread image; one flat splatting row and
+#        the check that the hierarchy at lod_error 0 gives the flat splatter's image; the report
+#        without the README; writes into BUILD/bench-smoke/ so it never overwrites a full run.
+# BENCH_README (full only; default README.md) is the file whose bench table the report rewrites;
+# BENCH_README=- leaves every README alone (the tables are still in BUILD/bench/summary.md).
 # A qvr setting the core refuses (a scheme or option not landed yet) is reported, listed in
 # skipped.csv and skipped; the run goes on.
 # A missing peer (no VTK, no Xvfb, no VolPack) is reported and skipped, not an error.
@@ -91,7 +94,7 @@ fi
 if [ "$MODE" = smoke ]; then SIZES="64x64"; REPS=1; else SIZES="64x64 160x120 256x256"; REPS=5; fi
 CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part SKIP=$OUT/skipped.csv.part
 echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
-echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated" > "$STATS"
+echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes" > "$STATS"
 echo "scene,renderer,setting,what,ms" > "$PREP"
 echo "scene,width,height,renderer,setting,status" > "$SKIP"
 
@@ -123,6 +126,8 @@ if [ "$MODE" = smoke ]; then
     # Every kind of setting once (the new ones may be refused by the core: then reported, skipped).
     SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1,raycast/preint/1/0.998/1"
     SETTINGS="$SETTINGS,raycast/uniform/2/0.998/1/refine=4/levels=3,raycast/uniform/1/0.998/1/threads=2"
+    # Splatting: the flat splatter (one row) and the hierarchy at lod_error 0 (must be its image).
+    SETTINGS="$SETTINGS,splat/gauss/1/0.998/1,hsplat/gauss/1/0.998/1/lod=0"
     MIP_SETTINGS="mip/uniform/1/1/1"
     VP_SETTINGS="classified:1:0" VTK_STEPS="1:1 1:2" VTK_MIP_STEPS="1"
 fi
@@ -231,6 +236,18 @@ if [ "$MODE" = smoke ]; then
             log "threads: $s: no two-thread row (refused by the core?)"
         fi
     done
+    # The hierarchy at lod_error 0 never draws a node whole, so it must draw the flat splatter's
+    # image byte for byte (issue 11): the same error numbers to the last digit.
+    for s in $SCENES; do
+        flat=$(awk -F, -v s="$s" '$1 == s && $4 == "qvr-splat-gauss" && $5 == "kernel=gauss;radius=1.8;ert=0.998;leap=1" { print $7, $8 }' "$CSV")
+        h0=$(awk -F, -v s="$s" '$1 == s && $4 == "qvr-hsplat-e0" && $5 == "kernel=gauss;radius=1.8;ert=0.998;leap=1;lod=0" { print $7, $8 }' "$CSV")
+        if [ -n "$flat" ] && [ -n "$h0" ]; then
+            [ "$flat" = "$h0" ] || { log "FAIL: $s: hsplat at lod_error 0: error $h0, the flat splatter: $flat"; exit 1; }
+            log "splat: $s hsplat lod_error 0 = flat splatter (max, rmse $flat)"
+        else
+            log "splat: $s: no qvr-splat-gauss or qvr-hsplat-e0 row (refused by the core?): not compared"
+        fi
+    done
 fi
 
 # ---- scaling runs (full) ---------------------------------------------------------------------------
@@ -257,7 +274,9 @@ if [ "$MODE" = full ]; then
         med=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$reply")
         echo "$1,$2,${3%x*},${3#*x},vtk-fp,step=1,$med" >> "$SC"
     }
-    QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1"
+    # The flat splatter next to the ray caster: where object order wins or loses with image size and
+    # with empty space (its cost follows the visible voxels, the ray caster's the pixels).
+    QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1,splat/gauss/1/0.998/1"
     # Time against image size: ml128, square images 64..512.
     for z in 64x64 128x128 256x256 512x512; do
         log "scaling: image $z"
@@ -298,7 +317,7 @@ if [ "$nskip" -gt 0 ]; then
 fi
 if [ -x /usr/bin/python3 ]; then
     if [ "$MODE" = full ]; then
-        /usr/bin/python3 "$HERE/report.py" "$OUT" README.md
+        /usr/bin/python3 "$HERE/report.py" "$OUT" "${BENCH_README:-README.md}"
     else # the report's code runs too, but the README stays as it is
         /usr/bin/python3 "$HERE/report.py" "$OUT" - > "$OUT/report.txt"
     fi
