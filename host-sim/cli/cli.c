@@ -60,6 +60,16 @@ static int q16_opt(const char *opt, double x, qvr_q16 *out, char *err, size_t er
     return 0;
 }
 
+/* q16_opt for an option whose 0 means "never": a non-zero value must not quantise to 0. */
+static int q16_opt_nonzero(const char *opt, double x, qvr_q16 *out, char *err, size_t errlen)
+{
+    if (q16_opt(opt, x, out, err, errlen) != 0)
+        return -1;
+    if (x > 0.0 && *out < 1)
+        BAD("%s %g: quantises to 0 (Q16.16); use 0 or at least 1/65536", opt, x);
+    return 0;
+}
+
 /* The volume of --volume (vio_load: every format the readers know, oriented, windowed) or of
  * --demo (generated, then windowed). */
 static int load_volume(const cli_options *o, vio_volume *v, char *err, size_t errlen)
@@ -207,24 +217,12 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     }
     if (o->have_splat_rows)
         c->splat_rows = o->splat_rows;
-    if (o->have_lod_error) {
-        if (q16_opt("--lod-error", o->lod_error, &c->lod_error, err, errlen) != 0)
-            goto fail;
-        if (o->lod_error > 0.0 && c->lod_error < 1) {
-            err_set(err, errlen, "--lod-error %g: quantises to 0 (Q16.16); use 0 or at least "
-                    "1/65536", o->lod_error);
-            goto fail;
-        }
-    }
-    if (o->have_lod_pixels) {
-        if (q16_opt("--lod-pixels", o->lod_pixels, &c->lod_pixels, err, errlen) != 0)
-            goto fail;
-        if (o->lod_pixels > 0.0 && c->lod_pixels < 1) {
-            err_set(err, errlen, "--lod-pixels %g: quantises to 0 (Q16.16); use 0 or at least "
-                    "1/65536", o->lod_pixels);
-            goto fail;
-        }
-    }
+    if (o->have_lod_error &&
+        q16_opt_nonzero("--lod-error", o->lod_error, &c->lod_error, err, errlen) != 0)
+        goto fail;
+    if (o->have_lod_pixels &&
+        q16_opt_nonzero("--lod-pixels", o->lod_pixels, &c->lod_pixels, err, errlen) != 0)
+        goto fail;
     if (o->have_background)
         for (int k = 0; k < 3; k++)
             c->background[k] = (uint16_t)floor(o->background[k] * 65535.0 + 0.5);
