@@ -9,12 +9,17 @@
 #                     the peers are optional (a missing one is reported), and so is every new
 #                     qvr setting (one the core refuses is reported and skipped).
 #                     qvr's rows include splatting (qvr-splat-gauss/-cone/-band1, qvr-hsplat-e2/-e8),
-#                     against the same reference, in the plots and their own table;
-#                     BENCH_README=- leaves README.md alone (the tables stay in build/bench/).
+#                     against the same reference, in the plots and their own table; and shading
+#                     (issue 12: qvr-shade-fly/-pre next to VTK ShadeOn, vtk-fp-shade, and
+#                     VolPack's lookup shading, volpack-shade, against the shaded reference), in
+#                     the plots and their own table;
+#                     BENCH_README=- leaves README.md alone (the tables stay in build/bench/);
+#                     BENCH_PARTS="base shade scaling" and BENCH_SCENES="..." pick parts and
+#                     scenes for development (tools/bench/run_bench.sh).
 #   make bench-smoke  a tiny version (ml41 and blobs at 64x64, one frame, no timing assertions)
 #                     with the peer-alignment test, the two-thread = one-thread image check and
-#                     one splatting row with the hsplat(lod_error 0) = flat splat check;
-#                     part of `make test`.
+#                     one splatting row with the hsplat(lod_error 0) = flat splat check, and the
+#                     shaded rows (three qvr settings, both peers); part of `make test`.
 # qvr-bench links with -pthread (its threads=N settings).
 # Packages: .ci/install-bench.sh. Code and details: tools/bench/.
 

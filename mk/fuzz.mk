@@ -6,7 +6,8 @@
 #                        the executions, exec/s, coverage (cov/ft), new corpus items and crashes
 #                        (saved in $(BUILD)/fuzz/crashes/<name>/). FUZZ=name1,name2 picks
 #                        harnesses; FUZZ_JOBS=2 fuzzes each with two processes (-fork=2).
-#   make test-fuzz       (in make test) replays every corpus and every saved crash
+#   make test-fuzz       (in make test; FUZZ=name1,name2 picks harnesses as for make fuzz)
+#                        replays every corpus and every saved crash
 #                        (tests/fuzz/regress/<name>/), then fuzzes each harness for
 #                        FUZZ_TEST_RUNS inputs (default 2000) from a fixed seed (-seed=1), so the
 #                        same tree gives the same result, capped at FUZZ_TEST_SECONDS (default 5)
@@ -18,6 +19,11 @@
 # ASan, UBSan) from their own objects in $(BUILD)/fuzz/obj/, never the gcc objects: every
 # host-sim/<room>/*.c and *.cc but cli/main.c, and the core src/*.c, instrumented for coverage
 # (-fsanitize=fuzzer-no-link), linked with clang++ (libFuzzer and GDCM are C++) and HOST_LIBS.
+# The harness list is every tests/fuzz/fuzz_<name>.c: the file readers (nrrd ... inv3, raw, open),
+# the TF parsers (tf: io/tf.c; tf_paraview and tf_slicer: the preset importers tf/import_*.c,
+# which need json-c and expat; tf2d: tf/tf2d.c) and the option parsers (cli, cli_volume).
+# HOST_LIBS carries every library of HOST_PKGS (mk/host.mk: json-c, expat, ...), so a reader
+# with a new library needs nothing here once mk/host.mk names it.
 
 FUZZ_CC      ?= clang
 FUZZ_CXX     ?= clang++
@@ -89,7 +95,7 @@ fuzz: $(FUZZ_BINS)
 	@bash tests/fuzz/run.sh fuzz $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS) $(if $(FUZZ),$(subst $(comma), ,$(FUZZ)),$(FUZZ_NAMES))
 
 test-fuzz: $(FUZZ_BINS)
-	@bash tests/fuzz/run.sh $(if $(filter 1,$(SAN)),replay,test) $(FUZZ_DIR) $(FUZZ_TEST_SECONDS) 1 $(FUZZ_NAMES)
+	@bash tests/fuzz/run.sh $(if $(filter 1,$(SAN)),replay,test) $(FUZZ_DIR) $(FUZZ_TEST_SECONDS) 1 $(if $(FUZZ),$(subst $(comma), ,$(FUZZ)),$(FUZZ_NAMES))
 
 comma := ,
 TEST_TARGETS += test-fuzz

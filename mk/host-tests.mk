@@ -4,12 +4,15 @@
 #   make test-host       tests/host/test-host-cli.sh: --threads 1/2/3 byte-identical (PNG, raw16,
 #                        qvr stream frames; uniform, cell, preint, with and without --refine),
 #                        the --repeat/--stats timing keys, and every refusal of the new options
-#                        (exit 2, one line, no output file);
+#                        (exit 2, one line, no output file); splatting; shading, scattering,
+#                        2D TFs (--shade ... --iso: refusals, help, renders, qvr reference and
+#                        qvr stream with them) and Sabella's default exposure on the demos;
 #                        tests/host/test-host-defects.sh: the option table's refusals (repeats,
 #                        options the mode ignores, limits named in messages), per-command help,
 #                        outputs named twice, devices/FIFOs/symlinks as outputs, qvr stream's
 #                        exit statuses, TF messages, flat volumes;
-#                        tests/host/test_options.c: cli_volume_usage is what the table generates
+#                        tests/host/test_options.c: cli_volume_usage is what the table generates;
+#                        what cli_make_scene hands the core for the splatting and shading options
 #   make SAN=1 test-host the same on the ASan+UBSan build (build-san/qvr)
 
 .PHONY: test-host

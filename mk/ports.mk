@@ -57,7 +57,9 @@ TKIND_rv32imc := riscv
 TBOARD_cortex-m4f := mps2
 TBOARD_cortex-m3  := mps2
 TBOARD_cortex-m0  := microbit
-TDEFS_cortex-m0   := -DPORT_CPU_HZ=16000000u
+# PORT_RAM_BYTES: the board's whole RAM; tests/targets/target_test.c leaves out the 2D-TF calls
+# where a 2D TF's table alone cannot fit (the scene is skipped for its memory either way).
+TDEFS_cortex-m0   := -DPORT_CPU_HZ=16000000u -DPORT_RAM_BYTES=16384u
 
 # How each target's program is run (hosted: a command prefix; bare metal: QEMU up to -kernel).
 TRUN_x86-64  :=
@@ -86,7 +88,7 @@ TFREE_cortex-m := -ffreestanding -fno-builtin
 TFREE_riscv    := -ffreestanding -fno-builtin
 
 # ---- feature configurations (the build matrix) ----------------------------------------------
-PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT
+PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT SHADE TF2D
 lc = $(shell echo $(1) | tr A-Z a-z)
 MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
 CFGDEF_default :=
@@ -95,6 +97,9 @@ $(foreach f,$(PORT_FEATURES),$(eval CFGDEF_no-$(call lc,$(f)) := -DQVR_ENABLE_$(
 # The hierarchy needs the flat splatter (src/qvr_config.h): no-splat leaves out both; HSPLAT=1 with
 # SPLAT=0 is not a configuration.
 CFGDEF_no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
+# 2D TFs need shading's gradients (src/qvr_config.h): no-shade leaves out both; no-tf2d keeps
+# shading and scattering.
+CFGDEF_no-shade := -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0
 # Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
 # emission-absorption, front to back, orthographic, u8: the minimal set).
 # os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
@@ -105,7 +110,12 @@ CFGDEF_no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
 # its flash is os-splat - os-raycast), os-hsplat that plus the hierarchy (QVR_ENABLE_HSPLAT: its
 # flash is os-hsplat - os-splat); os-no-splat is all features but both (os-full - os-no-splat:
 # splatting's share of the full build). Their RAM is in qvr_mem_required (the "mem" lines).
-SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine os-splat os-hsplat os-no-splat
+# Shading (issue 12): os-shade is the ray caster alone plus gradients, Blinn-Phong shading and
+# scattering (QVR_ENABLE_SHADE: its flash is os-shade - os-raycast), os-tf2d that plus the 2D TFs
+# (QVR_ENABLE_TF2D: its flash is os-tf2d - os-shade). Their RAM (precomputed normals, the light
+# grid, the 2D TF's tables) is in qvr_mem_required (the "mem shade-*" lines).
+SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine os-splat os-hsplat os-no-splat \
+                os-shade os-tf2d
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
 CFGDEF_os-raycast-prebuilt := $(CFGDEF_minimal) -DQVR_ENABLE_BLOCK_BUILD=0
@@ -114,6 +124,8 @@ CFGDEF_os-no-refine := -DQVR_ENABLE_REFINE=0
 CFGDEF_os-splat := $(filter-out -DQVR_ENABLE_SPLAT=0,$(CFGDEF_minimal))
 CFGDEF_os-hsplat := $(filter-out -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0,$(CFGDEF_minimal))
 CFGDEF_os-no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
+CFGDEF_os-shade := $(filter-out -DQVR_ENABLE_SHADE=0,$(CFGDEF_minimal))
+CFGDEF_os-tf2d := $(filter-out -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0,$(CFGDEF_minimal))
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
 CFGOPT_os-raycast-prebuilt := -Os
@@ -122,6 +134,8 @@ CFGOPT_os-no-refine := -Os
 CFGOPT_os-splat := -Os
 CFGOPT_os-hsplat := -Os
 CFGOPT_os-no-splat := -Os
+CFGOPT_os-shade := -Os
+CFGOPT_os-tf2d := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
@@ -140,7 +154,10 @@ PORT_Q := $(if $(filter 1,$(V)),,@)
 
 # The core's sources (mk/core.mk).
 PORT_CORE_SRCS := $(CORE_SRCS)
-PORT_APP_SRCS := tests/targets/target_test.c tests/targets/scenes.c
+# tests/targets/scenes.c is compiled once per volume (obj/scenes/VOLUME.o, -DTARGET_SCENES_ONLY
+# -DTARGET_SCENES_VOLUME): each image carries only its own volume's scenes, a third of the table
+# (the micro:bit's flash holds the brain64 volume, the core and the test image at -Os).
+PORT_APP_SRCS := tests/targets/target_test.c
 PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h $(wildcard src/*.h)
 VOLSETS := ml41 ml41u16 brain64
 # Warnings of the target builds (mk/core.mk's set without -Wconversion, whose findings the host
@@ -201,6 +218,9 @@ $(TGT)/$(1)/$(2)/obj/src/%.o: src/%.c $$(wildcard src/*.h)
 $(TGT)/$(1)/$(2)/obj/%.o: %.c $(PORT_APP_HDRS)
 	@mkdir -p $$(@D)
 	$(PORT_Q)$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) $(TFREE_$(TKIND_$(1))) -DQVR_TARGET_NAME='"$(1)"' -Isrc -Iport -Iport/common -Itests/targets -c $$< -o $$@
+$(TGT)/$(1)/$(2)/obj/scenes/%.o: tests/targets/scenes.c $(PORT_APP_HDRS)
+	@mkdir -p $$(@D)
+	$(PORT_Q)$(TCC_$(1)) -std=c11 $$(TCFLAGS_$(1)_$(2)) $(PORT_WARN) $(TFREE_$(TKIND_$(1))) -DTARGET_SCENES_ONLY -DTARGET_SCENES_$$* -Isrc -Iport -Iport/common -Itests/targets -c $$< -o $$@
 $(TGT)/$(1)/$(2)/obj/%.o: %.S
 	@mkdir -p $$(@D)
 	$(PORT_Q)$(TCC_$(1)) $(TARCH_$(1)) -c $$< -o $$@
@@ -211,11 +231,11 @@ $(TGT)/$(1)/$(2)/obj/vol/%.o: $(TGT_VOL)/%.c src/qvr.h
 $(TGT)/$(1)/$(2)/libqvr.a: $$(TCORE_OBJS_$(1)_$(2))
 	$(PORT_Q)rm -f $$@ && $(patsubst %gcc,%ar,$(TCC_$(1))) rcs $$@ $$^
 
-$(TGT)/$(1)/$(2)/qvr_test_%.elf: $$(TAPP_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/%.o $(TGT)/$(1)/$(2)/libqvr.a $(TLDDEPS_$(TKIND_$(1)))
-	$(PORT_Q)$(TCC_$(1)) $(TARCH_$(1)) -g -o $$@ $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/$$*.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/libqvr.a $(call TLD_$(TKIND_$(1)),$(1)) -Wl,-Map=$$@.map
+$(TGT)/$(1)/$(2)/qvr_test_%.elf: $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/scenes/%.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/vol/%.o $(TGT)/$(1)/$(2)/libqvr.a $(TLDDEPS_$(TKIND_$(1)))
+	$(PORT_Q)$(TCC_$(1)) $(TARCH_$(1)) -g -o $$@ $$(TAPP_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/obj/scenes/$$*.o $(TGT)/$(1)/$(2)/obj/vol/$$*.o $$(TPORT_OBJS_$(1)_$(2)) $(TGT)/$(1)/$(2)/libqvr.a $(call TLD_$(TKIND_$(1)),$(1)) -Wl,-Map=$$@.map
 
 TIMAGES_$(1)_$(2) := $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/qvr_test_$(v).elf)
-.SECONDARY: $$(TCORE_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $$(TAPP_OBJS_$(1)_$(2)) $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/obj/vol/$(v).o)
+.SECONDARY: $$(TCORE_OBJS_$(1)_$(2)) $$(TPORT_OBJS_$(1)_$(2)) $$(TAPP_OBJS_$(1)_$(2)) $(foreach v,$(VOLSETS),$(TGT)/$(1)/$(2)/obj/vol/$(v).o $(TGT)/$(1)/$(2)/obj/scenes/$(v).o)
 endef
 
 $(foreach t,$(PORT_TARGETS),$(foreach c,$(ALL_CONFIGS),$(eval $(call PORT_TARGET_RULES,$(t),$(c)))))

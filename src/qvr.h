@@ -36,6 +36,37 @@
  *    every method renders it empty, in the core and the reference alike.
  *  - TF: a repeated control-point value is a step; at that value the later point counts. The
  *    alpha clamp (1 - 2^-16) applies to MIP output too.
+ *  - Sabella exposure E (cfg.sabella_exposure, default 1): the grey output is min(E*B, 1).
+ *  - Shading (cfg.shade, QVR_ENABLE_SHADE; emission-absorption by ray casting only). Voxel
+ *    gradients, indices clamped to the grid per axis (the border voxel repeats):
+ *      central: D_x(i,j,k) = v(i+1,j,k) - v(i-1,j,k), gradient D/2 per index step;
+ *      Sobel:   D_x = sum_{b,c in -1..1} w_b w_c (v(i+1,j+b,k+c) - v(i-1,j+b,k+c)), w = (1,2,1),
+ *               gradient D/32 per index step (a linear field gives the central difference);
+ *    y and z alike. The gradient at a point is the trilinear interpolant of the voxel gradients
+ *    (same cell and fractions as the value, clamped alike). World gradient, in value units per
+ *    smallest spacing: g_a = grad_a * s_min / s_a. Precomputed normals (QVR_NORMALS_PRECOMPUTED)
+ *    store per voxel m = round(255 |g| / g_max) and n = round(127 g / |g|) per component (g_max
+ *    the largest |g| of the volume) and interpolate the stored n*m*g_max/(255*127) instead.
+ *    Normal N = g/|g|, turned to face the viewer (N.V >= 0; V the unit vector from the sample to
+ *    the eye: -forward orthographic, minus the ray's direction in perspective). Light l with
+ *    direction L_l (unit, towards the light): world light (cos e sin a, -cos e cos a, sin e);
+ *    camera light cos e sin a right + sin e up - cos e cos a forward (0,0 = the headlight).
+ *    H_l = (L_l + V)/|L_l + V|. D_l = max(0, N.L_l), S_l = max(0, N.H_l)^n where N.L_l > 0,
+ *    else 0; |g| = 0: D_l = S_l = 0. The TF colour c becomes, per channel,
+ *      c' = min(1, ka c + sum_l T_l (kd D_l c + ks S_l))
+ *    with T_l = 1 without scattering. A sample is shaded where its colour is evaluated: the
+ *    midpoint sample of a uniform step, the midpoint of a cell segment or pre-integrated step.
+ *  - Scattering (cfg.scatter, QVR_ENABLE_SHADE): extinction sigma_t = sigma = sigma_a + sigma_s,
+ *    sigma_s = a sigma_t (albedo a = cfg.albedo). T_l(x) = exp(-int_0^inf sigma(x + s L_l) ds)
+ *    (s in unit distances, the volume empty outside its domain). The colour becomes
+ *      shaded:   c' = min(1, ka c + sum_l ((1-a) + a T_l) (kd D_l c + ks S_l))
+ *      unshaded: c' = min(1, c ((1-a) + a sum_l T_l))
+ *    (the unscattered part keeps the light unattenuated; a = 1 is pure single scattering with
+ *    volumetric shadows). The core reads T_l from a light-attenuation grid (qvr_light_volume():
+ *    one shadow ray per grid point every 2^cfg.light_grid_log2 voxels, interpolated trilinearly).
+ *  - 2D TF (cfg.tf2d, QVR_ENABLE_TF2D; qvr_set_tf2d instead of qvr_set_tf): opacity and colour
+ *    are bilinear in (value, |g|) between the table's nodes (qvr_tf2d), constant beyond the last
+ *    node of each axis; |g| is the world gradient magnitude above (same operator and normals).
  */
 #ifndef QVR_H
 #define QVR_H
@@ -159,6 +190,46 @@ typedef enum {
 
 typedef enum { QVR_ORDER_FRONT_TO_BACK = 0, QVR_ORDER_BACK_TO_FRONT = 1 } qvr_order;
 
+/** Gradient operators (shading, 2D TFs): see the conventions at the top. */
+typedef enum {
+    QVR_GRADIENT_CENTRAL = 0, /**< central differences (6 neighbours per voxel) */
+    QVR_GRADIENT_SOBEL = 1    /**< 3x3x3 Sobel (smoother; 18 neighbours per component) */
+} qvr_gradient;
+
+/** Where gradients come from. */
+typedef enum {
+    QVR_NORMALS_ON_THE_FLY = 0, /**< computed at each sample from the voxels around its cell */
+    QVR_NORMALS_PRECOMPUTED = 1 /**< per voxel by qvr_init into working memory, quantised
+                                     (QVR_NORMAL_BYTES per voxel: 3 x int8 normal, u8 magnitude) */
+} qvr_normals;
+#define QVR_NORMAL_BYTES 4u
+
+/** A directional light (shading and scattering). */
+typedef struct {
+    qvr_q16 azimuth_deg;   /**< degrees, any value */
+    qvr_q16 elevation_deg; /**< degrees, [-90, 90] */
+    bool world;            /**< fixed to the world (the orbit camera's convention: the light
+                                stands where a camera at this azimuth and elevation would);
+                                false: fixed to the camera (0,0 = from the eye) */
+} qvr_light;
+#define QVR_MAX_LIGHTS 2u
+#define QVR_SHININESS_MAX ((qvr_q16)(128 * 65536))
+#define QVR_LIGHT_GRID_LOG2_MAX 3u
+
+/**
+ * A 2D transfer function on (value, gradient magnitude), in caller memory (may be const flash):
+ * QVR_TF2D_VALUE_NODES x QVR_TF2D_GRAD_NODES nodes, value fastest, each r, g, b, a in UQ0.16
+ * (65535 = 1.0; a is opacity per unit distance, clamped to 1 - 2^-16 like the 1D TF's). Value
+ * node i is at voxel value i (u8) or i * 256 (u16); gradient node j at |g| = j * gmag_max / 32.
+ */
+#define QVR_TF2D_VALUE_NODES 257u
+#define QVR_TF2D_GRAD_NODES 33u
+typedef struct {
+    const uint16_t *rgba;  /**< 4 * QVR_TF2D_VALUE_NODES * QVR_TF2D_GRAD_NODES values */
+    uint32_t gmag_max;     /**< |g| of the last gradient node, UQ24.8 value units per smallest
+                                spacing, (0, 65536 * 256] */
+} qvr_tf2d;
+
 typedef enum {
     QVR_PIXEL_GRAY8 = 0,  /**< 1 byte: round(255 * Y), Y = BT.601 luma of the composited colour */
     QVR_PIXEL_RGB565 = 1, /**< uint16_t, native endian: R5 G6 B5, round(31r) round(63g) round(31b) */
@@ -218,6 +289,28 @@ typedef struct {
     qvr_q16 lod_pixels;         /**< HSPLAT: a node whose projected footprint diameter is below
                                      this many pixels (Q16.16 in [0, 64]) is drawn whole;
                                      0 (default) = never */
+    qvr_q16 sabella_exposure;   /**< Sabella: scale of B before the clamp, Q16.16 in
+                                     [1/1024, 1024] (raw [64, 2^26]); 0 = default 1 */
+    /* Shading, scattering and 2D TFs (QVR_ENABLE_SHADE, QVR_ENABLE_TF2D; emission-absorption by
+     * ray casting only; the other methods need the defaults). A core built without
+     * QVR_ENABLE_SHADE refuses shade, scatter and tf2d (QVR_ERR_PARAM) and reads none of the
+     * others, nor sabella_exposure without QVR_ENABLE_SABELLA (as the splatting fields without
+     * QVR_ENABLE_SPLAT); qvr_set_tf2d and qvr_light_volume then return QVR_ERR_PARAM. */
+    bool shade;                 /**< Blinn-Phong shading of every sample (default false) */
+    qvr_gradient gradient;      /**< default QVR_GRADIENT_CENTRAL */
+    qvr_normals normals;        /**< default QVR_NORMALS_ON_THE_FLY */
+    uint32_t light_count;       /**< lights used, 1..QVR_MAX_LIGHTS (default 1) */
+    qvr_light lights[QVR_MAX_LIGHTS]; /**< default: camera lights at 0,0 (headlights) */
+    qvr_q16 ambient, diffuse, specular; /**< ka, kd, ks, Q16.16 in [0, 1]; defaults 0.1, 0.9,
+                                     0.2 (3D Slicer's presets) */
+    qvr_q16 shininess;          /**< specular exponent n, Q16.16 in [1, 128]; default 10 */
+    bool scatter;               /**< single scattering with volumetric shadows (needs
+                                     qvr_light_volume() after qvr_set_tf/qvr_set_tf2d) */
+    qvr_q16 albedo;             /**< a = sigma_s / sigma_t, Q16.16 in [0, 1]; default 0.9 */
+    uint32_t light_grid_log2;   /**< light-attenuation grid spacing 2^L voxels, 0..3; default 0
+                                     (a shadow ray per voxel; 1..3: 8^L times fewer, coarser
+                                     shadows) */
+    bool tf2d;                  /**< the TF is 2D (qvr_set_tf2d); not with pre-integration */
 } qvr_render_config;
 
 /** Splatting kernel radius limits and defaults, Q16.16 voxel steps. */
@@ -255,6 +348,9 @@ typedef struct {
                                     outside the band's reach (counted once per band) */
     uint32_t sheets;           /**< sheets composited into the image (summed over bands) */
     uint32_t bands;            /**< object-order passes (bands) */
+    /* shading and 2D TFs (not written by a core built without QVR_ENABLE_SHADE) */
+    uint64_t gradients;        /**< gradients evaluated at samples (shading, 2D TFs) */
+    uint64_t shadow_samples;   /**< qvr_light_volume: samples of its shadow rays */
 } qvr_stats;
 
 /**
@@ -299,6 +395,19 @@ typedef struct qvr_context {
     void *lod_nodes;               /* HSPLAT: the pyramid's nodes, levels 1..lod_levels */
     uint32_t lod_levels;           /* levels above the voxels (node edge 2^L voxels) */
     uint32_t lod_first[15];        /* index of level L's first node (L = 1..lod_levels) */
+    /* shading (QVR_ENABLE_SHADE) and 2D TFs (QVR_ENABLE_TF2D) */
+    uint32_t *normals;             /* precomputed: per voxel int8 nx, ny, nz and u8 magnitude */
+    uint32_t grad_gmax_q8;         /* precomputed: g_max of the quantisation, UQ24.8 */
+    uint64_t grad_nscale;          /* precomputed: round(g_max 2^20 / (127 * 255)) */
+    int32_t grad_weight_q30[3];    /* s_min / s_a per axis, Q2.30 */
+    uint32_t *tf2d_alpha_step;     /* 2D TF: opacity of one full uniform step per node, UQ1.31 */
+    uint32_t *tf2d_sigma;          /* 2D TF: extinction per node, UQ4.28 */
+    uint16_t *tf2d_color;          /* 2D TF: r, g, b per node, UQ1.15 */
+    uint32_t tf2d_gmag_max_q8;     /* 2D TF: |g| of the last gradient node, UQ24.8 */
+    uint16_t *light_grid;          /* scattering: T_l per grid point and light, UQ1.15 */
+    uint32_t light_dims[3];        /* grid points per axis */
+    bool light_ready;              /* the grid matches the TF (and light_cam) */
+    qvr_camera light_cam;          /* the camera of the grid (camera lights) */
     qvr_render_config cfg;
 } qvr_context;
 
@@ -332,6 +441,22 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
  * transparent-block flags. n points, 1..QVR_MAX_TF_POINTS, ascending values.
  */
 qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *points, size_t n);
+
+/**
+ * Sets a 2D transfer function (cfg.tf2d): builds its tables (opacity per step, extinction and
+ * colour per node) and the transparent-block flags from its largest opacity per value.
+ * QVR_ERR_TF for a NULL table or gmag_max out of range; QVR_ERR_STATE when cfg.tf2d is off.
+ */
+qvr_status qvr_set_tf2d(qvr_context *ctx, const qvr_tf2d *tf);
+
+/**
+ * Scattering (cfg.scatter): computes the light-attenuation grid for the lights (camera lights
+ * with this camera) from the current TF: one shadow ray per grid point, through the ray
+ * caster's own walk and leaping. Call it after every TF change and, with a camera light, for
+ * every new camera; qvr_render refuses (QVR_ERR_STATE) a frame whose grid is missing or was
+ * made for another camera. stats (may be NULL) counts the shadow samples.
+ */
+qvr_status qvr_light_volume(qvr_context *ctx, const qvr_camera *cam, qvr_stats *stats);
 
 /**
  * Renders one frame with the camera; calls sink once per strip, top strip first.

@@ -132,12 +132,14 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     const int32_t up[3] = {qvr__mul_q30(right[1], fwd[2]) - qvr__mul_q30(right[2], fwd[1]),
                            qvr__mul_q30(right[2], fwd[0]) - qvr__mul_q30(right[0], fwd[2]),
                            qvr__mul_q30(right[0], fwd[1]) - qvr__mul_q30(right[1], fwd[0])};
-#if QVR_ENABLE_SPLAT
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE
     for (int a = 0; a < 3; a++) {
         fr->right[a] = right[a];
         fr->up[a] = up[a];
         fr->fwd[a] = fwd[a];
     }
+#endif
+#if QVR_ENABLE_SPLAT
     fr->view_height_q16 = hv;
 #endif
 
@@ -173,7 +175,7 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     fr->g_min_q20 = 0;
     for (int a = 0; a < 3; a++) {
         G[a] = (int64_t)((r << 30) / srel[a]);                            /* Q.20 */
-#if QVR_ENABLE_SPLAT
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE
         fr->G_q20[a] = G[a];
 #endif
         if (G[a] > fr->g_min_q20) fr->g_min_q20 = G[a];
@@ -192,6 +194,10 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     }
     fr->tan_per_row_q32 = 0;
     fr->dir_cached = false;
+#if QVR_ENABLE_SHADE
+    fr->shading = cfg->shade || cfg->scatter;
+    if (fr->shading) qvr__shade_frame_setup(ctx, fr);
+#endif
 #if QVR_ENABLE_SPLAT
     {
         /* the forward vector's unit distances per index length (splatting's footprint scale) */
@@ -312,6 +318,9 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
         if (!qvr__direction(fr, e, qvr_isqrt64(d2), ray->dir, &ray->k, &ray->h_q32))
             return false;
     }
+#if QVR_ENABLE_SHADE
+    ray->shade = fr->shading ? &fr->shade : NULL;
+#endif
     /* Re-centre on the closest approach to the centre, then clip to the domain. */
     int64_t tc = 0;
     for (int a = 0; a < 3; a++) tc += qvr_mul_shr_i64(fr->center[a] - O[a], ray->dir[a], 30);
@@ -348,3 +357,41 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
     }
     return true;
 }
+
+#if QVR_ENABLE_SHADE
+bool qvr__shadow_setup(const qvr_frame *fr, const int32_t L_q30[3], qvr_ray *proto, qvr__ray_steps *steps)
+{
+    /* the index-space image of L, as the frame's forward vector's (G_a index units per R) */
+    int64_t e[3];
+    for (int a = 0; a < 3; a++) e[a] = qvr_mul_shr_i64(L_q30[a], fr->G_q20[a], 18); /* Q.32 */
+    if (!qvr__direction(fr, e, 65536u, proto->dir, &proto->k, &proto->h_q32)) return false;
+    int64_t inc[3];
+    for (int a = 0; a < 3; a++) {
+        inc[a] = qvr_mul_shr_i64(proto->h_q32, proto->dir[a], 30);
+        steps->half[a] = qvr_mul_shr_i64(proto->h_q32 / 2, proto->dir[a], 30);
+    }
+    qvr__samples_set_step(&steps->S, inc);
+    steps->h = qvr__divisor_make((uint64_t)proto->h_q32);
+    proto->shared = steps;
+    proto->shade = NULL;
+    return true;
+}
+
+bool qvr__shadow_ray(const qvr_frame *fr, const qvr_ray *proto, const int32_t p_q16[3], qvr_ray *ray)
+{
+    *ray = *proto;
+    /* t_len = min over axes of the distance to the far face along dir (index length, Q16.16) */
+    int64_t t = INT64_MAX;
+    for (int a = 0; a < 3; a++) {
+        const int32_t d = proto->dir[a];
+        if (d == 0) continue;
+        const int64_t room = d > 0 ? (fr->nmax[a] >> 8) - p_q16[a] : p_q16[a]; /* Q16.16 */
+        const int64_t ta = (room << 30) / (d > 0 ? d : -d);
+        if (ta < t) t = ta;
+    }
+    if (t <= 0 || t > INT32_MAX) return false;
+    for (int a = 0; a < 3; a++) ray->p_in[a] = p_q16[a];
+    ray->t_len = (int32_t)t;
+    return true;
+}
+#endif

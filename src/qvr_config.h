@@ -91,6 +91,20 @@
 #if QVR_ENABLE_HSPLAT && !QVR_ENABLE_SPLAT
 #error "QVR_ENABLE_HSPLAT needs QVR_ENABLE_SPLAT"
 #endif
+#ifndef QVR_ENABLE_SHADE
+#define QVR_ENABLE_SHADE 1        /**< gradients, Blinn-Phong shading, scattering with volumetric
+                                       shadows (cfg.shade, cfg.scatter, qvr_light_volume) */
+#endif
+#ifndef QVR_ENABLE_TF2D
+#define QVR_ENABLE_TF2D QVR_ENABLE_SHADE /**< 2D TFs on value and gradient magnitude
+                                       (qvr_set_tf2d); needs QVR_ENABLE_SHADE's gradients */
+#endif
+#if QVR_ENABLE_TF2D && !QVR_ENABLE_SHADE
+#error "QVR_ENABLE_TF2D needs QVR_ENABLE_SHADE"
+#endif
+#if QVR_ENABLE_TF2D && QVR_TF16_LOG2 < 8
+#error "QVR_ENABLE_TF2D needs QVR_TF16_LOG2 >= 8 (the 2D TF's 256 value intervals refine the 1D table's)"
+#endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
 #endif

@@ -30,6 +30,28 @@ qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
     c.lod_error = 0;
     c.lod_pixels = 0;
 #endif
+#if QVR_ENABLE_SABELLA
+    c.sabella_exposure = 0;
+#endif
+    c.shade = false;
+    c.scatter = false;
+    c.tf2d = false;
+#if QVR_ENABLE_SHADE
+    c.gradient = QVR_GRADIENT_CENTRAL;
+    c.normals = QVR_NORMALS_ON_THE_FLY;
+    c.light_count = 1;
+    for (uint32_t l = 0; l < QVR_MAX_LIGHTS; l++) {
+        c.lights[l].azimuth_deg = 0;
+        c.lights[l].elevation_deg = 0;
+        c.lights[l].world = false;
+    }
+    c.ambient = 6554;              /* 0.1 */
+    c.diffuse = 58982;             /* 0.9 */
+    c.specular = 13107;            /* 0.2 */
+    c.shininess = 10 * QVR_Q16_ONE;
+    c.albedo = 58982;              /* 0.9 */
+    c.light_grid_log2 = 0;
+#endif
     return c;
 }
 
@@ -170,12 +192,39 @@ qvr_status qvr__config_check(const qvr_render_config *c)
         (c->sabella_gamma < 6554 || c->sabella_gamma > 8 * 65536 || c->sabella_tau < 66 ||
          c->sabella_tau > 1000 * 65536))
         return QVR_ERR_PARAM;
+#if QVR_ENABLE_SABELLA
+    if (c->sabella_exposure != 0 &&
+        (c->method != QVR_METHOD_SABELLA || c->sabella_exposure < 64 || c->sabella_exposure > (1 << 26)))
+        return QVR_ERR_PARAM;
+#endif
+#if QVR_ENABLE_SHADE
+    if (c->shade || c->scatter || c->tf2d) {
+        /* emission-absorption by ray casting only */
+        if (c->method != QVR_METHOD_EMISSION_ABSORPTION) return QVR_ERR_PARAM;
+        if (c->gradient > QVR_GRADIENT_SOBEL || c->normals > QVR_NORMALS_PRECOMPUTED) return QVR_ERR_PARAM;
+        if (c->light_count < 1 || c->light_count > QVR_MAX_LIGHTS) return QVR_ERR_PARAM;
+        for (uint32_t l = 0; l < c->light_count; l++)
+            if (c->lights[l].elevation_deg < -90 * 65536 || c->lights[l].elevation_deg > 90 * 65536)
+                return QVR_ERR_PARAM;
+        if (c->ambient < 0 || c->ambient > 65536 || c->diffuse < 0 || c->diffuse > 65536 ||
+            c->specular < 0 || c->specular > 65536 || c->shininess < 65536 || c->shininess > QVR_SHININESS_MAX)
+            return QVR_ERR_PARAM;
+        if (c->albedo < 0 || c->albedo > 65536 || c->light_grid_log2 > QVR_LIGHT_GRID_LOG2_MAX) return QVR_ERR_PARAM;
+#if !QVR_ENABLE_TF2D
+        if (c->tf2d) return QVR_ERR_PARAM;
+#endif
+        if (c->tf2d && c->integration == QVR_INTEGRATE_PREINT) return QVR_ERR_PARAM;
+    }
+#else
+    if (c->shade | c->scatter | c->tf2d) return QVR_ERR_PARAM;
+#endif
     return QVR_OK;
 }
 
 /* Sub-buffer sizes, each rounded up to 8 bytes. */
 typedef struct {
-    size_t minmax, dist, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, lod, worker, total;
+    size_t minmax, dist, sigma, color, alpha, alpha_step, sigma_int, color_int, color_sigma, prefix, lod,
+        normals, light, tf2d, worker, total;
 } qvr__layout;
 
 static size_t qvr__round8(size_t x) { return (x + 7u) & ~(size_t)7u; }
@@ -216,6 +265,15 @@ static void qvr__layout_of(const qvr_volume *v, const qvr_render_config *c, qvr_
     l->worker = qvr__round8(qvr__worker_bytes(c));
     l->total = l->minmax + l->dist + l->sigma + l->color + l->alpha + l->alpha_step + l->sigma_int +
                l->color_int + l->color_sigma + l->prefix + l->lod + l->worker + 8; /* + 8: alignment of mem itself */
+#if QVR_ENABLE_SHADE
+    l->normals = qvr__round8(qvr__normals_bytes(v, c));
+    l->light = qvr__round8(qvr__light_grid_bytes(v, c));
+    l->tf2d = 0;
+#if QVR_ENABLE_TF2D
+    l->tf2d = qvr__round8(qvr__tf2d_bytes(c));
+#endif
+    l->total += l->normals + l->light + l->tf2d;
+#endif
 }
 
 size_t qvr_mem_required(const qvr_volume *vol, const qvr_render_config *cfg)
@@ -284,6 +342,23 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     if (l.lod) qvr__lod_layout(ctx, p);
     p += l.lod;
 #endif
+#if QVR_ENABLE_SHADE
+    void *normals_mem = l.normals ? p : NULL;
+    p += l.normals;
+    void *light_mem = l.light ? p : NULL;
+    p += l.light;
+#endif
+#if QVR_ENABLE_TF2D
+    ctx->tf2d_alpha_step = ctx->tf2d_sigma = NULL;
+    ctx->tf2d_color = NULL;
+    if (l.tf2d) {
+        const size_t nodes = (size_t)QVR_TF2D_VALUE_NODES * QVR_TF2D_GRAD_NODES;
+        ctx->tf2d_alpha_step = (uint32_t *)(void *)p;
+        ctx->tf2d_sigma = ctx->tf2d_alpha_step + nodes;
+        ctx->tf2d_color = (uint16_t *)(void *)(ctx->tf2d_sigma + nodes);
+    }
+    p += l.tf2d;
+#endif
     ctx->worker_mem = p;
     ctx->worker_mem_size = l.worker;
     ctx->tf_log2 = vol->type == QVR_VOXEL_U8 ? 8u : (uint32_t)QVR_TF16_LOG2;
@@ -292,6 +367,9 @@ qvr_status qvr_init(qvr_context *ctx, void *mem, size_t mem_size, const qvr_volu
     if (!vol->block_minmax) qvr__blocks_build(ctx, minmax_mem);
 #else
     (void)minmax_mem; /* l.minmax is 0: qvr_volume_check required the volume's own table */
+#endif
+#if QVR_ENABLE_SHADE
+    qvr__shade_init(ctx, normals_mem, light_mem);
 #endif
     ctx->magic = QVR__MAGIC;
     return QVR_OK;

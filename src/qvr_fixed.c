@@ -221,3 +221,121 @@ int64_t qvr_signed_muldiv_i64(int64_t a, uint64_t b, uint64_t c)
     const int64_t v = m > (uint64_t)INT64_MAX ? INT64_MAX : (int64_t)m;
     return a < 0 ? -v : v;
 }
+
+#if QVR_ENABLE_SHADE
+/* ---- shading: unit normals and the specular power (qvr_fixed.h) ---- */
+
+uint64_t qvr_normalize3_q30(const int64_t v[3], int32_t n_q30[3])
+{
+    uint64_t a[3];
+    for (int i = 0; i < 3; i++) a[i] = (uint64_t)qvr__abs64(v[i]);
+    const uint64_t all = a[0] | a[1] | a[2];
+    if (all == 0) {
+        n_q30[0] = n_q30[1] = n_q30[2] = 0;
+        return 0;
+    }
+    /* u = |v| 2^-sh with the largest component in [2^31, 2^32): exact for sh <= 0; rounded to
+     * nearest for sh > 0 (a largest component that rounds up to 2^32 is kept at 2^32 - 1). */
+    const int sh = qvr__bitlen64(all) - 32;
+    uint32_t u[3];
+    for (int i = 0; i < 3; i++) {
+        if (sh > 0) {
+            const uint64_t t = (a[i] + ((uint64_t)1 << (sh - 1))) >> sh;
+            u[i] = t > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)t;
+        } else {
+            u[i] = (uint32_t)(a[i] << -sh);
+        }
+    }
+    /* s4 = |u|^2 / 4 in [2^60, 3 2^62), each square truncated by 2 bits (2^-59 relative):
+     * s4 = x 4^k with x in [1, 4), k = 30 or 31. X = x in UQ2.30 (truncated) and xf the next
+     * 16 bits of x, kept for the Newton residual. */
+    const uint64_t s4 = (qvr__umul64(u[0], u[0]) >> 2) + (qvr__umul64(u[1], u[1]) >> 2) +
+                        (qvr__umul64(u[2], u[2]) >> 2);
+    const int k = qvr__bitlen64(s4) > 62 ? 31 : 30;
+    const int xs = 2 * k - 30;
+    const uint32_t X = (uint32_t)(s4 >> xs);
+    const uint32_t xf = (uint32_t)(s4 >> (xs - 16)) & 0xFFFFu;
+    /* y0 ~ 1/sqrt(x), UQ1.31: the table's octave o (x in [1, 2) or [2, 4)), its interval j and
+     * the fraction f (23 or 24 bits), interpolated linearly and rounded (the entries fall). */
+    const uint32_t o = X >> 31;
+    const int fb = 30 - (QVR_RSQRT_TABLE_LOG2 - 1) + (int)o;
+    const uint32_t off = X - ((uint32_t)1 << (30 + o));
+    const uint32_t j = (o << (QVR_RSQRT_TABLE_LOG2 - 1)) + (off >> fb);
+    const uint32_t f = off & (((uint32_t)1 << fb) - 1u);
+    const uint32_t t0 = qvr_rsqrt_table[j];
+    const uint32_t y0 = t0 - (uint32_t)((qvr__umul64(t0 - qvr_rsqrt_table[j + 1], f) +
+                                         ((uint64_t)1 << (fb - 1))) >> fb);
+    /* x y0^2 in 2^-61 units (about 1.0): X y0 (< 2^63) is split at bit 31 so that both parts
+     * multiply y0 exactly; xf adds the part of x below X's LSB (< 2^-30 of x) through
+     * y0^2 2^15 from y0's top 16 bits (error < 2^-45). */
+    const uint64_t q = qvr__umul64(X, y0);
+    const uint32_t yh = y0 >> 16;
+    const uint64_t xyy = qvr__umul64((uint32_t)(q >> 31), y0) +
+                         (qvr__umul64((uint32_t)q & 0x7FFFFFFFu, y0) >> 31) + xf * ((yh * yh) >> 15);
+    /* Newton: y1 = y0 + y0 d/2, d = 1 - x y0^2 (|d| < 2^-16, so d in 2^-47 units fits 31 bits);
+     * y1 = 1/sqrt(x) (1 - (3/2) e^2 - e^3/2) for y0 = (1 + e)/sqrt(x). Y = y1 in UQ0.32, rounded;
+     * y1 = 1.0 (x = 1 exactly) is kept at 2^32 - 1. */
+    const int64_t d = (int64_t)((uint64_t)1 << 61) - (int64_t)xyy;
+    const int32_t d47 = (int32_t)(d >> 14);
+    const uint32_t ad = d47 < 0 ? 0u - (uint32_t)d47 : (uint32_t)d47;
+    const uint64_t c = (qvr__umul64(y0, ad) + ((uint64_t)1 << 46)) >> 47;
+    const uint64_t y1 = d47 < 0 ? ((uint64_t)y0 << 1) - c : ((uint64_t)y0 << 1) + c;
+    const uint32_t Y = y1 > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)y1;
+    /* |u| = 2 sqrt(x) 2^k, so n_a = 2^30 u_a / |u| = u_a Y 2^-(k + 3), rounded. */
+    const int ns = k + 3;
+    for (int i = 0; i < 3; i++) {
+        const int32_t m = (int32_t)((qvr__umul64(u[i], Y) + ((uint64_t)1 << (ns - 1))) >> ns);
+        n_q30[i] = v[i] < 0 ? -m : m;
+    }
+    /* |v| = |u| 2^sh = 2 s4 y1 2^(sh - k): P = s4 Y 2^-32 (< 2^63, truncated), then 2^(sh + 1 - k),
+     * rounded (a left shift only for components above 2^61). */
+    const uint64_t P = qvr__umul64((uint32_t)(s4 >> 32), Y) + (qvr__umul64((uint32_t)s4, Y) >> 32);
+    const int t = k - 1 - sh;
+    return t > 0 ? (P + ((uint64_t)1 << (t - 1))) >> t : P << -t;
+}
+
+uint32_t qvr_pow_uq31(uint32_t x, int32_t n_q16)
+{
+    if (x >= QVR_UQ31_ONE) return QVR_UQ31_ONE;
+    if (x == 0) return 0;
+    const uint32_t n = n_q16 < 65536 ? 65536u : n_q16 > (128 << 16) ? (128u << 16) : (uint32_t)n_q16;
+    /* x = M 2^-e, M = m 2^-32 in [1/2, 1), e in 0..30; M in interval i of [1/2, 1). */
+    const int b = qvr__bitlen64(x);
+    const uint32_t e = (uint32_t)(31 - b);
+    const uint32_t m = x << (32 - b);
+    const uint32_t i = (m >> (31 - QVR_LOG_RECIP_LOG2)) - (1u << QVR_LOG_RECIP_LOG2);
+    /* y = M r_i - 1 (the product UQ1.63, exact), |y| <= 2^-8, in 2^-39 units (rounded): |y39| <=
+     * 2^31, INT32_MIN only for y = -2^-8 exactly. */
+    const int64_t y62 = (int64_t)(qvr__umul64(m, qvr_log_recip_table[i]) >> 1) - ((int64_t)1 << 62);
+    const int32_t y39 = (int32_t)((y62 + ((int64_t)1 << 22)) >> 23);
+    /* ln(1 + y) = y (1 + p), p = y (-1/2 + y (1/3 - y/4)) in Q0.31 (truncated, error < 2^-31;
+     * the series' truncation y^4/5 < 2^-34 of 1.0). */
+    const int32_t p1 = 715827883 - (y39 >> 10);                              /* 1/3 - y/4 */
+    const int32_t p2 = (int32_t)(qvr__smul64(y39, p1) >> 39) - (1 << 30);    /* -1/2 + y p1 */
+    const int32_t p = (int32_t)(qvr__smul64(y39, p2) >> 39);                 /* y p2 */
+    /* ln(1 + y) = y + y p in 2^-70 units (|.| < 2^63), then rounded to 2^-58 */
+    const uint32_t ay = y39 < 0 ? 0u - (uint32_t)y39 : (uint32_t)y39;
+    const int64_t y70 = y39 < 0 ? -(int64_t)((uint64_t)ay << 31) : (int64_t)((uint64_t)ay << 31);
+    const int64_t ln1py = (y70 + qvr__smul64(y39, p) + 2048) >> 12;
+    /* L = -ln x = e ln 2 + ln r_i - ln(1 + y), UQ6.58 (at most 31 ln 2 < 2^62.5) */
+    const uint64_t eln2 = (qvr__umul64(e, (uint32_t)(qvr_ln2_uq58 >> 32)) << 32) +
+                          qvr__umul64(e, (uint32_t)qvr_ln2_uq58);
+    const uint64_t L = (uint64_t)((int64_t)(eln2 + qvr_log_recip_ln_table[i]) - ln1py);
+    /* L's top 32 bits, rounded: L ~ lm 2^(ls - 58) (L >= 2^-31 for x <= 1 - 2^-31, so L > 2^27) */
+    const int lb = qvr__bitlen64(L);
+    int ls = lb > 32 ? lb - 32 : 0;
+    uint64_t lm = ls ? (L + ((uint64_t)1 << (ls - 1))) >> ls : L;
+    if (lm >> 32) { lm >>= 1; ls++; }
+    /* tau = n L = nm 2^(ls - 74): in UQ6.26 the product's bits above 48 - ls (>= 16), and the
+     * rest below 2^-26 in 2^-58 units */
+    const uint64_t nm = qvr__umul64(n, (uint32_t)lm);
+    const int ts = 48 - ls;
+    const uint64_t tau26 = nm >> ts;
+    if (tau26 >= QVR_EXP_X_MAX_UQ26) return 0;
+    const uint64_t rest = nm & (((uint64_t)1 << ts) - 1u);
+    const uint32_t rest58 = ts <= 32 ? (uint32_t)(rest << (32 - ts)) : (uint32_t)(rest >> (ts - 32));
+    /* exp(-tau) = exp(-tau26) exp(-rest), exp(-rest) = 1 - rest within rest^2/2 < 2^-53 */
+    const uint32_t ex = qvr_exp_neg_uq26((uint32_t)tau26);
+    return ex - (uint32_t)((qvr__umul64(ex, rest58) + ((uint64_t)1 << 57)) >> 58);
+}
+#endif /* QVR_ENABLE_SHADE */

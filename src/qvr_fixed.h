@@ -278,6 +278,40 @@ uint64_t qvr_udiv64_32(uint64_t n, uint32_t d);
  *  targets (no libgcc call), the native division on 64-bit ones: the same quotient. */
 uint64_t qvr_udiv64(uint64_t n, uint64_t d);
 
+#if QVR_ENABLE_SHADE
+/* ---- shading: unit normals and the specular power (QVR_ENABLE_SHADE) ---- */
+
+/**
+ * Unit vector of v in Q2.30 and its length. v: any fixed-point vector with |v_a| < 2^62 (the
+ * shading code's gradients stay below 2^46). n_q30[a] ~ 2^30 v_a / |v|, each component within
+ * QVR_NORMALIZE_MAX_ERR_LSB LSB of 2^-30 of the exact value; |n_a| <= 2^30, 0 where v_a = 0,
+ * otherwise v_a's sign or 0; exactly +-2^30 along an axis (the error there is below 0.3 before
+ * the rounding). The result is mirrored for -v and permuted for permuted v. Returns |v| rounded to nearest, in v's own units (below 2^63), within
+ * 0.5 + QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32 2^-32 |v| (qvr_tables.h). v = (0, 0, 0): n = (0, 0, 0),
+ * returns 0.
+ * Method: v is scaled by a power of two so that its largest component lies in [2^31, 2^32)
+ * (exact when it is below 2^31, rounded to nearest otherwise); |v|^2 = x 4^k with x in [1, 4);
+ * 1/sqrt(x) from qvr_rsqrt_table (linear, ~2^-17.4 relative) and one Newton step, whose residual
+ * 1 - x y^2 is formed from the full 64-bit |v|^2 (so it is exact to 2^-45); then three products.
+ * No division; thirteen 32x32->64 products (qvr__umul64: bit-identical on the Cortex-M0).
+ */
+uint64_t qvr_normalize3_q30(const int64_t v[3], int32_t n_q30[3]);
+
+/**
+ * x^n for x in UQ1.31 [0, 2^31] (2^31 = 1.0) and n in Q16.16 [1, 128] (65536 .. 8388608; n
+ * outside is clamped to that range). Result UQ1.31 in [0, 2^31]: x = 0 gives 0, x >= 1.0 gives
+ * exactly 2^31; within QVR_POW_MAX_ERR_LSB LSB of 2^-31 of the exact power (qvr_tables.h), a
+ * result below half an LSB (x^n < 2^-32) may be 0.
+ * Method: x^n = exp(-n L), L = -ln x in UQ6.58 by reciprocals (qvr_log_recip_table: x = M 2^-e,
+ * y = M r_i - 1 exact, |y| <= 2^-8, a four-term series for ln(1 + y) in 2^-39 units; an x
+ * within 2^-8 of 1.0 has e = 0 and r = 1, so L keeps its relative precision there, where the
+ * highlight is); tau = n L with a 32-bit mantissa of L; exp(-tau) = qvr_exp_neg_uq26(tau
+ * truncated to UQ6.26) times (1 - the truncated rest), the last step rounded to nearest.
+ * No division; eight 32x32->64 products here and qvr_exp_neg_uq26's six.
+ */
+uint32_t qvr_pow_uq31(uint32_t x_uq31, int32_t n_q16);
+#endif
+
 /* ---- lengths with a normalised mantissa (the optical depth of a segment) ---- */
 
 /* A positive length (in unit distances) or scale factor as m * 2^-e, m normalised to

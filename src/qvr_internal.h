@@ -49,6 +49,32 @@ typedef struct {
     int64_t half[3];           /* (h/2) * dir: from the entry point to the first midpoint, Q16.32 */
 } qvr__ray_steps;
 
+#if QVR_ENABLE_SHADE
+/* What shading and scattering share over a frame (qvr__shade_frame_setup). Unit vectors Q2.30,
+ * world space; coefficients UQ2.30 (1.0 = 2^30). */
+typedef struct {
+    bool shade;                /* Blinn-Phong (cfg.shade): the gradient is needed */
+    bool scatter;              /* light-attenuation grid (cfg.scatter) */
+    uint32_t lights;           /* 1..QVR_MAX_LIGHTS */
+    int32_t L[QVR_MAX_LIGHTS][3]; /* towards each light */
+    bool view_fixed;           /* orthographic: V and H are the frame's */
+    int32_t V[3];              /* towards the eye (orthographic) */
+    int32_t H[QVR_MAX_LIGHTS][3]; /* half vectors (orthographic) */
+    uint32_t ka_q30, kd_q30, ks_q30;
+    int32_t shininess_q16;
+    uint32_t unscattered_q30;  /* 1 - albedo (scattering), UQ2.30 */
+    uint32_t albedo_q30;       /* albedo (scattering), UQ2.30 */
+    int32_t ratio_q16[3];      /* s_a / s_min, Q16.16: index-space direction to world */
+} qvr__shade_frame;
+
+/* One ray's view and half vectors (perspective: per ray; orthographic: the frame's). */
+typedef struct {
+    const qvr__shade_frame *f;
+    int32_t V[3];
+    int32_t H[QVR_MAX_LIGHTS][3];
+} qvr__shade_ray;
+#endif
+
 /* Per-frame camera geometry in index space. IX = Q40.24 (int64) index units; "Q.32" likewise. */
 typedef struct {
     bool perspective;
@@ -78,6 +104,10 @@ typedef struct {
     int64_t dist_q16;       /* eye distance from the target in R, Q16.16 */
     int32_t tan_sin_q30, tan_cos_q30; /* sin and cos of half the field of view (perspective) */
     qvr__len fwd_k;         /* unit distances per index-space length along the forward vector */
+#if QVR_ENABLE_SHADE
+    bool shading;           /* shade or scatter: rays carry &shade */
+    qvr__shade_frame shade;
+#endif
 } qvr_frame;
 
 /* One ray, clipped to the domain, ready for the DDA. */
@@ -88,6 +118,9 @@ typedef struct {
     qvr__len k;             /* unit distances per index-space length */
     int64_t h_q32;          /* Q16.32 uniform step in index-space length */
     const qvr__ray_steps *shared; /* the frame's shared stepping (orthographic), or NULL */
+#if QVR_ENABLE_SHADE
+    const qvr__shade_frame *shade; /* shading and scattering of this ray, or NULL (shadow rays) */
+#endif
 } qvr_ray;
 
 /* What a ray gives: premultiplied colour and transmittance, UQ1.31, and two flags for the
@@ -99,6 +132,20 @@ typedef struct {
     uint32_t T;
     uint32_t flags;
 } qvr_ray_result;
+
+/* Zeroes every counter of a qvr_stats (field by field: no memset in a freestanding core). */
+static inline void qvr__stats_zero(qvr_stats *st)
+{
+    st->rays_cast = st->pixels_skipped = st->rays_terminated_early = st->pixels_interpolated = 0;
+    st->samples = st->cells_visited = st->blocks_leapt = 0;
+#if QVR_ENABLE_SPLAT
+    st->splats = st->splat_pixels = st->nodes_visited = st->voxels_skipped = 0;
+    st->sheets = st->bands = 0;
+#endif
+#if QVR_ENABLE_SHADE
+    st->gradients = st->shadow_samples = 0;
+#endif
+}
 
 /* qvr_context.c */
 qvr_status qvr__config_check(const qvr_render_config *c);
@@ -141,5 +188,41 @@ void qvr__lod_build(qvr_context *ctx);
 
 /* qvr_tf.c */
 uint32_t qvr__tf_entries(const qvr_volume *vol);
+
+#if QVR_ENABLE_SHADE
+/* qvr_shade.c */
+/* Bytes of the precomputed normals (QVR_NORMAL_BYTES per voxel) and of the light grid. */
+size_t qvr__normals_bytes(const qvr_volume *vol, const qvr_render_config *cfg);
+size_t qvr__light_grid_bytes(const qvr_volume *vol, const qvr_render_config *cfg);
+/* qvr_init: the per-axis gradient weights, the light grid's layout and, with precomputed
+ * normals, the normals themselves (into ctx->normals). */
+void qvr__shade_init(qvr_context *ctx, void *normals_mem, void *light_mem);
+/* The world gradient at an index-space position (Q16.32, clamped to the grid like the value),
+ * in UQ24.8-scaled signed value units per smallest spacing (qvr.h's conventions). */
+void qvr__gradient_at(const qvr_context *ctx, const int64_t pos_q32[3], int32_t g_q8[3]);
+/* The frame's lights and coefficients (fr->right, up, fwd must be set). */
+void qvr__shade_frame_setup(const qvr_context *ctx, qvr_frame *fr);
+/* A ray's view and half vectors: V = -(world direction of the index-space ray direction). */
+void qvr__shade_ray_setup(const qvr__shade_frame *f, const int32_t dir_q30[3], qvr__shade_ray *r);
+/* The light-attenuation factors T_l (UQ1.31) at an index-space position (Q16.32), from the grid. */
+void qvr__light_at(const qvr_context *ctx, const int64_t pos_q32[3], uint32_t T_l[QVR_MAX_LIGHTS]);
+/* Shades the TF colour c_in (UQ1.15 per channel) into c_out (UQ1.15, clamped to 1) with the
+ * world gradient g (UQ24.8-scaled; ignored without shading) and the light factors T_l (UQ1.31;
+ * ignored without scattering): qvr.h's colour formulas. */
+void qvr__shade_color(const qvr__shade_ray *r, const int32_t g_q8[3], const uint32_t T_l[QVR_MAX_LIGHTS],
+                      const uint32_t c_in[3], uint32_t c_out[3]);
+#endif
+#if QVR_ENABLE_TF2D
+/* qvr_tf.c: bytes of the 2D TF tables (opacity per step, extinction, colour per node). */
+size_t qvr__tf2d_bytes(const qvr_render_config *cfg);
+#endif
+#if QVR_ENABLE_SHADE
+/* qvr_camera.c: the shadow rays towards a world direction L (Q2.30): their shared direction,
+ * scale and stepping in proto and steps; false for a degenerate direction. */
+bool qvr__shadow_setup(const qvr_frame *fr, const int32_t L_q30[3], qvr_ray *proto, qvr__ray_steps *steps);
+/* The shadow ray from the index-space point p (Q16.16, inside the domain) along proto's
+ * direction to where it leaves the domain; false when it has no length. */
+bool qvr__shadow_ray(const qvr_frame *fr, const qvr_ray *proto, const int32_t p_q16[3], qvr_ray *ray);
+#endif
 
 #endif

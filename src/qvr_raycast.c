@@ -46,6 +46,10 @@ typedef struct {
     bool have_prev;            /* f_prev holds the value at the previous point */
     int32_t f_prev;            /* Q.11 */
     qvr__len seg_ds;           /* length of the segment that ends at the next point */
+#if QVR_ENABLE_SHADE
+    uint64_t grads;            /* gradients evaluated */
+    int64_t prev_pos[3];       /* pre-integration, lit: the previous point (Q16.32) */
+#endif
 } qvr__acc;
 
 /* What the walk of one ray shares. */
@@ -57,6 +61,11 @@ typedef struct {
     int32_t last[3];           /* last cell per axis (n - 2) */
     qvr__len ds;               /* unit distances per full uniform step */
     bool f2b, u8, mip, preint;
+    bool lit;                  /* shading, scattering or a 2D TF: the lit sample path */
+    bool tf2d;                 /* the 2D TF classifies (needs the gradient) */
+#if QVR_ENABLE_SHADE
+    const qvr__shade_ray *sh;  /* the ray's shading and scattering, or NULL */
+#endif
     void *integrals;           /* pre-integration: the integrals at the previous point */
 } qvr__walk;
 
@@ -66,6 +75,7 @@ typedef struct {
 #define QVR__W_PREINT(w) (QVR_ENABLE_PREINT && QVR_ENABLE_CELL && (w)->preint)
 #define QVR__W_F2B(w) (!QVR_ENABLE_B2F || (w)->f2b)
 #define QVR__W_U8(w) (!QVR_ENABLE_U16 || (w)->u8)
+#define QVR__W_LIT(w) (QVR_ENABLE_SHADE && (w)->lit)
 
 /* a + (b - a) f / 2048 (floor), f UQ0.11, for Q.11 values of u8 data (the product fits int32)
  * or of u16 data (an exact 64-bit product). */
@@ -312,18 +322,148 @@ QVR__INLINE void qvr__segment(const qvr_context *ctx, qvr__acc *s, int32_t f0, i
 }
 #endif
 
+/* ---- lit samples: shading, scattering and 2D TFs (QVR_ENABLE_SHADE) ---- */
+#if QVR_ENABLE_SHADE
+/* Shades the colour c (UQ1.15) of a sample or segment whose shading position is pos (Q16.32):
+ * the gradient there (g, when the 2D TF already has it), the light factors, Blinn-Phong. */
+static QVR__NOINLINE void qvr__light_color(const qvr__walk *w, qvr__acc *s, const int64_t pos[3],
+                                           const int32_t *g_known, uint32_t c[3])
+{
+    const qvr__shade_frame *f = w->sh->f;
+    int32_t g[3] = {0, 0, 0};
+    uint32_t T_l[QVR_MAX_LIGHTS];
+    for (uint32_t l = 0; l < QVR_MAX_LIGHTS; l++) T_l[l] = QVR_UQ31_ONE;
+    if (f->shade) {
+        if (g_known) {
+            for (int a = 0; a < 3; a++) g[a] = g_known[a];
+        } else {
+            qvr__gradient_at(w->ctx, pos, g);
+            s->grads++;
+        }
+    }
+    if (f->scatter) qvr__light_at(w->ctx, pos, T_l);
+    qvr__shade_color(w->sh, g, T_l, c, c);
+}
+
+#if QVR_ENABLE_TF2D
+/* The 2D TF at value f (Q.11) and the gradient at pos: a full step's opacity (UQ1.31) or the
+ * extinction (UQ4.28) into *x, the colour (UQ1.15) into c, the gradient into g; bilinear
+ * between nodes, the last node's beyond it. False when it is transparent. */
+static QVR__NOINLINE bool qvr__classify_2d(const qvr__walk *w, qvr__acc *s, int32_t f, const int64_t pos[3],
+                                           bool full, uint32_t *x, uint32_t c[3], int32_t g[3])
+{
+    const qvr_context *ctx = w->ctx;
+    const uint32_t VN = QVR_TF2D_VALUE_NODES, GN = QVR_TF2D_GRAD_NODES;
+    qvr__gradient_at(ctx, pos, g);
+    s->grads++;
+    /* |g| (UQ24.8, floor) and its node position j = 32 |g| / gmag_max in Q.11 */
+    const uint64_t g2 = (uint64_t)qvr__smul64(g[0], g[0]) + (uint64_t)qvr__smul64(g[1], g[1]) +
+                        (uint64_t)qvr__smul64(g[2], g[2]);
+    const uint64_t mag = qvr_isqrt64(g2);
+    uint64_t gp = qvr_udiv64(mag << 16, ctx->tf2d_gmag_max_q8);
+    const uint32_t gmax_pos = (GN - 1u) << QVR__FRAC_BITS, vmax_pos = (VN - 1u) << QVR__FRAC_BITS;
+    uint32_t gpos = gp > gmax_pos ? gmax_pos : (uint32_t)gp;
+    uint32_t vpos = QVR__W_U8(w) ? (uint32_t)f : (uint32_t)f >> 8; /* u16: value node i at 256 i */
+    if (vpos > vmax_pos) vpos = vmax_pos;
+    uint32_t i = vpos >> QVR__FRAC_BITS, j = gpos >> QVR__FRAC_BITS;
+    uint32_t rv = vpos & QVR__FRAC_MASK, rg = gpos & QVR__FRAC_MASK;
+    if (i == VN - 1u) { i--; rv = QVR__FRAC_ONE; }
+    if (j == GN - 1u) { j--; rg = QVR__FRAC_ONE; }
+    const size_t n00 = (size_t)j * VN + i, n01 = n00 + VN;
+    const uint32_t *t = full ? ctx->tf2d_alpha_step : ctx->tf2d_sigma;
+    const uint32_t lo = qvr__lerp_u32(t[n00], t[n00 + 1], rv), hi = qvr__lerp_u32(t[n01], t[n01 + 1], rv);
+    *x = qvr__lerp_u32(lo, hi, rg);
+    if (*x == 0) return false;
+    for (int ch = 0; ch < 3; ch++) {
+        const uint16_t *k = ctx->tf2d_color + ch;
+        const int32_t a0 = k[3 * n00], a1 = k[3 * (n00 + 1)], b0 = k[3 * n01], b1 = k[3 * (n01 + 1)];
+        const int32_t e0 = a0 + (((a1 - a0) * (int32_t)rv) >> QVR__FRAC_BITS);
+        const int32_t e1 = b0 + (((b1 - b0) * (int32_t)rv) >> QVR__FRAC_BITS);
+        c[ch] = (uint32_t)(e0 + (((e1 - e0) * (int32_t)rg) >> QVR__FRAC_BITS));
+    }
+    return true;
+}
+#endif
+
+/* A lit sample at value f (Q.11), position pos: a full uniform step (its opacity from the step
+ * tables) or a length ds (1 - exp(-sigma ds)); classified by the 1D or 2D TF, shaded and
+ * scattered, composited. The 1D table (the 2D TF's envelope with a 2D TF) rejects transparent
+ * values before any gradient is touched. */
+QVR__INLINE void qvr__lit_sample(const qvr__walk *w, qvr__acc *s, int32_t f, const int64_t pos[3], bool full,
+                                 qvr__len ds, bool u8, bool f2b)
+{
+    const qvr_context *ctx = w->ctx;
+    const uint32_t u = u8 ? (uint32_t)f : (uint32_t)f >> ctx->value_shift;
+    const uint32_t i = u >> QVR__FRAC_BITS, r = u & QVR__FRAC_MASK;
+    const uint32_t *t = full ? ctx->tf_alpha_step : ctx->tf_sigma;
+    if ((t[i] | t[i + 1]) == 0) return;
+    uint32_t x, c[3];
+    const int32_t *g_known = NULL;
+    int32_t g[3];
+#if QVR_ENABLE_TF2D
+    if (w->tf2d) {
+        if (!qvr__classify_2d(w, s, f, pos, full, &x, c, g)) return;
+        g_known = g;
+    } else
+#endif
+    {
+        x = qvr__lerp_u32(t[i], t[i + 1], r);
+        for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, u, ch);
+    }
+    (void)g;
+    if (w->sh) qvr__light_color(w, s, pos, g_known, c);
+    qvr__composite(s, full ? x : qvr__alpha(x, ds), c, f2b);
+}
+
+#if QVR_ENABLE_CELL
+/* A pre-integrated segment (1D TF) from f0 to f1, shaded at its midpoint mid (Q16.32). */
+QVR__INLINE void qvr__lit_segment(const qvr__walk *w, qvr__acc *s, int32_t f0, int32_t f1, const int64_t mid[3],
+                                  qvr__len ds, void *integrals, bool f2b)
+{
+    uint32_t sigma, c[3];
+    if (!qvr__segment_eval(w->ctx, f0, f1, (qvr__integrals *)integrals, &sigma, c)) return;
+    if (w->sh) qvr__light_color(w, s, mid, NULL, c);
+    qvr__composite(s, qvr__alpha(sigma, ds), c, f2b);
+}
+#endif
+
+/* The midpoint of two Q16.32 positions. */
+static inline void qvr__midpoint(const int64_t a[3], const int64_t b[3], int64_t m[3])
+{
+    for (int k = 0; k < 3; k++) m[k] = a[k] + ((b[k] - a[k]) >> 1);
+}
+#endif
+
 /* One point of the uniform walk at value f: a midpoint sample (composited with the step's
  * opacity table), or, with pre-integration, the end of the segment from the previous point;
  * MIP keeps the largest value. */
-QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, bool u8, bool f2b, bool mip,
-                            bool preint)
+QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, const int64_t pos[3], bool u8,
+                            bool f2b, bool mip, bool preint, bool lit)
 {
+    (void)pos;
+    (void)lit;
     if (mip) {
         if (f > s->mip) s->mip = f;
     } else if (!preint) {
+#if QVR_ENABLE_SHADE
+        if (lit) {
+            qvr__lit_sample(w, s, f, pos, true, w->ds, u8, f2b);
+            return;
+        }
+#endif
         qvr__sample_full(w->ctx, s, f, u8, f2b);
     } else {
 #if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+#if QVR_ENABLE_SHADE
+        if (lit) {
+            if (s->have_prev) {
+                int64_t mid[3];
+                qvr__midpoint(s->prev_pos, pos, mid);
+                qvr__lit_segment(w, s, s->f_prev, f, mid, s->seg_ds, w->integrals, f2b);
+            }
+            for (int a = 0; a < 3; a++) s->prev_pos[a] = pos[a];
+        } else
+#endif
         if (s->have_prev) qvr__segment(w->ctx, s, s->f_prev, f, s->seg_ds, w->integrals, f2b);
 #endif
         s->seg_ds = w->ds;
@@ -346,7 +486,8 @@ static QVR__NOINLINE int32_t qvr__value_any(const qvr__walk *w, const int64_t po
  * model, not specialised (a few per ray). */
 static QVR__NOINLINE void qvr__point_clamped(const qvr__walk *w, qvr__acc *s, const int64_t pos[3])
 {
-    qvr__point(w, s, qvr__value_any(w, pos), QVR__W_U8(w), QVR__W_F2B(w), QVR__W_MIP(w), QVR__W_PREINT(w));
+    qvr__point(w, s, qvr__value_any(w, pos), pos, QVR__W_U8(w), QVR__W_F2B(w), QVR__W_MIP(w), QVR__W_PREINT(w),
+               QVR__W_LIT(w));
 }
 
 /* The ray's short last interval [K h, t_len]: its midpoint sample with opacity
@@ -365,14 +506,31 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
             s->f_prev = f;
             s->have_prev = true;
             s->seg_ds = ds;
+#if QVR_ENABLE_SHADE
+            for (int a = 0; a < 3; a++) s->prev_pos[a] = pos[a];
+#endif
         }
 #if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
         else if (s->have_prev) {
+#if QVR_ENABLE_SHADE
+            if (QVR__W_LIT(w)) {
+                int64_t mid[3];
+                qvr__midpoint(s->prev_pos, pos, mid);
+                qvr__lit_segment(w, s, s->f_prev, f, mid, ds, w->integrals, w->f2b);
+                return;
+            }
+#endif
             qvr__segment(ctx, s, s->f_prev, f, ds, w->integrals, w->f2b);
         }
 #endif
         return;
     }
+#if QVR_ENABLE_SHADE
+    if (QVR__W_LIT(w)) {
+        qvr__lit_sample(w, s, f, pos, false, ds, QVR__W_U8(w), QVR__W_F2B(w));
+        return;
+    }
+#endif
     const uint32_t u = (uint32_t)f >> ctx->value_shift;
     const uint32_t sigma = qvr__sigma_at(ctx, u);
     if (sigma == 0) return;
@@ -673,7 +831,7 @@ QVR__INLINE int64_t qvr__run_f2b(const qvr_context *ctx, qvr__acc *s, const void
  * flag; per transparent block (or cube of them): one leap.
  */
 QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr__samples *S, int64_t j,
-                                    int64_t i1, bool u8, bool f2b, bool mip, bool preint)
+                                    int64_t i1, bool u8, bool f2b, bool mip, bool preint, bool lit)
 {
     const qvr_context *ctx = w->ctx;
     const bool leap = ctx->cfg.leap;
@@ -702,12 +860,16 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
                 /* the segments into and out of a transparent stretch may add light: keep its
                  * first point, and its last one as the start of the next segment */
                 samples++;
-                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), u8, f2b, mip, preint);
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit);
                 if (k_exit - 1 > j) {
                     int64_t q[3];
                     qvr__pos_at(S, k_exit - 1, q);
                     samples++;
                     s.f_prev = qvr__value_interior(vox, sy, sz, q, u8);
+#if QVR_ENABLE_SHADE
+                    if (lit)
+                        for (int a = 0; a < 3; a++) s.prev_pos[a] = q[a];
+#endif
                 }
             }
             if (k_exit >= i1) break;
@@ -719,7 +881,7 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
             }
             for (int a = 0; a < 3; a++) pos[a] += qvr__mul_count_i64(kn - j, S->inc[a]);
             j = kn;
-        } else if (f2b && !mip && !preint) {
+        } else if (f2b && !mip && !preint && !lit) {
             const int64_t done = qvr__run_f2b(ctx, &s, vox, sy, sz, pos, S->inc, kn - j, u8);
             samples += (uint64_t)done;
             j += done;
@@ -727,7 +889,7 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
         } else {
             const int64_t i0 = j;
             for (; j < kn; j++) {
-                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), u8, f2b, mip, preint);
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit);
                 pos[0] += S->inc[0];
                 pos[1] += S->inc[1];
                 pos[2] += S->inc[2];
@@ -743,12 +905,13 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
     w->st->blocks_leapt += leapt;
 }
 
-#define QVR__INTERIOR(NAME, U8, F2B, MIP, PREINT)                                             \
+#define QVR__INTERIOR_L(NAME, U8, F2B, MIP, PREINT, LIT)                                      \
     static QVR__NOINLINE QVR__HOT void NAME(const qvr__walk *w, qvr__acc *s, const qvr__samples *S,    \
                                    int64_t j, int64_t i1)                                    \
     {                                                                                        \
-        qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT);                            \
+        qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT, LIT);                       \
     }
+#define QVR__INTERIOR(NAME, U8, F2B, MIP, PREINT) QVR__INTERIOR_L(NAME, U8, F2B, MIP, PREINT, false)
 /* One set of specialised interior loops per voxel type T (u8, u16); NAME_b2f / NAME_preint_b2f
  * are the back-to-front twins. */
 #if QVR_ENABLE_B2F
@@ -768,16 +931,42 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
 #else
 #define QVR__INTERIOR_PREINT(F2B_NAME, B2F_NAME, U8)
 #endif
+/* The lit twins (shading, scattering, 2D TFs): the generic per-point path, never the fast run. */
+#if QVR_ENABLE_SHADE
+#if QVR_ENABLE_B2F
+#define QVR__INTERIOR_LIT_B2F(NAME, U8, PREINT) QVR__INTERIOR_L(NAME, U8, false, false, PREINT, true)
+#else
+#define QVR__INTERIOR_LIT_B2F(NAME, U8, PREINT)
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+#define QVR__INTERIOR_LIT_PREINT(F2B_NAME, B2F_NAME, U8)                                      \
+    QVR__INTERIOR_L(F2B_NAME, U8, true, false, true, true)                                    \
+    QVR__INTERIOR_LIT_B2F(B2F_NAME, U8, true)
+#else
+#define QVR__INTERIOR_LIT_PREINT(F2B_NAME, B2F_NAME, U8)
+#endif
+#define QVR__INTERIORS_LIT(T, U8)                                                             \
+    QVR__INTERIOR_L(qvr__interior_##T##_lit_f2b, U8, true, false, false, true)                \
+    QVR__INTERIOR_LIT_B2F(qvr__interior_##T##_lit_b2f, U8, false)                             \
+    QVR__INTERIOR_LIT_PREINT(qvr__interior_##T##_lit_preint_f2b, qvr__interior_##T##_lit_preint_b2f, U8)
+#else
+#define QVR__INTERIORS_LIT(T, U8)
+#endif
 #define QVR__INTERIORS(T, U8)                                                                 \
     QVR__INTERIOR(qvr__interior_##T##_f2b, U8, true, false, false)                            \
     QVR__INTERIOR_B2F(qvr__interior_##T##_b2f, U8, false)                                     \
     QVR__INTERIOR_MIP(qvr__interior_##T##_mip, U8)                                            \
-    QVR__INTERIOR_PREINT(qvr__interior_##T##_preint_f2b, qvr__interior_##T##_preint_b2f, U8)
+    QVR__INTERIOR_PREINT(qvr__interior_##T##_preint_f2b, qvr__interior_##T##_preint_b2f, U8)  \
+    QVR__INTERIORS_LIT(T, U8)
 QVR__INTERIORS(u8, true)
 #if QVR_ENABLE_U16
 QVR__INTERIORS(u16, false)
 #endif
 #undef QVR__INTERIORS
+#undef QVR__INTERIORS_LIT
+#undef QVR__INTERIOR_LIT_PREINT
+#undef QVR__INTERIOR_LIT_B2F
+#undef QVR__INTERIOR_L
 #undef QVR__INTERIOR_PREINT
 #undef QVR__INTERIOR_MIP
 #undef QVR__INTERIOR_B2F
@@ -788,6 +977,9 @@ typedef void (*qvr__interior_fn)(const qvr__walk *, qvr__acc *, const qvr__sampl
 /* The specialised interior loops per voxel type (NULL where a feature is not built). */
 typedef struct {
     qvr__interior_fn f2b, b2f, mip, preint_f2b, preint_b2f;
+#if QVR_ENABLE_SHADE
+    qvr__interior_fn lit_f2b, lit_b2f, lit_preint_f2b, lit_preint_b2f;
+#endif
 } qvr__interior_set;
 
 #if QVR_ENABLE_B2F
@@ -811,20 +1003,34 @@ typedef struct {
 #define QVR__IF_PREINT(f) NULL
 #define QVR__IF_PREINT_B2F(f) NULL
 #endif
+#if QVR_ENABLE_SHADE
+#define QVR__LIT_SET(T)                                                                       \
+    , qvr__interior_##T##_lit_f2b, QVR__IF_B2F(qvr__interior_##T##_lit_b2f),                  \
+        QVR__IF_PREINT(qvr__interior_##T##_lit_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_##T##_lit_preint_b2f)
+#else
+#define QVR__LIT_SET(T)
+#endif
 static const qvr__interior_set qvr__interiors[] = {
     {qvr__interior_u8_f2b, QVR__IF_B2F(qvr__interior_u8_b2f), QVR__IF_MIP(qvr__interior_u8_mip),
-     QVR__IF_PREINT(qvr__interior_u8_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u8_preint_b2f)},
+     QVR__IF_PREINT(qvr__interior_u8_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u8_preint_b2f) QVR__LIT_SET(u8)},
 #if QVR_ENABLE_U16
     {qvr__interior_u16_f2b, QVR__IF_B2F(qvr__interior_u16_b2f), QVR__IF_MIP(qvr__interior_u16_mip),
-     QVR__IF_PREINT(qvr__interior_u16_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u16_preint_b2f)},
+     QVR__IF_PREINT(qvr__interior_u16_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u16_preint_b2f) QVR__LIT_SET(u16)},
 #endif
 };
+#undef QVR__LIT_SET
 
 /* The specialised interior loop for this walk (qvr__config_check refuses what is not built). */
 static qvr__interior_fn qvr__interior_for(const qvr__walk *w)
 {
     const qvr__interior_set *set = &qvr__interiors[QVR__W_U8(w) ? 0 : 1];
     if (QVR__W_MIP(w)) return set->mip;
+#if QVR_ENABLE_SHADE
+    if (QVR__W_LIT(w)) {
+        if (QVR__W_PREINT(w)) return QVR__W_F2B(w) ? set->lit_preint_f2b : set->lit_preint_b2f;
+        return QVR__W_F2B(w) ? set->lit_f2b : set->lit_b2f;
+    }
+#endif
     if (QVR__W_PREINT(w)) return QVR__W_F2B(w) ? set->preint_f2b : set->preint_b2f;
     return QVR__W_F2B(w) ? set->f2b : set->b2f;
 }
@@ -906,7 +1112,19 @@ static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[
         if (mip) {
             if (f0 > s->mip) s->mip = f0;
             if (f1 > s->mip) s->mip = f1;
-        } else {
+        }
+#if QVR_ENABLE_SHADE
+        else if (QVR__W_LIT(w)) {
+            /* shaded at the segment's midpoint; a 2D TF classifies there too (midpoint rule) */
+            int64_t mid[3];
+            const int32_t tm = seg.t0 + ((seg.t1 - seg.t0) >> 1);
+            for (int b = 0; b < 3; b++)
+                mid[b] = ((int64_t)p_in[b] << 16) + qvr_mul_shr_i64(tm, dir[b], 14);
+            if (w->tf2d) qvr__lit_sample(w, s, f0 + ((f1 - f0) >> 1), mid, false, ds, QVR__W_U8(w), w->f2b);
+            else qvr__lit_segment(w, s, f0, f1, mid, ds, &integrals, w->f2b);
+        }
+#endif
+        else {
             qvr__segment(ctx, s, f0, f1, ds, &integrals, w->f2b);
         }
     }
@@ -933,6 +1151,16 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     w.u8 = !QVR_ENABLE_U16 || ctx->vol.type == QVR_VOXEL_U8;
     w.mip = QVR_ENABLE_MIP && ctx->cfg.method == QVR_METHOD_MIP;
     w.preint = QVR_ENABLE_PREINT && QVR_ENABLE_CELL && ctx->cfg.integration == QVR_INTEGRATE_PREINT;
+#if QVR_ENABLE_SHADE
+    qvr__shade_ray sh;
+    w.sh = NULL;
+    if (ray->shade) {
+        qvr__shade_ray_setup(ray->shade, ray->dir, &sh);
+        w.sh = &sh;
+    }
+    w.tf2d = QVR_ENABLE_TF2D && ctx->cfg.tf2d;
+    w.lit = w.sh != NULL || w.tf2d;
+#endif
 #if QVR_ENABLE_CELL
     qvr__integrals integrals;
     integrals.valid = false;
@@ -952,6 +1180,10 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.mip = -1;
     s.stopped = false;
     s.hit = false;
+#if QVR_ENABLE_SHADE
+    s.grads = 0;
+    s.prev_pos[0] = s.prev_pos[1] = s.prev_pos[2] = 0;
+#endif
     st->rays_cast++;
     if (ctx->cfg.integration != QVR_INTEGRATE_CELL) {
         /* the uniform walk goes backwards itself */
@@ -974,6 +1206,9 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     }
     if (!w.f2b) s.T = QVR_UQ31_ONE - s.A;
     if (s.stopped) st->rays_terminated_early++;
+#if QVR_ENABLE_SHADE
+    st->gradients += s.grads;
+#endif
     out->flags = (s.stopped ? QVR__RAY_EARLY : 0u) | (s.hit ? QVR__RAY_HIT : 0u);
     if (QVR__W_MIP(&w)) {
         out->flags = s.mip >= 0 ? QVR__RAY_HIT : 0u;

@@ -55,9 +55,10 @@ static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, u
     const qvr_render_config *cfg = &J->ctx->cfg;
     uint32_t c[3] = {r->c[0], r->c[1], r->c[2]};
     const uint32_t T = r->T, A = QVR_UQ31_ONE - T;
-    if (cfg->method == QVR_METHOD_SABELLA) {
-        /* B = (1 - T) / tau, grey, capped at 1 */
-        uint64_t b = ((uint64_t)A << 16) / (uint32_t)cfg->sabella_tau;
+    if (QVR_ENABLE_SABELLA && cfg->method == QVR_METHOD_SABELLA) {
+        /* B = (1 - T) / tau, grey, times the exposure E (Q16.16, 0 = 1), capped at 1 */
+        const uint32_t E = cfg->sabella_exposure ? (uint32_t)cfg->sabella_exposure : 65536u;
+        uint64_t b = qvr_muldiv_u64(A, E, (uint32_t)cfg->sabella_tau);
         uint32_t g = b > QVR_UQ31_ONE ? QVR_UQ31_ONE : (uint32_t)b;
         c[0] = c[1] = c[2] = g;
     }
@@ -330,18 +331,27 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
     if (ctx->magic != QVR__MAGIC || !ctx->tf_ready) return QVR_ERR_STATE;
     const qvr_render_config *cfg = &ctx->cfg;
     if (row0 >= row1 || row1 > cfg->height) return QVR_ERR_PARAM;
+#if QVR_ENABLE_SHADE
+    if (cfg->scatter) {
+        /* the light grid must be this TF's and, for a camera light, this camera's */
+        if (!ctx->light_ready) return QVR_ERR_STATE;
+        bool camera_light = false;
+        for (uint32_t l = 0; l < cfg->light_count; l++) camera_light |= !cfg->lights[l].world;
+        const qvr_camera *g = &ctx->light_cam;
+        if (camera_light &&
+            (g->projection != cam->projection || g->azimuth_deg != cam->azimuth_deg ||
+             g->elevation_deg != cam->elevation_deg || g->distance_r != cam->distance_r ||
+             g->fov_deg != cam->fov_deg || g->view_height_r != cam->view_height_r))
+            return QVR_ERR_STATE;
+    }
+#endif
     uint8_t *mem = (uint8_t *)worker_mem;
     const size_t skip = (size_t)((8u - ((uintptr_t)mem & 7u)) & 7u);
     if (worker_mem_size < skip || worker_mem_size - skip < qvr__worker_bytes(cfg)) return QVR_ERR_MEM;
     mem += skip;
     qvr_stats local;
     qvr_stats *st = stats ? stats : &local;
-    st->rays_cast = st->pixels_skipped = st->rays_terminated_early = st->pixels_interpolated = 0;
-    st->samples = st->cells_visited = st->blocks_leapt = 0;
-#if QVR_ENABLE_SPLAT
-    st->splats = st->splat_pixels = st->nodes_visited = st->voxels_skipped = 0;
-    st->sheets = st->bands = 0;
-#endif
+    qvr__stats_zero(st);
     qvr_frame fr;
     qvr_status s = qvr__frame_setup(ctx, cam, &fr);
     if (s != QVR_OK) return s;

@@ -49,4 +49,37 @@ extern const uint16_t qvr_splat_cone_table[QVR_SPLAT_TABLE_N + 1];
 extern const uint32_t qvr_splat_peak_q24[2];
 extern const uint32_t qvr_slab_gain_table[QVR_GAIN_TABLE_N + 1];
 
+#if QVR_ENABLE_SHADE
+/* Shading (issue 12): 1/sqrt(x) for x in [1, 4) in UQ1.31 at N + 1 knots (N/2 intervals over
+ * [1, 2), N/2 over [2, 4)), read by qvr_normalize3_q30; the reciprocals r_i (UQ1.31) of N
+ * intervals of [1/2, 1) with ln r_i (UQ6.58) and ln 2 (UQ6.58), read by qvr_pow_uq31. */
+#define QVR_RSQRT_TABLE_LOG2 8
+#define QVR_RSQRT_TABLE_N (1 << QVR_RSQRT_TABLE_LOG2)
+#define QVR_LOG_RECIP_LOG2 7
+#define QVR_LOG_RECIP_N (1 << QVR_LOG_RECIP_LOG2)
+
+/** Worst-case error of qvr_normalize3_q30's components in LSB of 2^-30. Budget: the final
+ *  rounding 0.5; the reciprocal square root's relative error (UQ0.32 rounding 2^-32 / y, y > 1/2,
+ *  and the Newton residual 2^-34.3) at most 0.3 of a full component; above 2^31 the rounding of
+ *  v to 32 bits at most 0.34 more (at most 0.96 in all). Measured by tests/test_fixed.c: 0.745
+ *  (0.742 for components below 2^31, which it scales exactly); 0.811 over 28 million random
+ *  vectors. */
+#define QVR_NORMALIZE_MAX_ERR_LSB 1
+/** Worst-case relative error of qvr_normalize3_q30's length beyond its final rounding, in units
+ *  of 2^-32: |m - |v|| <= 0.5 + QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32 2^-32 |v|. Budget: 1/sqrt 1.2,
+ *  the rounding of components above 2^31 to 32 bits 1.37 (2.6 in all). Measured by
+ *  tests/test_fixed.c: 1.602 (1.877 over 28 million random vectors). */
+#define QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32 3
+/** Worst-case error of qvr_pow_uq31 in LSB of 2^-31. Budget: qvr_exp_neg_uq26's own (1.5
+ *  measured), tau's (L to 2^-39.4 absolute and its 32-bit mantissa: at most 0.6 for any n), the
+ *  final rounding 0.5. Measured by tests/test_fixed.c: 2.000 (1.808 for x in [1 - 2^-8, 1));
+ *  2.136 in sweeps of every 127th x for ten n from 1 to 128. */
+#define QVR_POW_MAX_ERR_LSB 3
+
+extern const uint32_t qvr_rsqrt_table[QVR_RSQRT_TABLE_N + 1];
+extern const uint32_t qvr_log_recip_table[QVR_LOG_RECIP_N];
+extern const uint64_t qvr_log_recip_ln_table[QVR_LOG_RECIP_N];
+extern const uint64_t qvr_ln2_uq58;
+#endif
+
 #endif

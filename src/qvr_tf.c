@@ -90,6 +90,9 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
 {
     if (!ctx || !p) return QVR_ERR_NULL;
     if (ctx->magic != QVR__MAGIC) return QVR_ERR_STATE;
+#if QVR_ENABLE_TF2D
+    if (ctx->cfg.tf2d) return QVR_ERR_STATE; /* a 2D TF comes through qvr_set_tf2d */
+#endif
     if (n < 1 || n > QVR_MAX_TF_POINTS) return QVR_ERR_TF;
     for (size_t i = 0; i < n; i++) {
         if (p[i].r > 65536 || p[i].g > 65536 || p[i].b > 65536 || p[i].a > 65536) return QVR_ERR_TF;
@@ -121,6 +124,79 @@ qvr_status qvr_set_tf(qvr_context *ctx, const qvr_tf_point *p, size_t n)
 #if QVR_ENABLE_HSPLAT
     if (ctx->lod_nodes) qvr__lod_build(ctx);
 #endif
+#if QVR_ENABLE_SHADE
+    ctx->light_ready = false;   /* the light grid was made with the previous TF */
+#endif
     ctx->tf_ready = true;
     return QVR_OK;
 }
+
+#if QVR_ENABLE_TF2D
+/* The 2D TF's tables per node: opacity of a full uniform step (UQ1.31), extinction (UQ4.28),
+ * colour (3 x UQ1.15). */
+size_t qvr__tf2d_bytes(const qvr_render_config *cfg)
+{
+    if (!cfg->tf2d) return 0;
+    return (size_t)QVR_TF2D_VALUE_NODES * QVR_TF2D_GRAD_NODES * (2 * sizeof(uint32_t) + 3 * sizeof(uint16_t));
+}
+
+/* UQ0.16 with 65535 = 1.0 -> UQ16.16 (65536 = 1.0): round(x 65536 / 65535) = x + (x >= 2^15). */
+static uint32_t qvr__unit16_to_q16(uint16_t x) { return (uint32_t)x + ((uint32_t)x >> 15); }
+
+qvr_status qvr_set_tf2d(qvr_context *ctx, const qvr_tf2d *tf)
+{
+    if (!ctx || !tf) return QVR_ERR_NULL;
+    if (ctx->magic != QVR__MAGIC || !ctx->cfg.tf2d) return QVR_ERR_STATE;
+    if (!tf->rgba || tf->gmag_max == 0 || tf->gmag_max > (65536u << 8)) return QVR_ERR_TF;
+    const uint32_t VN = QVR_TF2D_VALUE_NODES, GN = QVR_TF2D_GRAD_NODES;
+    const qvr__len ds = qvr__len_from_u64(ctx->uniform_ds_q32, 32);
+    /* per value node the largest extinction over the gradient nodes: the envelope that
+     * classifies blocks (a block whose values see only zero envelope adds nothing) */
+    uint32_t env_prev = 0;
+    const uint32_t entries = qvr__tf_entries(&ctx->vol) + 1u;
+    /* 1D entries per 2D value interval: 1 (u8) or 2^(QVR_TF16_LOG2 - 8) (u16) */
+    const uint32_t per = (entries - 1u) / (VN - 1u);
+    for (uint32_t i = 0; i < VN; i++) {
+        uint32_t env = 0;
+        for (uint32_t j = 0; j < GN; j++) {
+            const size_t node = (size_t)j * VN + i;
+            const uint16_t *q = tf->rgba + 4 * node;
+            uint32_t a = qvr__unit16_to_q16(q[3]);
+            if (a > 65535u) a = 65535u;                     /* alpha <= 1 - 2^-16 */
+            const uint32_t sigma = qvr_neglog_uq16(65536u - a) << 2; /* UQ6.26 -> UQ4.28 */
+            ctx->tf2d_sigma[node] = sigma;
+            ctx->tf2d_alpha_step[node] = qvr__alpha(sigma, ds);
+            for (int c = 0; c < 3; c++)
+                ctx->tf2d_color[3 * node + c] = (uint16_t)((qvr__unit16_to_q16(q[c]) + 1u) >> 1);
+            if (sigma > env) env = sigma;
+        }
+        /* the 1D entries of interval [i-1, i]: nonzero where either end node is */
+        if (i > 0) {
+            const uint32_t m = env > env_prev ? env : env_prev;
+            for (uint32_t e = (i - 1) * per; e < i * per; e++) ctx->tf_sigma[e] = m;
+        }
+        env_prev = env;
+    }
+    for (uint32_t e = (VN - 1u) * per; e < entries; e++) ctx->tf_sigma[e] = env_prev;
+    for (uint32_t e = 0; e < entries; e++) {
+        ctx->tf_color[3 * e] = ctx->tf_color[3 * e + 1] = ctx->tf_color[3 * e + 2] = 0;
+        ctx->tf_alpha[e] = 0;
+    }
+    qvr__build_integrals(ctx, entries);
+    if (ctx->tf_alpha_step)
+        for (uint32_t e = 0; e < entries; e++) ctx->tf_alpha_step[e] = qvr__alpha(ctx->tf_sigma[e], ds);
+    ctx->tf2d_gmag_max_q8 = tf->gmag_max;
+    qvr__blocks_classify(ctx);
+    ctx->light_ready = false;
+    ctx->tf_ready = true;
+    return QVR_OK;
+}
+#else
+/* Not built: the call exists and refuses (qvr_config.h). */
+qvr_status qvr_set_tf2d(qvr_context *ctx, const qvr_tf2d *tf)
+{
+    (void)ctx;
+    (void)tf;
+    return QVR_ERR_PARAM;
+}
+#endif

@@ -21,13 +21,20 @@ scenes=(
   "ml41-ramp-cell-b2f-persp|--demo ml41 --tf vtk-ramp --integrate cell --order b2f --perspective --fov 40 --azimuth -65 --elevation 10 --size 48x40 --format rgb888"
   "blobs-tent-gray8-bg|--demo blobs --tf vtk-tent --azimuth 120 --elevation -25 --view-height 48 --size 40x40 --format gray8 --background 0.2,0.3,0.4"
   "blobs-mip-rgb565|--demo blobs --method mip --tf gray-ramp --azimuth 10 --elevation 80 --view-height 56 --size 40x32 --format rgb565"
-  "ml41-sabella-step05|--demo ml41 --method sabella --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
+  "ml41-sabella-step05|--demo ml41 --method sabella --tau 1 --exposure 1 --step 0.5 --azimuth 200 --elevation 35 --size 32x32 --format rgb888"
   "blobs16-ramp-noleap-ert1|--demo blobs16 --tf vtk-ramp --no-leap --ert 1 --azimuth 45 --elevation 45 --view-height 30 --size 32x32 --format rgb888"
   # splatting (issue 11): the flat splatter with the Gaussian footprint table, orthographic; the
   # hierarchy under perspective (each voxel's footprint from the ray through its centre) at
   # lod_error 8 LSB, where some nodes are drawn whole (2896 splats against the flat splatter's 2923).
   "ml41-splat-gauss-ortho|--demo ml41 --tf vtk-ramp --method splat --kernel gauss --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
   "blobs-hsplat-e8-persp|--demo blobs --tf vtk-ramp --method hsplat --lod-error 8 --perspective --fov 40 --azimuth 60 --elevation 15 --size 40x40 --format rgb888"
+  # shading (issue 12): Blinn-Phong with the default headlight and central differences on the
+  # fly; single scattering of a world light with volumetric shadows (the light-attenuation grid);
+  # Levoy's iso-surface opacity at two iso-values (a 2D TF on value and gradient magnitude) shaded with Sobel
+  # gradients precomputed per voxel.
+  "ml41-shade-ramp|--demo ml41 --tf vtk-ramp --shade --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
+  "blobs-scatter-world|--demo blobs --tf vtk-ramp --scatter --light 60,40,world --azimuth 120 --elevation 15 --view-height 48 --size 40x40 --format rgb888"
+  "ml41-iso-shade-sobel-pre|--demo ml41 --tf vtk-ramp --iso 100,160 --iso-width 2 --shade --gradient sobel --normals precomputed --azimuth -40 --elevation 25 --size 40x40 --format rgb888"
 )
 
 fail=0

@@ -7,7 +7,7 @@
  *  - with -DQVR_HAVE_MUL64=0 -DQVR_TEST_M0_SHIM, which turns it into a handful of wrappers
  *    (m0_*) around the inline primitives as a Cortex-M0 build compiles them (products from
  *    16-bit halves). The test program links both and requires bit-identical results.
- * The out-of-line functions (exp, neglog, sincos, isqrt, udiv) are likewise linked twice: from
+ * The out-of-line functions (exp, neglog, sincos, isqrt, udiv, normalize3, pow) are likewise linked twice: from
  * the core library and from a copy of the core built with -DQVR_HAVE_MUL64=0 whose symbols are
  * renamed qvr_* -> m0_qvr_* (QVR_TEST_HAVE_M0_CORE).
  *
@@ -1017,6 +1017,300 @@ static void test_signed_scaling(void **state)
         M0_SAME(gm, m0_qvr_signed_muldiv_i64(v, b, c), "signed_muldiv", v);
     }
 }
+
+#if QVR_ENABLE_SHADE
+/* ---- shading: qvr_normalize3_q30 and qvr_pow_uq31 against long double ----------------------
+ * long double (64-bit x87 or 113-bit quad mantissa) squares components below 2^62 and sums them
+ * with a relative error of 2^-63, and powl/sqrtl are within an ulp of that: the references'
+ * own error is below 1e-9 LSB of every figure checked here. */
+#ifdef QVR_TEST_HAVE_M0_CORE
+uint64_t m0_qvr_normalize3_q30(const int64_t v[3], int32_t n_q30[3]);
+uint32_t m0_qvr_pow_uq31(uint32_t x, int32_t n_q16);
+#endif
+
+typedef struct {
+    double comp;       /* worst component error, LSB of 2^-30 */
+    double comp_small; /* the same for inputs below 2^31 (scaled exactly) */
+    double mag;        /* worst relative magnitude error beyond the final rounding, units of 2^-32 */
+    int64_t worst[3];
+} norm_stats;
+
+static void check_normalize(int64_t x, int64_t y, int64_t z, norm_stats *st)
+{
+    const int64_t v[3] = {x, y, z};
+    int32_t n[3] = {0x11111111, 0x11111111, 0x11111111};
+    const uint64_t m = qvr_normalize3_q30(v, n);
+#ifdef QVR_TEST_HAVE_M0_CORE
+    int32_t n0[3] = {0, 0, 0};
+    const uint64_t m0 = m0_qvr_normalize3_q30(v, n0);
+    if (m0 != m || memcmp(n, n0, sizeof n))
+        fail_msg("normalize3(%lld, %lld, %lld): native and MUL64=0 core builds differ", (long long)x,
+                 (long long)y, (long long)z);
+#endif
+    const long double len = sqrtl((long double)x * x + (long double)y * y + (long double)z * z);
+    const bool small = qvr__abs64(x) < (1ll << 31) && qvr__abs64(y) < (1ll << 31) && qvr__abs64(z) < (1ll << 31);
+    for (int a = 0; a < 3; a++) {
+        /* documented: |n_a| <= 2^30, 0 where v_a = 0, otherwise v_a's sign or 0 (a component
+         * below 2^-31 of |v| rounds to 0) */
+        if (n[a] > (1 << 30) || n[a] < -(1 << 30) || (v[a] == 0 && n[a] != 0) || (v[a] < 0 && n[a] > 0) ||
+            (v[a] > 0 && n[a] < 0))
+            fail_msg("normalize3(%lld, %lld, %lld)[%d] = %d: outside [-2^30, 2^30] or wrong sign",
+                     (long long)x, (long long)y, (long long)z, a, n[a]);
+        const double e = (double)fabsl((long double)n[a] - ldexpl((long double)v[a] / len, 30));
+        if (e > st->comp) {
+            st->comp = e;
+            st->worst[0] = x, st->worst[1] = y, st->worst[2] = z;
+        }
+        if (small && e > st->comp_small) st->comp_small = e;
+    }
+    const double me = (double)((fabsl((long double)m - len) - 0.5L) / len * 4294967296.0L);
+    if (me > st->mag) st->mag = me;
+}
+
+static int64_t rng_sign(test_rng *r, int64_t v) { return rng_u32(r) & 1 ? -v : v; }
+
+/* A component with a random number of significant bits, 0..max_bits. */
+static int64_t rng_comp(test_rng *r, int max_bits)
+{
+    const unsigned bits = (unsigned)(rng_u64(r) % (uint64_t)(max_bits + 1));
+    return rng_sign(r, bits ? (int64_t)(rng_u64(r) >> (64 - bits)) : 0);
+}
+
+static void test_normalize3(void **state)
+{
+    (void)state;
+    norm_stats st = {0, 0, 0, {0, 0, 0}};
+    /* zero: documented as n = 0 and length 0 */
+    {
+        const int64_t v[3] = {0, 0, 0};
+        int32_t n[3] = {7, 7, 7};
+        assert_int_equal(qvr_normalize3_q30(v, n), 0);
+        assert_int_equal(n[0], 0);
+        assert_int_equal(n[1], 0);
+        assert_int_equal(n[2], 0);
+    }
+    /* axis-aligned, both signs, every axis, lengths from 1 to the 2^46 limit: exactly +-2^30 on
+     * the axis (the camera's axis-aligned views and flat faces need exact normals; the error
+     * bound alone allows 2^30 - 1), and the exact length below 2^29, where the documented bound
+     * 0.5 + QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32 2^-32 |v| (< 1 there) leaves no other integer */
+    const int64_t lens[] = {1, 2, 3, 5, 255, 256, 65535, 65536, 0x7FFFFFFF, 0x80000000ll, 0xFFFFFFFFll,
+                            0x100000000ll, 0x123456789ABll, (1ll << 45) + 1, (1ll << 46) - 1};
+    for (size_t i = 0; i < sizeof lens / sizeof lens[0]; i++)
+        for (int axis = 0; axis < 3; axis++)
+            for (int sg = -1; sg <= 1; sg += 2) {
+                int64_t v[3] = {0, 0, 0};
+                int32_t n[3];
+                v[axis] = sg * lens[i];
+                const uint64_t m = qvr_normalize3_q30(v, n);
+                for (int a = 0; a < 3; a++)
+                    if (n[a] != (a == axis ? sg * (1 << 30) : 0))
+                        fail_msg("normalize3 of %lld on axis %d: n[%d] = %d", (long long)v[axis], axis, a, n[a]);
+                if (lens[i] < (1ll << 29) && m != (uint64_t)lens[i])
+                    fail_msg("normalize3 of %lld on axis %d: length %llu", (long long)v[axis], axis,
+                             (unsigned long long)m);
+                check_normalize(v[0], v[1], v[2], &st);
+            }
+    /* small integer vectors with exact lengths: (3,4,0) has length 5 and n = (0.6, 0.8, 0) */
+    {
+        const int64_t v[3] = {3, -4, 0};
+        int32_t n[3];
+        assert_int_equal(qvr_normalize3_q30(v, n), 5);
+        assert_int_equal(n[0], 644245094);  /* round(0.6 2^30) */
+        assert_int_equal(n[1], -858993459); /* -round(0.8 2^30) */
+        assert_int_equal(n[2], 0);
+        const int64_t w[3] = {2, -3, 6}; /* length 7 */
+        assert_int_equal(qvr_normalize3_q30(w, n), 7);
+    }
+    /* tiny, diagonal, huge, huge next to tiny, and the 2^46 limit in every sign pattern; then
+     * components up to 2^62 (the documented domain) */
+    const int64_t big = (1ll << 46) - 1;
+    const int64_t edge[][3] = {{1, 1, 1},         {1, -1, 0},       {0, 1, -1},          {1, 2, 3},
+                               {big, 1, -1},      {big, big, 1},    {1, 0, big},         {big, big - 1, big - 2},
+                               {0x7FFFFFFF, 0x7FFFFFFF, 0x7FFFFFFF}, {0x80000000ll, 1, 0}, {0xFFFFFFFFll, 0xFFFFFFFFll, 1},
+                               {(1ll << 62) - 1, (1ll << 62) - 1, (1ll << 62) - 1}, {(1ll << 62) - 1, 1, 0},
+                               {3037000499ll, 0, 0}, {3037000500ll, 1, 1}, {(1ll << 33) + 1, (1ll << 33) - 1, 1}};
+    for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++)
+        for (int sg = 0; sg < 8; sg++)
+            check_normalize(sg & 1 ? -edge[i][0] : edge[i][0], sg & 2 ? -edge[i][1] : edge[i][1],
+                            sg & 4 ? -edge[i][2] : edge[i][2], &st);
+    {
+        const int64_t v[3] = {(1ll << 62) - 1, (1ll << 62) - 1, (1ll << 62) - 1};
+        int32_t n[3];
+        const uint64_t m = qvr_normalize3_q30(v, n);
+        assert_true(m > (uint64_t)INT64_MAX / 2 && m < (uint64_t)INT64_MAX); /* sqrt 3 2^62 fits 63 bits */
+    }
+    /* random: component widths drawn independently (0..46 bits), near-axis vectors (one large
+     * component, two of at most its width), vectors at the 2^46 limit, vectors below 2^31 (the
+     * exact scaling), and up to 2^62; with two invariances the method has by construction: a
+     * mirrored vector gives the mirrored normal and a permuted one the permuted normal */
+    test_rng r = {test_seed(40)};
+    for (int k = 0; k < 300000; k++) {
+        int64_t v[3];
+        switch (k % 5) {
+        case 0:
+            for (int a = 0; a < 3; a++) v[a] = rng_comp(&r, 46);
+            break;
+        case 1: {
+            const int w = (int)(rng_u32(&r) % 46) + 1;
+            v[0] = rng_sign(&r, (int64_t)(rng_u64(&r) >> (64 - w)) | 1);
+            v[1] = rng_comp(&r, w);
+            v[2] = rng_comp(&r, w);
+            break;
+        }
+        case 2:
+            for (int a = 0; a < 3; a++) v[a] = rng_sign(&r, big - (int64_t)(rng_u32(&r) >> 8));
+            break;
+        case 3:
+            for (int a = 0; a < 3; a++) v[a] = rng_comp(&r, 31);
+            break;
+        default:
+            for (int a = 0; a < 3; a++) v[a] = rng_comp(&r, 62);
+            break;
+        }
+        check_normalize(v[0], v[1], v[2], &st);
+        if (k % 16 == 0) {
+            int32_t n[3], nm[3], np[3];
+            const int64_t mv[3] = {-v[0], -v[1], -v[2]}, pv[3] = {v[2], v[0], v[1]};
+            const uint64_t m = qvr_normalize3_q30(v, n);
+            if (qvr_normalize3_q30(mv, nm) != m || nm[0] != -n[0] || nm[1] != -n[1] || nm[2] != -n[2])
+                fail_msg("normalize3(%lld, %lld, %lld): the mirrored vector's result is not mirrored",
+                         (long long)v[0], (long long)v[1], (long long)v[2]);
+            if (qvr_normalize3_q30(pv, np) != m || np[0] != n[2] || np[1] != n[0] || np[2] != n[1])
+                fail_msg("normalize3(%lld, %lld, %lld): the permuted vector's result is not permuted",
+                         (long long)v[0], (long long)v[1], (long long)v[2]);
+        }
+    }
+    printf("    normalize3_q30: max error %.3f LSB of 2^-30 (%.3f below 2^31) at (%lld, %lld, %lld); "
+           "length %.3f 2^-32 |v| beyond rounding (bounds %g, %g)\n",
+           st.comp, st.comp_small, (long long)st.worst[0], (long long)st.worst[1], (long long)st.worst[2],
+           st.mag, (double)QVR_NORMALIZE_MAX_ERR_LSB, (double)QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32);
+    if (st.comp > (double)QVR_NORMALIZE_MAX_ERR_LSB)
+        fail_msg("normalize3_q30 error %.3f LSB exceeds QVR_NORMALIZE_MAX_ERR_LSB = %g", st.comp,
+                 (double)QVR_NORMALIZE_MAX_ERR_LSB);
+    if (st.mag > (double)QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32)
+        fail_msg("normalize3_q30 length error %.3f 2^-32 |v| exceeds QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32 = %g",
+                 st.mag, (double)QVR_NORMALIZE_MAG_MAX_REL_ERR_Q32);
+}
+
+typedef struct {
+    double all, near1; /* worst errors, LSB of 2^-31; near1: x in [1 - 2^-8, 1) */
+    uint32_t worst_x;
+    int32_t worst_n;
+} pow_stats;
+
+static void check_pow(uint32_t x, int32_t n, pow_stats *st)
+{
+    const uint32_t got = qvr_pow_uq31(x, n);
+#ifdef QVR_TEST_HAVE_M0_CORE
+    if (got != m0_qvr_pow_uq31(x, n))
+        fail_msg("pow_uq31(%#x, %d): native and MUL64=0 core builds differ", x, n);
+#endif
+    if (got > QVR_UQ31_ONE) fail_msg("pow_uq31(%#x, %d) = %#x above 1.0", x, n, got);
+    const long double want = powl((long double)x / 2147483648.0L, (long double)n / 65536.0L) * 2147483648.0L;
+    const double e = (double)fabsl((long double)got - want);
+    if (e > st->all) st->all = e, st->worst_x = x, st->worst_n = n;
+    if (x >= QVR_UQ31_ONE - (QVR_UQ31_ONE >> 8) && e > st->near1) st->near1 = e;
+}
+
+static void test_pow_uq31(void **state)
+{
+    (void)state;
+    pow_stats st = {0, 0, 0, 0};
+    const int32_t n_edge[] = {65536, 65537, 98304, 131072, 10 << 16, (64 << 16) + 1, (128 << 16) - 1, 128 << 16};
+    const size_t n_ne = sizeof n_edge / sizeof n_edge[0];
+    /* documented exact values: 0 -> 0, 1.0 -> 1.0 for every n; x above 1.0 is 1.0 */
+    for (size_t j = 0; j < n_ne; j++) {
+        assert_int_equal(qvr_pow_uq31(0, n_edge[j]), 0);
+        assert_int_equal(qvr_pow_uq31(QVR_UQ31_ONE, n_edge[j]), QVR_UQ31_ONE);
+        assert_int_equal(qvr_pow_uq31(QVR_UQ31_ONE + 1, n_edge[j]), QVR_UQ31_ONE);
+        assert_int_equal(qvr_pow_uq31(UINT32_MAX, n_edge[j]), QVR_UQ31_ONE);
+    }
+    /* n outside [1, 128] is clamped (documented) */
+    const uint32_t xs[] = {1, 0x12345678u, 0x40000000u, 0x7FFFFFFFu, 0x7FF00000u};
+    for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+        assert_int_equal(qvr_pow_uq31(xs[i], 0), qvr_pow_uq31(xs[i], 65536));
+        assert_int_equal(qvr_pow_uq31(xs[i], -65536), qvr_pow_uq31(xs[i], 65536));
+        assert_int_equal(qvr_pow_uq31(xs[i], INT32_MIN), qvr_pow_uq31(xs[i], 65536));
+        assert_int_equal(qvr_pow_uq31(xs[i], 65535), qvr_pow_uq31(xs[i], 65536));
+        assert_int_equal(qvr_pow_uq31(xs[i], (128 << 16) + 1), qvr_pow_uq31(xs[i], 128 << 16));
+        assert_int_equal(qvr_pow_uq31(xs[i], INT32_MAX), qvr_pow_uq31(xs[i], 128 << 16));
+    }
+    /* near 1.0, where the highlight is: the last 2^16 inputs exhaustively for n = 1, 1 + 2^-16,
+     * 10 and 128; then every 2^8-th input of the rest of the series-only interval [1 - 2^-8, 1) */
+    const int32_t n_near[] = {65536, 65537, 10 << 16, 128 << 16};
+    for (size_t j = 0; j < 4; j++) {
+        for (uint32_t d = 1; d <= 65536; d++) check_pow(QVR_UQ31_ONE - d, n_near[j], &st);
+        for (uint32_t d = 65536; d <= (QVR_UQ31_ONE >> 8) + 256; d += 256) check_pow(QVR_UQ31_ONE - d, n_near[j], &st);
+    }
+    /* near 0: tiny x, where x^1 is a few LSB and x^128 underflows to 0 */
+    for (uint32_t x = 1; x <= 4096; x++) {
+        check_pow(x, 65536, &st);
+        check_pow(x, 2 << 16, &st);
+        check_pow(x, 128 << 16, &st);
+    }
+    /* every reciprocal-table interval edge (M = 1/2 + i/256) at every binary exponent, +-2 LSB */
+    for (uint32_t i = 0; i <= QVR_LOG_RECIP_N; i++)
+        for (int e = 0; e <= 30; e++) {
+            const uint64_t m = ((uint64_t)QVR_UQ31_ONE + ((uint64_t)i << 24)) >> (e + 1);
+            for (int64_t dx = -2; dx <= 2; dx++) {
+                const int64_t x = (int64_t)m + dx;
+                if (x <= 0 || x > (int64_t)QVR_UQ31_ONE) continue;
+                for (size_t j = 0; j < n_ne; j++) check_pow((uint32_t)x, n_edge[j], &st);
+            }
+        }
+    /* random: x uniform in [0, 1], with a random number of significant bits, or 1.0 minus such
+     * a value; n uniform in [1, 128], or one of the edges */
+    test_rng r = {test_seed(41)};
+    for (int k = 0; k < 300000; k++) {
+        uint32_t x;
+        switch (k % 3) {
+        case 0: x = (uint32_t)(rng_u64(&r) % ((uint64_t)QVR_UQ31_ONE + 1)); break;
+        case 1: x = rng_u32_spread(&r) >> 1; break;
+        default: x = QVR_UQ31_ONE - (rng_u32_spread(&r) >> 1); break;
+        }
+        const int32_t n = k % 4 == 0 ? n_edge[rng_u32(&r) % n_ne]
+                                     : (int32_t)(65536u + rng_u32(&r) % (127u * 65536u + 1u));
+        check_pow(x, n, &st);
+    }
+    printf("    pow_uq31: max error %.3f LSB of 2^-31 at x = %#x, n = %d/65536 (%.3f in [1 - 2^-8, 1); "
+           "bound %g)\n", st.all, st.worst_x, st.worst_n, st.near1, (double)QVR_POW_MAX_ERR_LSB);
+    if (st.all > (double)QVR_POW_MAX_ERR_LSB)
+        fail_msg("pow_uq31 error %.3f LSB at x = %#x, n = %d exceeds QVR_POW_MAX_ERR_LSB = %g", st.all,
+                 st.worst_x, st.worst_n, (double)QVR_POW_MAX_ERR_LSB);
+}
+
+/* The shading tables against their formulas in long double (generated by tools/gen_tables.c;
+ * test-tables checks the file against the generator byte for byte, this checks the generator). */
+static void test_shade_tables(void **state)
+{
+    (void)state;
+    for (int j = 0; j <= QVR_RSQRT_TABLE_N; j++) {
+        const long double x = j <= QVR_RSQRT_TABLE_N / 2 ? 1.0L + 2.0L * j / QVR_RSQRT_TABLE_N
+                                                           : 2.0L + 4.0L * (j - QVR_RSQRT_TABLE_N / 2) / QVR_RSQRT_TABLE_N;
+        const long double want = 2147483648.0L / sqrtl(x);
+        if (fabsl((long double)qvr_rsqrt_table[j] - want) > 0.5L + 1e-9L)
+            fail_msg("rsqrt table[%d] = %#x, want %.3Lf", j, qvr_rsqrt_table[j], want);
+        if (j && qvr_rsqrt_table[j] >= qvr_rsqrt_table[j - 1]) fail_msg("rsqrt table not falling at %d", j);
+    }
+    assert_int_equal(qvr_rsqrt_table[0], QVR_UQ31_ONE);
+    assert_int_equal(qvr_rsqrt_table[QVR_RSQRT_TABLE_N], QVR_UQ31_ONE >> 1);
+    /* the reciprocals: the rounded 1/centre, the last exactly 1.0; ln r_i at 2^-58 (long double's
+     * logl is within 2^-63 of 1.0 here, 2^-5 of the 2^-58 LSB) */
+    for (int i = 0; i < QVR_LOG_RECIP_N; i++) {
+        const long double c = 0.5L + (i + 0.5L) / (2.0L * QVR_LOG_RECIP_N);
+        const uint32_t want_r = i == QVR_LOG_RECIP_N - 1 ? QVR_UQ31_ONE : (uint32_t)floorl(2147483648.0L / c + 0.5L);
+        if (qvr_log_recip_table[i] != want_r) fail_msg("log recip table[%d] = %#x, want %#x", i, qvr_log_recip_table[i], want_r);
+        const long double ln = ldexpl(logl(ldexpl((long double)qvr_log_recip_table[i], -31)), 58);
+        if (fabsl((long double)qvr_log_recip_ln_table[i] - ln) > 0.5L + 1.0L / 32)
+            fail_msg("log recip ln table[%d] = %#llx, want %.3Lf", i, (unsigned long long)qvr_log_recip_ln_table[i], ln);
+        /* every M of the interval gives |M r_i - 1| <= 2^-8 (the series' and y39's range) */
+        const long double lo = 0.5L + (long double)i / (2 * QVR_LOG_RECIP_N), r_i = ldexpl((long double)qvr_log_recip_table[i], -31);
+        assert_true(fabsl(lo * r_i - 1.0L) <= 1.0L / 256 && fabsl((lo + 1.0L / (2 * QVR_LOG_RECIP_N)) * r_i - 1.0L) <= 1.0L / 256);
+    }
+    assert_int_equal(qvr_log_recip_ln_table[QVR_LOG_RECIP_N - 1], 0);
+    assert_true(fabsl((long double)qvr_ln2_uq58 - ldexpl(logl(2.0L), 58)) <= 0.5L + 1.0L / 32);
+}
+#endif /* QVR_ENABLE_SHADE */
 #endif /* QVR_TEST_HAVE_CORE */
 
 int main(void)
@@ -1046,6 +1340,11 @@ int main(void)
         cmocka_unit_test(test_footprint_shape),
         cmocka_unit_test(test_slab_gain),
         cmocka_unit_test(test_signed_scaling),
+#if QVR_ENABLE_SHADE
+        cmocka_unit_test(test_normalize3),
+        cmocka_unit_test(test_pow_uq31),
+        cmocka_unit_test(test_shade_tables),
+#endif
 #endif
     };
 #ifndef QVR_TEST_HAVE_CORE

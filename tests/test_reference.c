@@ -121,7 +121,7 @@ static double *render(const test_vol *v, const qvr_tf_point *tf, size_t n, const
 {
     double *img = malloc(sizeof(double) * 4 * cfg->width * cfg->height);
     assert_non_null(img);
-    ref_options o = { tol, 0, 0 };
+    ref_options o = { tol, 0, 0, NULL };
     assert_int_equal(ref_render(&v->vol, tf, n, cam, cfg, img, &o), QVR_OK);
     assert_true(o.evaluations > 0);
     return img;
@@ -1293,7 +1293,7 @@ static void test_validation(void **state)
     bcam = cam; bcam.projection = (qvr_projection)5;
     EXPECT(QVR_ERR_CAMERA, &v.vol, tf, 2, &bcam, &cfg, img, NULL);
 
-    ref_options o = { -1.0, 0, 0 };
+    ref_options o = { -1.0, 0, 0, NULL };
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);
     o.tolerance = NAN;
     EXPECT(QVR_ERR_PARAM, &v.vol, tf, 2, &cam, &cfg, img, &o);

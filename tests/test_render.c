@@ -111,7 +111,7 @@ static void run_volume(const volume_case *vc)
                 free(ref);
                 ref = malloc((size_t)W * H * 4 * sizeof *ref);
                 assert_non_null(ref);
-                ref_options ro = {ref_tolerance(), 0, 0};
+                ref_options ro = {ref_tolerance(), 0, 0, NULL};
                 qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, ref, &ro);
                 if (st != QVR_OK) fail_msg("reference: %s", qvr_status_str(st));
                 ref_method = (int)s.cfg.method;

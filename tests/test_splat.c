@@ -180,7 +180,7 @@ static double *ray_ref_img(const sscene *s, const qvr_camera *cam, const qvr_ren
     c.splat_kernel = QVR_KERNEL_GAUSS;
     double *r = malloc((size_t)c.width * c.height * 4 * sizeof *r);
     assert_non_null(r);
-    ref_options ro = {1e-5, 0, 0}; /* 1e-5 per channel: 0.003 LSB8 */
+    ref_options ro = {1e-5, 0, 0, NULL}; /* 1e-5 per channel: 0.003 LSB8 */
     qvr_status st = ref_render(&s->vol, s->tf, s->tf_n, cam, &c, r, &ro);
     if (st != QVR_OK) fail_msg("ref_render: %s", qvr_status_str(st));
     return r;

@@ -21,7 +21,7 @@ settings=(
   "cell, b2f|--integrate cell --order b2f"
   "MIP uniform|--method mip"
   "MIP cell|--method mip --integrate cell"
-  "Sabella|--method sabella --gamma 2 --tau 2"
+  "Sabella|--method sabella --gamma 2 --tau 2 --exposure 1"
   "preint step 1|--integrate preint|--integrate uniform"
   "preint step 0.5|--integrate preint --step 0.5|--integrate uniform --step 0.5"
   "uniform step 1, refine 1 LSB|--integrate uniform --refine 1|--integrate uniform"

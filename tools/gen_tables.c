@@ -4,9 +4,17 @@
  * tests/test_fixed.c checks that the committed file equals this program's output byte for byte,
  * and measures each function's error against double.
  */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+
+/* The shading log table's entries are rounded at 2^-58 from logl(): a long double of at least
+ * 64 mantissa bits (x86-64's x87 format, or aarch64's quad) makes them the correctly rounded
+ * values on every host that builds this program; a double alone would not. */
+#if LDBL_MANT_DIG < 64
+#error "gen_tables needs a long double of at least 64 mantissa bits (the shading log table)"
+#endif
 
 #define EXP_KNOTS_PER_UNIT 32
 #define EXP_X_MAX 24
@@ -17,6 +25,17 @@
 #define GAIN_KNOTS_LOG2 5                      /* QVR_GAIN_KNOTS_LOG2 */
 #define GAIN_X_MAX 24
 #define GAIN_N (GAIN_X_MAX << GAIN_KNOTS_LOG2)  /* QVR_GAIN_TABLE_N */
+#define RSQRT_LOG2 8                           /* QVR_RSQRT_TABLE_LOG2 */
+#define RSQRT_N (1 << RSQRT_LOG2)              /* QVR_RSQRT_TABLE_N: intervals over [1, 4) */
+#define LOGR_LOG2 7                            /* QVR_LOG_RECIP_LOG2 */
+#define LOGR_N (1 << LOGR_LOG2)                /* QVR_LOG_RECIP_N: intervals over [1/2, 1) */
+
+/* The knots of the reciprocal square root table: N/2 intervals of 2/N over [1, 2), then N/2 of
+ * 4/N over [2, 4) (the same relative step, so both octaves interpolate equally well). */
+static double rsqrt_knot(int j)
+{
+    return j <= RSQRT_N / 2 ? 1.0 + 2.0 * j / RSQRT_N : 2.0 + 4.0 * (j - RSQRT_N / 2) / RSQRT_N;
+}
 
 /* ---- splatting: footprint shapes (R = 1, q = d^2 in [0, 1]) and the slab gain ---- */
 
@@ -119,6 +138,92 @@ static void row_i32(const int32_t *v, int n)
 {
     for (int i = 0; i < n; i++)
         printf("%s%ld,%s", (i % 8) ? " " : "    ", (long)v[i], (i % 8 == 7 || i == n - 1) ? "\n" : "");
+}
+
+static void row_u64(const uint64_t *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        printf("%s0x%016llXull,%s", (i % 3) ? " " : "    ", (unsigned long long)v[i],
+               (i % 3 == 2 || i == n - 1) ? "\n" : "");
+}
+
+/* ---- shading (QVR_ENABLE_SHADE): qvr_normalize3_q30 and qvr_pow_uq31 ---- */
+static void emit_shade_tables(void)
+{
+    /* 1/sqrt(x) at the knots, UQ1.31. The linear interpolant's relative error is largest in the
+     * first interval of each octave (where (x^-1/2)'' / x^-1/2 = 3/(4 x^2) is largest): measured
+     * on a fine grid of every interval against the exact knots. */
+    static uint32_t rs_t[RSQRT_N + 1];
+    double rs_round = 0, rs_chord = 0;
+    for (int j = 0; j <= RSQRT_N; j++) {
+        double v = ldexp(1.0 / sqrt(rsqrt_knot(j)), 31);
+        rs_t[j] = (uint32_t)floor(v + 0.5);
+        rs_round = fmax(rs_round, fabs(rs_t[j] - v));
+    }
+    for (int j = 0; j < RSQRT_N; j++) {
+        double a = rsqrt_knot(j), b = rsqrt_knot(j + 1);
+        for (int q = 1; q < 1024; q++) {
+            double x = a + (b - a) * q / 1024.0, y = 1.0 / sqrt(x);
+            double lin = 1.0 / sqrt(a) + (1.0 / sqrt(b) - 1.0 / sqrt(a)) * q / 1024.0;
+            rs_chord = fmax(rs_chord, fabs(lin - y) / y);
+        }
+    }
+    const double newton = 1.5 * (rs_chord + ldexp(rs_round + 1.0, -30)) * (rs_chord + ldexp(rs_round + 1.0, -30));
+    printf("\n#if QVR_ENABLE_SHADE\n");
+    printf("/*\n * Shading (QVR_ENABLE_SHADE). Reciprocal square root 1/sqrt(x) over x in [1, 4), UQ1.31, at\n"
+           " * %d + 1 knots: %d intervals of 2/%d over [1, 2), then %d of 4/%d over [2, 4):\n"
+           " *   qvr_rsqrt_table[j] = round(2^31 / sqrt(x_j)), x_j = 1 + 2j/%d (j <= %d), 2 + 4(j - %d)/%d (j >= %d).\n"
+           " * qvr_normalize3_q30 interpolates linearly (23 or 24 fraction bits, rounded) and takes one\n"
+           " * Newton step y <- y (3 - x y^2)/2, which turns a relative error e into -(3/2) e^2 - e^3/2.\n"
+           " * Entry rounding at most %.3f LSB of 2^-31; the chord's relative error at most %.3e\n"
+           " * (2^%.2f; 3 h^2 / (32 x^2) at the first knot of each octave); after the Newton step\n"
+           " * %.2e (2^%.1f) relative, %.3f LSB of a 2^30 component. Worst case of the whole\n"
+           " * function, measured by tests/test_fixed.c: QVR_NORMALIZE_MAX_ERR_LSB (qvr_tables.h).\n */\n",
+           RSQRT_N, RSQRT_N / 2, RSQRT_N, RSQRT_N / 2, RSQRT_N, RSQRT_N, RSQRT_N / 2, RSQRT_N / 2, RSQRT_N,
+           RSQRT_N / 2, rs_round, rs_chord, log2(rs_chord), newton, log2(newton), ldexp(newton, 30));
+    printf("const uint32_t qvr_rsqrt_table[QVR_RSQRT_TABLE_N + 1] = {\n");
+    row_u32(rs_t, RSQRT_N + 1);
+    printf("};\n\n");
+
+    /* -ln x by reciprocals: M in [1/2, 1) falls in interval i = [1/2 + i/2N, 1/2 + (i+1)/2N);
+     * r_i = 1/centre rounded to UQ1.31 (the last interval: exactly 1, so that inputs within
+     * 2^-8 of 1.0 take the series alone and keep their relative precision); y = M r_i - 1 is
+     * exact, and ln r_i is tabulated for the rounded r_i. */
+    static uint32_t lr_t[LOGR_N];
+    static uint64_t ll_t[LOGR_N];
+    long double ll_round = 0, y_max = 0;
+    for (int i = 0; i < LOGR_N; i++) {
+        long double c = 0.5L + (i + 0.5L) / (2.0L * LOGR_N);
+        lr_t[i] = i == LOGR_N - 1 ? 0x80000000u : (uint32_t)floorl(ldexpl(1.0L / c, 31) + 0.5L);
+        long double r = ldexpl((long double)lr_t[i], -31);
+        long double v = ldexpl(logl(r), 58);
+        ll_t[i] = (uint64_t)floorl(v + 0.5L);
+        ll_round = fmaxl(ll_round, fabsl((long double)ll_t[i] - v));
+        long double lo = 0.5L + (long double)i / (2.0L * LOGR_N), hi = lo + 1.0L / (2.0L * LOGR_N);
+        y_max = fmaxl(y_max, fmaxl(fabsl(lo * r - 1.0L), fabsl(hi * r - 1.0L)));
+    }
+    const uint64_t ln2_58 = (uint64_t)floorl(ldexpl(logl(2.0L), 58) + 0.5L);
+    const double trunc5 = (double)(y_max * y_max * y_max * y_max * y_max) / 5.0;
+    printf("/*\n * -ln x for qvr_pow_uq31, by reciprocals: x = M 2^-e with M in [1/2, 1), M in interval i of\n"
+           " * %d (width 1/%d), r_i ~ 1/M and y = M r_i - 1 (exact in 64 bits); then\n"
+           " *   -ln x = e ln 2 + ln r_i - ln(1 + y),  ln(1 + y) = y (1 - y/2 + y^2/3 - y^3/4).\n"
+           " * qvr_log_recip_table[i] = r_i in UQ1.31 = round(2^31 / (1/2 + (i + 1/2)/%d)), except the\n"
+           " * last: exactly 1.0 (2^31), so that every x in [1 - 2^-%d, 1) has e = 0 and ln r = 0 and keeps\n"
+           " * its relative precision near 1 (where Blinn-Phong's highlight is).\n"
+           " * qvr_log_recip_ln_table[i] = round(2^58 ln(r_i)) for the rounded r_i, UQ6.58 (entry rounding at\n"
+           " * most %.3Lf LSB of 2^-58, computed in long double); |y| <= %.6Lf (2^%.4f), so the series'\n"
+           " * truncation |y|^5/5 is below %.2e (2^%.1f). qvr_ln2_uq58 = round(2^58 ln 2).\n"
+           " * Worst case of qvr_pow_uq31, measured by tests/test_fixed.c: QVR_POW_MAX_ERR_LSB (qvr_tables.h).\n */\n",
+           LOGR_N, 2 * LOGR_N, 2 * LOGR_N, LOGR_LOG2 + 1, ll_round, y_max, log2((double)y_max), trunc5,
+           log2(trunc5));
+    printf("const uint32_t qvr_log_recip_table[QVR_LOG_RECIP_N] = {\n");
+    row_u32(lr_t, LOGR_N);
+    printf("};\n");
+    printf("const uint64_t qvr_log_recip_ln_table[QVR_LOG_RECIP_N] = {\n");
+    row_u64(ll_t, LOGR_N);
+    printf("};\n");
+    printf("const uint64_t qvr_ln2_uq58 = 0x%016llXull;\n", (unsigned long long)ln2_58);
+    printf("#endif /* QVR_ENABLE_SHADE */\n");
 }
 
 int main(void)
@@ -305,5 +410,7 @@ int main(void)
     printf("const uint32_t qvr_slab_gain_table[QVR_GAIN_TABLE_N + 1] = {\n");
     row_u32(gain_t, GAIN_N + 1);
     printf("};\n");
+
+    emit_shade_tables();
     return 0;
 }

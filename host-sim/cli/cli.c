@@ -17,6 +17,7 @@
 #include "io/demo_volumes.h"
 #include "render/render_pool.h"
 #include "io/tf.h"
+#include "tf/tf2d.h"
 
 void cli_defaults(cli_options *o)
 {
@@ -33,6 +34,17 @@ void cli_defaults(cli_options *o)
     o->width = o->height = 256;
     o->format = QVR_PIXEL_RGB888;
     o->refine_levels = 3;
+    /* shading: the values of the core's defaults (qvr_config_default); cli_make_scene hands
+     * the core only the options given, so the core's own defaults stand for the others */
+    o->ambient = 0.1;
+    o->diffuse = 0.9;
+    o->specular = 0.2;
+    o->shininess = 10;
+    o->albedo = 0.9;
+    o->light_grid = 0;
+    o->gradient = QVR_GRADIENT_CENTRAL;
+    o->normals = QVR_NORMALS_ON_THE_FLY;
+    o->iso_width = 1.0;
     o->splat_kernel = QVR_KERNEL_GAUSS;
     o->threads = pool_default_threads();
     o->repeat = 1;
@@ -106,6 +118,178 @@ static void warn(const cli_options *o, const char *fmt, ...)
             *c = '?';
     fprintf(stderr, "qvr %s: %s\n", cli_command_name(o->command ? o->command : CLI_CMD_RENDER),
             msg);
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* The 99th percentile of the volume's axis-aligned column integrals of rho^gamma (rho = v /
+ * v_max, qvr.h's Sabella density), over the columns along x, y and z whose integral is not 0,
+ * in unit distances (each voxel counts its spacing along the column over unit_world), into
+ * *p99 (0 for an empty volume). One pass over the voxels; the columns are summed in float
+ * (at most 2048 terms in [0, 1] each: a relative error below 2^-13, far below what matters for
+ * a default). 0, or -1 out of memory. */
+static int sabella_column_p99(const qvr_volume *vol, double gamma, double unit_world,
+                              double *p99)
+{
+    const size_t nx = vol->nx, ny = vol->ny, nz = vol->nz;
+    const bool u16 = vol->type == QVR_VOXEL_U16;
+    const size_t levels = u16 ? 65536 : 256;
+    double *g = malloc(levels * sizeof *g);
+    float *col = calloc(nx * ny + nx * nz + ny * nz, sizeof *col);
+    const int rc = g && col ? 0 : -1;
+    *p99 = 0.0;
+    if (rc == 0) {
+        for (size_t v = 0; v < levels; v++)
+            g[v] = pow((double)v / (double)(levels - 1), gamma);
+        float *along_z = col, *along_y = col + nx * ny, *along_x = along_y + nx * nz;
+        const uint8_t *v8 = vol->voxels;
+        const uint16_t *v16 = vol->voxels;
+        for (size_t z = 0; z < nz; z++)
+            for (size_t y = 0; y < ny; y++) {
+                double row = 0.0;
+                for (size_t x = 0; x < nx; x++) {
+                    const size_t i = (z * ny + y) * nx + x;
+                    const double d = g[u16 ? v16[i] : v8[i]];
+                    along_z[y * nx + x] += (float)d;
+                    along_y[z * nx + x] += (float)d;
+                    row += d;
+                }
+                along_x[z * ny + y] = (float)row;
+            }
+        const double w[3] = {vol->spacing[0] / 65536.0 / unit_world,
+                             vol->spacing[1] / 65536.0 / unit_world,
+                             vol->spacing[2] / 65536.0 / unit_world};
+        const size_t count[3] = {ny * nz, nx * nz, nx * ny};
+        float *axis[3] = {along_x, along_y, along_z};
+        size_t n = 0;
+        for (int a = 0; a < 3; a++)
+            for (size_t k = 0; k < count[a]; k++)
+                if (axis[a][k] > 0.0f)
+                    col[n++] = (float)(axis[a][k] * w[a]); /* n <= k: in place is safe */
+        if (n > 0) {
+            qsort(col, n, sizeof *col, cmp_float);
+            *p99 = col[(size_t)floor(0.99 * (double)(n - 1))];
+        }
+    }
+    free(g);
+    free(col);
+    return rc;
+}
+
+/* Sabella's defaults (qvr help render): tau = ln 10 / G99, G99 the 99th percentile of the
+ * volume's axis-aligned column integrals of rho^gamma (in unit distances), so the densest 1 % of
+ * rays through the volume reach opacity 0.9 whatever its size and sparsity (a fixed tau makes
+ * the big dense volumes white and the small sparse ones black); exposure = tau, which maps B's
+ * largest value, (1 - T)/tau -> 1/tau, to 1: the grey is the ray's opacity 1 - T and never
+ * clamps. Measured on every demo and bench volume in README. */
+static int sabella_defaults(const cli_options *o, scene_desc *s, char *err, size_t errlen)
+{
+    qvr_render_config *c = &s->cfg;
+    if (!o->have_tau) {
+        double smin = s->vol.spacing[0];
+        for (int a = 1; a < 3; a++)
+            smin = s->vol.spacing[a] < smin ? s->vol.spacing[a] : smin;
+        /* unit_distance 0 is the core's default, 1 smallest spacing */
+        const double unit = (c->unit_distance ? (double)c->unit_distance / 65536.0 : 1.0) *
+                            (smin / 65536.0);
+        const double gamma = (double)c->sabella_gamma / 65536.0;
+        double g99;
+        if (sabella_column_p99(&s->vol, gamma, unit, &g99) != 0)
+            BAD("out of memory for Sabella's default --tau (the volume's column integrals)");
+        double tau = g99 > 0.0 ? log(10.0) / g99 : 1.0; /* an empty volume: the core's 1 */
+        tau = tau < 0.001 ? 0.001 : tau > 1000.0 ? 1000.0 : tau;
+        c->sabella_tau = (qvr_q16)floor(tau * 65536.0 + 0.5);
+        /* 0.001 rounds to 66, the core's smallest tau (qvr_context.c) */
+        if (c->sabella_tau < 66)
+            c->sabella_tau = 66;
+    }
+    if (!o->have_exposure) {
+        c->sabella_exposure = c->sabella_tau;
+    } else {
+        if (q16_opt("--exposure", o->exposure, &c->sabella_exposure, err, errlen) != 0)
+            return -1;
+        /* [1/1024, 1024] rounds half up into the core's [64, 2^26] exactly: both ends are
+         * multiples of 2^-16 */
+        if (c->sabella_exposure < 64 || c->sabella_exposure > (qvr_q16)1 << 26)
+            BAD("--exposure %g: quantises outside [1/1024, 1024]", o->exposure);
+    }
+    return 0;
+}
+
+/* One --light / --light2 as the core's light. */
+static int light_config(const char *opt, const cli_light *in, qvr_light *out, char *err,
+                        size_t errlen)
+{
+    if (q16_opt(opt, in->azimuth, &out->azimuth_deg, err, errlen) != 0 ||
+        q16_opt(opt, in->elevation, &out->elevation_deg, err, errlen) != 0)
+        return -1;
+    out->world = in->world;
+    return 0;
+}
+
+/* Shading and scattering into cfg: every option given (cli_check let each through only with
+ * the model that uses it); the core's defaults stand for the others. */
+static int shading_config(const cli_options *o, qvr_render_config *c, char *err, size_t errlen)
+{
+    c->shade = o->shade;
+    c->scatter = o->scatter;
+    c->tf2d = o->tf2d_path != NULL || o->iso_n > 0;
+    c->gradient = o->gradient;
+    c->normals = o->normals;
+    if (o->have_light && light_config("--light", &o->light[0], &c->lights[0], err, errlen) != 0)
+        return -1;
+    if (o->have_light2) {
+        if (light_config("--light2", &o->light[1], &c->lights[1], err, errlen) != 0)
+            return -1;
+        c->light_count = 2;
+    }
+    const struct { bool have; const char *opt; double v; qvr_q16 *q; } terms[] = {
+        {o->have_ambient, "--ambient", o->ambient, &c->ambient},
+        {o->have_diffuse, "--diffuse", o->diffuse, &c->diffuse},
+        {o->have_specular, "--specular", o->specular, &c->specular},
+        {o->have_shininess, "--shininess", o->shininess, &c->shininess},
+        {o->have_albedo, "--albedo", o->albedo, &c->albedo},
+    };
+    for (size_t k = 0; k < sizeof terms / sizeof *terms; k++)
+        if (terms[k].have && q16_opt(terms[k].opt, terms[k].v, terms[k].q, err, errlen) != 0)
+            return -1;
+    if (o->have_light_grid)
+        c->light_grid_log2 = o->light_grid;
+    return 0;
+}
+
+/* The 2D TF of --tf2d FILE, or Levoy's iso-surfaces of --iso from the 1D TF, into the scene's
+ * own table. */
+static int make_tf2d(const cli_options *o, scene_desc *s, char *err, size_t errlen)
+{
+    s->tf2d_storage = malloc(TF2D_TABLE_VALUES * sizeof *s->tf2d_storage);
+    if (!s->tf2d_storage)
+        BAD("out of memory for the 2D TF table (%u values)", (unsigned)TF2D_TABLE_VALUES);
+    s->tf2d.rgba = s->tf2d_storage;
+    if (o->tf2d_path)
+        return tf2d_load(o->tf2d_path, s->vol.type, s->tf2d_storage, &s->tf2d.gmag_max, err,
+                         errlen);
+    const double vmax = s->vol.type == QVR_VOXEL_U16 ? 65535.0 : 255.0;
+    for (size_t k = 0; k < o->iso_n; k++)
+        if (o->iso[k] > vmax)
+            BAD("--iso %g: above the %s volume's range 0..%.0f (iso-values are in the core's "
+                "voxel units)", o->iso[k], s->vol.type == QVR_VOXEL_U16 ? "u16" : "u8", vmax);
+    uint32_t gmag_q8;
+    if (o->have_gmag_max) {
+        const double q = floor(o->gmag_max * 256.0 + 0.5);
+        if (q < 1.0)
+            BAD("--gmag-max %g: quantises to 0 (UQ24.8); use at least 1/256", o->gmag_max);
+        gmag_q8 = (uint32_t)q; /* at most 65536 * 256: the core's bound */
+    } else {
+        gmag_q8 = tf2d_volume_gmag_max(&s->vol, s->cfg.gradient);
+    }
+    s->tf2d.gmag_max = gmag_q8;
+    return tf2d_from_iso(o->iso, o->iso_n, o->iso_width, s->tf, s->tf_n, s->vol.type, gmag_q8,
+                         s->tf2d_storage, err, errlen);
 }
 
 int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen)
@@ -226,6 +410,12 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     if (o->have_background)
         for (int k = 0; k < 3; k++)
             c->background[k] = (uint16_t)floor(o->background[k] * 65535.0 + 0.5);
+    if (c->method == QVR_METHOD_SABELLA && sabella_defaults(o, s, err, errlen) != 0)
+        goto fail;
+    if (shading_config(o, c, err, errlen) != 0)
+        goto fail;
+    if (c->tf2d && make_tf2d(o, s, err, errlen) != 0)
+        goto fail;
 
     qvr_camera *cam = &s->cam;
     *cam = qvr_camera_default();

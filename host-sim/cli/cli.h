@@ -44,6 +44,15 @@ typedef struct {
     bool quiet;
 } cli_stream_opts;
 
+/** A directional light of --light / --light2 (qvr_light before quantisation). */
+typedef struct {
+    double azimuth, elevation;    /* degrees; elevation in [-90, 90] */
+    bool world;                   /* ",world": fixed to the world, else to the camera */
+} cli_light;
+
+/** Iso-values --iso takes at most. */
+#define CLI_MAX_ISO 16
+
 typedef struct {
     unsigned command;             /* CLI_CMD_* of the command parsed for (default render) */
     unsigned char given[CLI_MAX_OPTIONS]; /* row k of the option table was given */
@@ -68,6 +77,28 @@ typedef struct {
     double unit_distance, gamma, tau;
     uint32_t strip_rows;
     bool dither;
+    double exposure;              /* --exposure E: Sabella, [1/1024, 1024]; default tau */
+    bool have_exposure;
+    /* shading, scattering and 2D TFs (--method raycast; cli_make_scene quantises them) */
+    bool shade;                   /* --shade: Blinn-Phong */
+    bool scatter;                 /* --scatter: single scattering with volumetric shadows */
+    cli_light light[2];           /* --light, --light2: default the headlight 0,0 (camera) */
+    bool have_light, have_light2;
+    double ambient, diffuse, specular, shininess; /* --ambient .. --shininess */
+    bool have_ambient, have_diffuse, have_specular, have_shininess;
+    qvr_gradient gradient;        /* --gradient: default central */
+    qvr_normals normals;          /* --normals: default on-the-fly */
+    double albedo;                /* --albedo A: [0, 1], default 0.9 */
+    bool have_albedo;
+    uint32_t light_grid;          /* --light-grid L: log2 of the grid spacing, 0..3, default 1 */
+    bool have_light_grid;
+    const char *tf2d_path;        /* --tf2d FILE */
+    double iso[CLI_MAX_ISO];      /* --iso V[,V...]: iso-values in the core's voxel units */
+    size_t iso_n;                 /* 0: no --iso */
+    double iso_width;             /* --iso-width R: smallest spacings, default 1 */
+    bool have_iso_width;
+    double gmag_max;              /* --gmag-max G: value units per smallest spacing */
+    bool have_gmag_max;
     bool have_refine, have_refine_levels;
     double refine;                /* --refine TOL: 8-bit LSB, 0..255; default 0 = off */
     uint32_t refine_levels;       /* --refine-levels L: 1..QVR_MAX_REFINE_LEVELS, default 3 */

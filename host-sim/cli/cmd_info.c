@@ -3,13 +3,15 @@
  * core will receive from it: format (and the reader's note), dims, stored type, spacing (and
  * whether the file gave it), orientation (vio_orient's axis statement: the axis order qvr
  * renders in), physical value range, slope/intercept, percentiles (0.5, 1, 50, 99, 99.5, by
- * nearest rank: vio_percentiles), a 16-bin histogram, and the core's voxel type and window.
- * Text by default; --json prints one object with the same facts.
+ * nearest rank: vio_percentiles), a 16-bin histogram, the data range with the window that
+ * --window auto would choose (vio_auto_window), and the core's voxel type, window and the range
+ * of the values it receives. Text by default; --json prints one object with the same facts.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/json_out.h"
 #include "cli/commands.h"
 #include "io/vio_source.h"
 #include "io/volume_io.h"
@@ -21,33 +23,20 @@ const char info_usage[] =
     "usage: qvr info FILE [volume options] [--json]\n"
     "  Prints what FILE holds (format, dims, stored type, spacing, orientation, physical value\n"
     "  range, slope/intercept, percentiles 0.5/1/50/99/99.5 by nearest rank, a 16-bin\n"
-    "  histogram) and what the core will receive (u8 or u16, and the window applied).\n"
+    "  histogram, the data range and the window --window auto would choose) and what the core\n"
+    "  will receive (u8 or u16, the window applied, the range of its values).\n"
     "  FILE: NRRD, NIfTI, MetaImage, VTK legacy, VolPack .den, InVesalius .inv3, a DICOM\n"
     "  folder, or a raw file described with --dims.\n"
     "  --json                 one JSON object instead of text\n"
     "  --dims X,Y,Z --type T --offset B   describe a raw file (T: u8 u16le u16be i16le i16be f32le)\n"
     "  --spacing SX,SY,SZ     override the file's spacing (in qvr's x,y,z after orientation)\n"
-    "  --window LO,HI         the core's window, in physical values\n"
+    "  --window LO,HI|auto    the core's window, in physical values; auto: the 0.5th and 99.5th\n"
+    "                         percentiles (the full range where they are equal)\n"
     "  --window-pct P1,P2     the window from the P1-th and P2-th percentiles (nearest rank)\n";
 
 static const double info_pcts[] = {0.5, 1, 50, 99, 99.5};
 #define INFO_NPCT (sizeof info_pcts / sizeof info_pcts[0])
 
-/* Writes s as a JSON string (quotes, backslashes and control characters escaped). */
-static void json_string(FILE *o, const char *s)
-{
-    fputc('"', o);
-    for (; *s; s++) {
-        const unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(o, "\\%c", c);
-        else if (c < 0x20)
-            fprintf(o, "\\u%04x", c);
-        else
-            fputc(c, o);
-    }
-    fputc('"', o);
-}
 
 static int info_fail(const char *msg)
 {
@@ -121,14 +110,39 @@ int info_main(int argc, char **argv)
     for (int b = 0; b < INFO_BINS; b++)
         most = bins[b] > most ? bins[b] : most;
 
+    double auto_lo, auto_hi;
+    bool auto_full;
+    if (vio_auto_window(&s, &auto_lo, &auto_hi, &auto_full, err, sizeof err) != 0) {
+        vio_source_free(&s);
+        return info_fail(err);
+    }
+    char auto_why[96];
+    if (auto_full)
+        snprintf(auto_why, sizeof auto_why, "the full range: the %gth and %gth percentiles are "
+                 "equal", VIO_AUTO_PCT_LO, VIO_AUTO_PCT_HI);
+    else
+        snprintf(auto_why, sizeof auto_why, "the %gth and %gth percentiles", VIO_AUTO_PCT_LO,
+                 VIO_AUTO_PCT_HI);
+
     vio_volume core;
     if (vio_to_core(&s, &va.load.window, &core, err, sizeof err) != 0) {
         vio_source_free(&s);
         return info_fail(err);
     }
+    /* The values the core receives (after the window): what a TF's value axis must cover. */
+    unsigned core_min = 65535, core_max = 0;
+    for (size_t i = 0; i < n; i++) {
+        const unsigned q = core.type == QVR_VOXEL_U8 ? ((const uint8_t *)core.voxels)[i]
+                                                     : ((const uint16_t *)core.voxels)[i];
+        core_min = q < core_min ? q : core_min;
+        core_max = q > core_max ? q : core_max;
+    }
+    const unsigned core_full = core.type == QVR_VOXEL_U8 ? 255u : 65535u;
     const char *core_type = core.type == QVR_VOXEL_U8 ? "u8" : "u16";
     char window_why[64];
-    if (va.load.window.enabled)
+    if (va.load.window.automatic)
+        snprintf(window_why, sizeof window_why, "--window auto");
+    else if (va.load.window.enabled)
         snprintf(window_why, sizeof window_why, "--window");
     else if (va.load.window.percentile)
         snprintf(window_why, sizeof window_why, "--window-pct %g,%g", va.load.window.pct_lo,
@@ -162,7 +176,11 @@ int info_main(int argc, char **argv)
         fputs("},\"histogram\":[", o);
         for (int b = 0; b < INFO_BINS; b++)
             fprintf(o, "%s%llu", b ? "," : "", (unsigned long long)bins[b]);
-        fprintf(o, "],\"core\":{\"type\":\"%s\",\"windowed\":%s", core_type,
+        fprintf(o, "],\"data_range\":{\"min\":%.9g,\"max\":%.9g,\"auto_window\":[%.9g,%.9g],"
+                "\"auto_window_pct\":[%g,%g],\"auto_window_from\":\"%s\"}", lo, hi, auto_lo, auto_hi,
+                VIO_AUTO_PCT_LO, VIO_AUTO_PCT_HI, auto_why);
+        fprintf(o, ",\"core\":{\"type\":\"%s\",\"min\":%u,\"max\":%u,\"full_scale\":%u,"
+                "\"windowed\":%s", core_type, core_min, core_max, core_full,
                 core.windowed ? "true" : "false");
         if (core.windowed)
             fprintf(o, ",\"window\":[%.9g,%.9g],\"window_from\":\"%s\"", core.window_lo,
@@ -192,11 +210,14 @@ int info_main(int argc, char **argv)
             fprintf(o, "  %12.6g .. %-12.6g %12llu  %.*s\n", b0, b1, (unsigned long long)bins[b],
                     bar, "########################################");
         }
+        fprintf(o, "data range:   %.9g .. %.9g; --window auto would be %.9g .. %.9g (%s)\n", lo,
+                hi, auto_lo, auto_hi, auto_why);
         if (core.windowed)
             fprintf(o, "core:         %s, window %.9g .. %.9g (%s)\n", core_type, core.window_lo,
                     core.window_hi, window_why);
         else
             fprintf(o, "core:         %s, as stored\n", core_type);
+        fprintf(o, "core values:  %u .. %u (of 0 .. %u)\n", core_min, core_max, core_full);
     }
     vio_free(&core);
     vio_source_free(&s);

@@ -5,6 +5,7 @@
  *   qvr info FILE [volume options] [--json]           cli/cmd_info.c
  *   qvr convert IN OUT [volume options] [...]          cli/cmd_convert.c
  *   qvr export-c IN --name NAME [...]                  cli/cmd_export_c.c
+ *   qvr tf list|show|import|show2d ...                 cli/cmd_tf.c
  *
  * Each *_main gets argv[0] = the program, argv[1] = the command and returns the exit status
  * (0; 2 for bad options or input, with one line on stderr and no output written). Each
@@ -44,8 +45,10 @@ extern const char cli_volume_usage[];
 int info_main(int argc, char **argv);
 int convert_main(int argc, char **argv);
 int export_c_main(int argc, char **argv);
+int tf_main(int argc, char **argv);
 extern const char info_usage[];
 extern const char convert_usage[];
 extern const char export_c_usage[];
+extern const char tf_usage[];
 
 #endif

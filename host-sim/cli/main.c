@@ -1,7 +1,7 @@
 /*
  * main.c - the host program `qvr`: render (fixed-point core), reference (double precision),
- * compare, stream, info, convert, export-c, and help (`qvr help [CMD]`, `qvr CMD --help|-h`;
- * the option lists come from the option table, cli/options.c).
+ * compare, stream, info, convert, export-c, tf (cli/cmd_tf.c), and help (`qvr help [CMD]`,
+ * `qvr CMD --help|-h`; the option lists come from the option table, cli/options.c).
  *
  * Exit status: 0 success; 2 a bad option, unreadable or inconsistent input, or a failed render
  * or write (one line on stderr naming the problem, and no output file written); qvr stream
@@ -39,6 +39,9 @@ static const char commands_text[] =
     "  qvr info FILE [volume options] [--json]\n"
     "  qvr convert IN OUT [volume options] [...]\n"
     "  qvr export-c IN --name NAME [...]\n"
+    "  qvr tf list | show NAME | import FILE -o TF | show2d FILE | auto [options] -o TF\n"
+    "                the TF preset database, ParaView and 3D Slicer presets, 2D TF files, and\n"
+    "                TFs suggested from the volume's boundaries (qvr help tf)\n"
     "  qvr help [CMD]   (also qvr CMD --help, qvr CMD -h): the options of CMD\n";
 
 static const char status_text[] =
@@ -64,6 +67,10 @@ static int help(FILE *f, const char *cmd)
                                                                          : export_c_usage, f);
         return 0;
     }
+    if (!strcmp(cmd, "tf")) {
+        fputs(tf_usage, f);
+        return 0;
+    }
     if (!strcmp(cmd, "compare")) {
         fputs("qvr compare A.rgba B.rgba --size WxH [--json]\n"
               "  max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0), per channel\n"
@@ -72,7 +79,7 @@ static int help(FILE *f, const char *cmd)
     }
     if (!bit) {
         fprintf(stderr, "qvr help: unknown command %s (commands: render, reference, compare, "
-                "stream, info, convert, export-c)\n", cmd);
+                "stream, info, convert, export-c, tf)\n", cmd);
         return 2;
     }
     if (bit == CLI_CMD_STREAM)
@@ -86,8 +93,10 @@ static int help(FILE *f, const char *cmd)
         fputs("  the scene of qvr render with the same options, in double precision. Options that\n"
               "  shape only the core's approximation (--step, --order, --ert, --no-leap,\n"
               "  --strip-rows, --integrate uniform|cell, and the splatting options --kernel,\n"
-              "  --kernel-radius, --splat-rows, --lod-error, --lod-pixels) are accepted with the\n"
-              "  methods qvr render takes them with, and do not change it. --method splat and\n"
+              "  --kernel-radius, --splat-rows, --lod-error, --lod-pixels, and --normals and\n"
+              "  --light-grid, the core's precomputed normals and light grid) are accepted with\n"
+              "  the methods qvr render takes them with, and do not change it. --shade, --scatter,\n"
+              "  --tf2d and --iso are the same models in double. --method splat and\n"
               "  hsplat give the reference of a splatting scene: the emission-absorption\n"
               "  integral, exactly as --method raycast.\n\n", f);
     cli_print_options_help(f, bit);
@@ -128,12 +137,16 @@ static size_t pyramid_bytes(const scene_desc *s)
 
 /* --stats / --stats-json of qvr render: the ray caster's counters always; for splat and hsplat
  * also the splatting counters; for hsplat the cost of the pyramid too (qvr_set_tf's time, which
- * rebuilds it, and the working memory with the pyramid's share). */
+ * rebuilds it, and the working memory with the pyramid's share); with shading, scattering or a
+ * 2D TF the gradients evaluated and the light grid's shadow samples. */
 static void print_core_stats(const qvr_stats *st, const scene_run *run, const scene_desc *s,
                              bool json)
 {
     const bool splat = s->cfg.method == QVR_METHOD_SPLAT || s->cfg.method == QVR_METHOD_HSPLAT;
     const bool hier = s->cfg.method == QVR_METHOD_HSPLAT;
+    /* the gradient and shadow counters with a model that takes them, or whenever counted */
+    const bool shaded = s->cfg.shade || s->cfg.scatter || s->cfg.tf2d || st->gradients ||
+                        st->shadow_samples;
     if (json) {
         printf("{\"rays_cast\":%u,\"pixels_skipped\":%u,\"samples\":%llu,\"cells_visited\":%llu,"
                "\"blocks_leapt\":%llu,\"rays_terminated_early\":%u,\"pixels_interpolated\":%u,",
@@ -149,6 +162,9 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, const sc
         if (hier)
             printf("\"set_tf_ms\":%.3f,\"mem_required\":%zu,\"pyramid_bytes\":%zu,",
                    run->set_tf_ms, run->mem_bytes, pyramid_bytes(s));
+        if (shaded)
+            printf("\"gradients\":%llu,\"shadow_samples\":%llu,",
+                   (unsigned long long)st->gradients, (unsigned long long)st->shadow_samples);
         printf("\"threads\":%u,\"render_ms_median\":%.3f,\"setup_ms\":%.3f}\n", run->threads,
                run->render_ms_median, run->setup_ms);
         return;
@@ -172,6 +188,10 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, const sc
         printf("set_tf ms %.3f\n", run->set_tf_ms);
         printf("mem_required %zu\n", run->mem_bytes);
         printf("pyramid_bytes %zu\n", pyramid_bytes(s));
+    }
+    if (shaded) {
+        printf("gradients %llu\n", (unsigned long long)st->gradients);
+        printf("shadow_samples %llu\n", (unsigned long long)st->shadow_samples);
     }
     printf("threads %u\n", run->threads);
     printf("render ms median %.3f\n", run->render_ms_median);
@@ -327,7 +347,8 @@ static int cmd_reference(int argc, char **argv)
         rc = fail(cmd, "out of memory for the image");
         goto done;
     }
-    ref_options ropt = {o.have_tolerance ? o.tolerance : 1e-5, 0, 0};
+    ref_options ropt = {.tolerance = o.have_tolerance ? o.tolerance : 1e-5,
+                        .tf2d = s.cfg.tf2d ? &s.tf2d : NULL};
     qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
     if (st != QVR_OK) {
         snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));
@@ -369,15 +390,16 @@ int main(int argc, char **argv)
     } commands[] = {
         {"render", cmd_render},   {"reference", cmd_reference}, {"compare", compare_main},
         {"stream", stream_main},  {"info", info_main},          {"convert", convert_main},
-        {"export-c", export_c_main},
+        {"export-c", export_c_main},  {"tf", tf_main},
     };
     for (size_t k = 0; k < sizeof commands / sizeof *commands; k++)
         if (!strcmp(c, commands[k].name)) {
-            if (wants_help(argc, argv))
+            /* qvr tf has subcommands with their own help (qvr tf auto --help) */
+            if (strcmp(c, "tf") != 0 && wants_help(argc, argv))
                 return help(stdout, c);
             return commands[k].run(argc, argv);
         }
     fprintf(stderr, "qvr: unknown command %s (commands: render, reference, compare, stream, "
-            "info, convert, export-c, help)\n", c);
+            "info, convert, export-c, tf, help)\n", c);
     return 2;
 }

@@ -28,7 +28,8 @@ _Static_assert(sizeof(qvr_method) == sizeof(int) && sizeof(qvr_integration) == s
                    sizeof(qvr_order) == sizeof(int) && sizeof(qvr_pixel_format) == sizeof(int) &&
                    sizeof(qvr_projection) == sizeof(int) && sizeof(vio_raw_type) == sizeof(int) &&
                    sizeof(anim_kind) == sizeof(int) && sizeof(yuv_pix) == sizeof(int) &&
-                   sizeof(v4l2o_io) == sizeof(int) && sizeof(qvr_splat_kernel) == sizeof(int),
+                   sizeof(v4l2o_io) == sizeof(int) && sizeof(qvr_splat_kernel) == sizeof(int) &&
+                   sizeof(qvr_gradient) == sizeof(int) && sizeof(qvr_normals) == sizeof(int),
                "the option table stores enumerations as int");
 
 typedef enum {
@@ -42,6 +43,9 @@ typedef enum {
     K_STR,   /* a path or name, kept as given */
     K_SIZE,  /* WxH, each in [lo, hi], into two consecutive uint32_t */
     K_DIMS,  /* X,Y,Z, each in [lo, hi], into uint64_t[3] */
+    K_LIGHT, /* AZ,EL[,world] into a cli_light (AZ in [lo, hi], EL in [-90, 90]) */
+    K_VALUES, /* 1..n comma-separated decimals, each in [lo, hi], strictly increasing, into
+                 double[n]; the count into the size_t at .have */
 } opt_kind;
 
 /* What else an option needs to have an effect (checked after parsing). */
@@ -57,6 +61,12 @@ typedef enum {
     NEED_DEVICE,      /* pacing and device options of qvr stream: --device, not --dump-dir */
     NEED_IMAGE,       /* --format, --background: an -o image (the raw16 file is RGBA16 without
                          background; --stats alone writes no image) */
+    NEED_SHADE,       /* the Blinn-Phong terms: --shade (unshaded scattering has none, qvr.h) */
+    NEED_LIGHTS,      /* --light, --light2: --shade or --scatter */
+    NEED_GRADIENTS,   /* --gradient, --normals: --shade, --tf2d or --iso */
+    NEED_SCATTER,     /* --albedo, --light-grid */
+    NEED_ISO,         /* --iso-width, --gmag-max */
+    NEED_TF1D,        /* --tf: not with --tf2d, whose table gives colour and opacity */
 } opt_need;
 
 enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SABELLA,
@@ -68,12 +78,13 @@ enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SAB
 #define M_SPLATS (M_SPL | M_HSP)
 enum { I_UNI = 1u << QVR_INTEGRATE_UNIFORM, I_CELL = 1u << QVR_INTEGRATE_CELL,
        I_PRE = 1u << QVR_INTEGRATE_PREINT };
-enum { G_NONE, G_VOLUME, G_PROJECTION, G_STATS, G_WINDOW, G_SINK };
-enum { S_VOLUME, S_TF, S_RENDER, S_CAMERA, S_OUTPUT, S_STREAM, S_COUNT };
+enum { G_NONE, G_VOLUME, G_PROJECTION, G_STATS, G_WINDOW, G_SINK, G_TF2D };
+enum { S_VOLUME, S_TF, S_RENDER, S_SHADE, S_CAMERA, S_OUTPUT, S_STREAM, S_COUNT };
 
 static const char *const section_title[S_COUNT] = {
-    "Volume", "Transfer function", "Rendering", "Camera (orbit around the origin, up = +Z)",
-    "Output", "Streaming (qvr stream)"};
+    "Volume", "Transfer function", "Rendering",
+    "Shading and scattering (--method raycast; the model: src/qvr.h)",
+    "Camera (orbit around the origin, up = +Z)", "Output", "Streaming (qvr stream)"};
 
 #define R_ CLI_CMD_RENDER
 #define F_ CLI_CMD_REFERENCE
@@ -131,6 +142,10 @@ static const char *const late_names[] = {"drop", "stretch", NULL};
 static const int late_values[] = {0, 1};
 static const char *const io_names[] = {"auto", "write", "mmap", NULL};
 static const int io_values[] = {V4L2O_IO_AUTO, V4L2O_IO_WRITE, V4L2O_IO_MMAP};
+static const char *const gradient_names[] = {"central", "sobel", NULL};
+static const int gradient_values[] = {QVR_GRADIENT_CENTRAL, QVR_GRADIENT_SOBEL};
+static const char *const normals_names[] = {"on-the-fly", "precomputed", NULL};
+static const int normals_values[] = {QVR_NORMALS_ON_THE_FLY, QVR_NORMALS_PRECOMPUTED};
 
 #define ENUM(n) .names = n##_names, .values = n##_values
 
@@ -157,22 +172,45 @@ static const opt_row rows[] = {
      .max_ratio = QVR_MAX_ANISOTROPY,
      .help = "voxel spacing in world units, overriding the file's (default: the file's, else "
              "1,1,1)"},
-    {"--window", "LO,HI", K_LIST, S_VOLUME, R_ | F_ | S_ | VOLCMDS, OFF(window.lo),
+    {"--window", "LO,HI|auto", K_LIST, S_VOLUME, R_ | F_ | S_ | VOLCMDS, OFF(window.lo),
      OFF(window.enabled), .lo = -1e300, .hi = 1e300, .range_text = "", .n = 2,
      .ascending = true, .group = G_WINDOW,
-     .help = "map physical values LO..HI onto the core's full voxel range (u8 0..255, u16 "
-             "0..65535; round half up, clamped)"},
+     .help = "auto: the window from the 0.5th and 99.5th percentiles of the values (the full "
+             "range where they are equal); or map physical values LO..HI onto the core's full "
+             "voxel range (u8 0..255, u16 0..65535; round half up, clamped)"},
     {"--window-pct", "P1,P2", K_LIST, S_VOLUME, R_ | F_ | S_ | VOLCMDS, OFF(window.pct_lo),
      OFF(window.percentile), .lo = 0, .hi = 100, .n = 2, .ascending = true, .group = G_WINDOW,
      .need = NEED_FILE,
      .help = "the same window from the P1-th and P2-th percentiles of the file's values"},
     /* ---- transfer function ---- */
     {"--tf", "FILE|PRESET", K_STR, S_TF, R_ | F_ | S_, OFF(tf_spec), NOHAVE,
-     .methods = M_EA | M_MIP | M_SPLATS, .defval = "vtk-ramp",
+     .methods = M_EA | M_MIP | M_SPLATS, .need = NEED_TF1D, .defval = "vtk-ramp",
      .help = "a preset (" TF_PRESET_NAMES ") or a TF file of lines `value r g b alpha` (value "
              "as the core sees the voxel: 0..255 u8, 0..65535 u16; r g b alpha in [0,1]); a bare "
              "preset name is the preset even if a file of that name exists (a note says so): "
-             "write ./NAME for the file"},
+             "write ./NAME for the file; with --iso, the colour and opacity of each iso-value"},
+    {"--tf2d", "FILE", K_STR, S_TF, R_ | F_ | S_, OFF(tf2d_path), NOHAVE, .group = G_TF2D,
+     .methods = M_EA, .integrations = I_UNI | I_CELL,
+     .help = "a 2D TF on (value, gradient magnitude) from a text file (format: README.md, "
+             "host-sim/tf/tf2d.c) instead of --tf"},
+    {"--iso", "V[,V...]", K_VALUES, S_TF, R_ | F_ | S_, OFF(iso), OFF(iso_n), .lo = 0,
+     .hi = 65535, .n = CLI_MAX_ISO, .group = G_TF2D, .methods = M_EA,
+     .integrations = I_UNI | I_CELL,
+     .range_text = "1.." STR(CLI_MAX_ISO) " values, each in the voxel range (0..255 u8, "
+                   "0..65535 u16), increasing",
+     .help = "Levoy's iso-surface opacity, a 2D TF: alpha = alpha_v (1 - |V - f| / (R |grad "
+             "f|)) within R |grad f| of each iso-value V, 0 outside; alpha_v and the colour are "
+             "--tf's at V"},
+    {"--iso-width", "R", K_DEC, S_TF, R_ | F_ | S_, OFF(iso_width), OFF(have_iso_width),
+     .lo = 1.0 / 16, .hi = 64, .range_text = "[1/16, 64]", .methods = M_EA, .need = NEED_ISO,
+     .defval = "1: a surface 2 samples thick at the default step, so no ray steps over it",
+     .help = "Levoy's r: the iso-surface's half thickness in smallest voxel spacings (with "
+             "--iso)"},
+    {"--gmag-max", "G", K_DEC, S_TF, R_ | F_ | S_, OFF(gmag_max), OFF(have_gmag_max), .lo = 0,
+     .lo_open = true, .hi = 65536, .methods = M_EA, .need = NEED_ISO,
+     .defval = "the volume's largest gradient magnitude",
+     .help = "the gradient magnitude of the 2D table's last node (value units per smallest "
+             "spacing; with --iso); larger magnitudes take the last node's opacity"},
     /* ---- rendering ---- */
     {"--method", "M", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(method), NOHAVE, ENUM(method),
      .defval = "raycast",
@@ -206,7 +244,16 @@ static const opt_row rows[] = {
     {"--gamma", "G", K_DEC, S_RENDER, R_ | F_ | S_, OFF(gamma), OFF(have_gamma), .lo = 0.1,
      .hi = 8, .methods = M_SAB, .defval = "1", .help = "Sabella exponent"},
     {"--tau", "T", K_DEC, S_RENDER, R_ | F_ | S_, OFF(tau), OFF(have_tau), .lo = 0.001,
-     .hi = 1000, .methods = M_SAB, .defval = "1", .help = "Sabella extinction per unit distance"},
+     .hi = 1000, .methods = M_SAB,
+     .defval = "ln 10 / G, G the 99th percentile of the volume's axis-aligned column "
+               "integrals of rho^gamma in unit distances: the densest 1 % of rays reach "
+               "opacity 0.9",
+     .help = "Sabella extinction per unit distance"},
+    {"--exposure", "E", K_DEC, S_RENDER, R_ | F_ | S_, OFF(exposure), OFF(have_exposure),
+     .lo = 1.0 / 1024, .hi = 1024, .range_text = "[1/1024, 1024]", .methods = M_SAB,
+     .defval = "tau, which maps B's largest value 1/tau to white: the grey is then the ray's "
+               "opacity 1 - T, never clamped",
+     .help = "Sabella's scale of B before the clamp: the grey is min(E B, 1)"},
     {"--strip-rows", "N", K_UINT, S_RENDER, R_ | F_ | S_, OFF(strip_rows), OFF(have_strip_rows),
      .lo = 1, .hi = QVR_MAX_IMAGE_DIM, .defval = "the core's",
      .help = "rows per strip handed to the sink, at most the image height"},
@@ -252,6 +299,53 @@ static const opt_row rows[] = {
     {"--repeat", "N", K_UINT, S_RENDER, R_, OFF(repeat), OFF(have_repeat), .lo = 1, .hi = 100000,
      .defval = "1", .help = "render the frame N times; --stats reports the median time",
      .elsewhere = "qvr stream renders --frames N"},
+    /* ---- shading and scattering ---- */
+    {"--shade", NULL, K_FLAG, S_SHADE, R_ | F_ | S_, OFF(shade), NOHAVE, .methods = M_EA,
+     .help = "Blinn-Phong shading of every sample with its gradient: c' = min(1, ka c + sum "
+             "(kd (N.L) c + ks (N.H)^n))"},
+    {"--scatter", NULL, K_FLAG, S_SHADE, R_ | F_ | S_, OFF(scatter), NOHAVE, .methods = M_EA,
+     .help = "single scattering of the lights with volumetric shadows (a light-attenuation "
+             "grid); with --shade the shaded light is attenuated, without it the TF colour"},
+    {"--light", "AZ,EL[,world]", K_LIGHT, S_SHADE, R_ | F_ | S_, OFF(light[0]),
+     OFF(have_light), .lo = -32767, .hi = 32767, .methods = M_EA, .need = NEED_LIGHTS,
+     .range_text = "AZ in [-32767, 32767], EL in [-90, 90] degrees",
+     .defval = "0,0: the headlight",
+     .help = "the directional light, fixed to the camera (0,0 shines from the eye; AZ to the "
+             "right, EL up) or with ,world fixed to the world (where a camera at AZ, EL would "
+             "stand); with --shade or --scatter"},
+    {"--light2", "AZ,EL[,world]", K_LIGHT, S_SHADE, R_ | F_ | S_, OFF(light[1]),
+     OFF(have_light2), .lo = -32767, .hi = 32767, .methods = M_EA, .need = NEED_LIGHTS,
+     .range_text = "AZ in [-32767, 32767], EL in [-90, 90] degrees", .defval = "none",
+     .help = "a second light, as --light (without --light the first is the headlight)"},
+    {"--ambient", "A", K_DEC, S_SHADE, R_ | F_ | S_, OFF(ambient), OFF(have_ambient), .lo = 0,
+     .hi = 1, .methods = M_EA, .need = NEED_SHADE, .defval = "0.1",
+     .help = "ka, the unlit share of the TF colour (with --shade)"},
+    {"--diffuse", "D", K_DEC, S_SHADE, R_ | F_ | S_, OFF(diffuse), OFF(have_diffuse), .lo = 0,
+     .hi = 1, .methods = M_EA, .need = NEED_SHADE, .defval = "0.9",
+     .help = "kd, the weight of the diffuse term N.L (with --shade)"},
+    {"--specular", "S", K_DEC, S_SHADE, R_ | F_ | S_, OFF(specular), OFF(have_specular),
+     .lo = 0, .hi = 1, .methods = M_EA, .need = NEED_SHADE, .defval = "0.2",
+     .help = "ks, the weight of the white specular term (N.H)^n (with --shade)"},
+    {"--shininess", "N", K_DEC, S_SHADE, R_ | F_ | S_, OFF(shininess), OFF(have_shininess),
+     .lo = 1, .hi = 128, .methods = M_EA, .need = NEED_SHADE, .defval = "10",
+     .help = "the specular exponent n (with --shade)"},
+    {"--gradient", "G", K_ENUM, S_SHADE, R_ | F_ | S_, OFF(gradient), NOHAVE, ENUM(gradient),
+     .methods = M_EA, .need = NEED_GRADIENTS, .defval = "central",
+     .help = "the gradient operator: central differences or the smoother 3x3x3 Sobel (with "
+             "--shade, --tf2d or --iso)"},
+    {"--normals", "N", K_ENUM, S_SHADE, R_ | F_ | S_, OFF(normals), NOHAVE, ENUM(normals),
+     .methods = M_EA, .need = NEED_GRADIENTS, .defval = "on-the-fly",
+     .help = "gradients at each sample, or precomputed per voxel (4 bytes of working memory "
+             "each, QVR_NORMAL_BYTES: quantised normal and magnitude; with --shade, --tf2d or "
+             "--iso)"},
+    {"--albedo", "A", K_DEC, S_SHADE, R_ | F_ | S_, OFF(albedo), OFF(have_albedo), .lo = 0,
+     .hi = 1, .methods = M_EA, .need = NEED_SCATTER, .defval = "0.9",
+     .help = "the scattered share of the extinction, sigma_s / sigma_t (with --scatter)"},
+    {"--light-grid", "L", K_UINT, S_SHADE, R_ | F_ | S_, OFF(light_grid), OFF(have_light_grid),
+     .lo = 0, .hi = QVR_LIGHT_GRID_LOG2_MAX, .methods = M_EA, .need = NEED_SCATTER,
+     .defval = "0",
+     .help = "the light-attenuation grid has a point every 2^L voxels (with --scatter; 0 casts a "
+             "shadow ray from every voxel, 1..3 trade shadow detail for 8^L times fewer rays)"},
     /* ---- camera ---- */
     {"--ortho", NULL, K_SET, S_CAMERA, R_ | F_ | S_, OFF(projection), NOHAVE,
      .n = QVR_ORTHOGRAPHIC, .group = G_PROJECTION, .help = "orthographic camera (the default)"},
@@ -289,7 +383,8 @@ static const opt_row rows[] = {
      .help = "render statistics as `name value` lines, with the median frame time and the setup "
              "time; splat and hsplat add splats, splat_pixels, nodes_visited, voxels_skipped, "
              "sheets and bands; hsplat adds the pyramid's cost: set_tf ms (qvr_set_tf rebuilds "
-             "it), mem_required and pyramid_bytes (qvr reference: its field evaluations)",
+             "it), mem_required and pyramid_bytes; --shade, --scatter, --tf2d and --iso add "
+             "gradients and shadow_samples (qvr reference: its field evaluations)",
      .elsewhere = "it prints its own summary"},
     {"--stats-json", NULL, K_FLAG, S_OUTPUT, R_ | F_, OFF(stats_json), NOHAVE, .group = G_STATS,
      .help = "the same as one JSON object", .elsewhere = "it prints its own summary"},
@@ -399,6 +494,10 @@ static void range_phrase(const opt_row *r, char *buf, size_t len)
     case K_DIMS:
         snprintf(buf, len, "each %s..%s", lo, hi);
         return;
+    case K_LIGHT:
+    case K_VALUES:
+        snprintf(buf, len, "%s", r->range_text);
+        return;
     case K_DEC:
     case K_LIST: {
         char one[96];
@@ -439,6 +538,8 @@ static void expected_phrase(const opt_row *r, char *buf, size_t len)
     case K_SIZE: snprintf(buf, len, "WxH, %s", range); break;
     case K_DIMS: snprintf(buf, len, "three integers X,Y,Z, %s", range); break;
     case K_ENUM: snprintf(buf, len, "%s", range); break;
+    case K_LIGHT: snprintf(buf, len, "AZ,EL or AZ,EL,world (%s)", range); break;
+    case K_VALUES: snprintf(buf, len, "%s", range); break;
     default: snprintf(buf, len, "a value"); break;
     }
 }
@@ -541,6 +642,14 @@ static int store_value(const opt_row *r, cli_options *o, const char *val, char *
         break;
     }
     case K_LIST: {
+        /* --window auto: the window of vio_auto_window (io/volume_io.h), found at load time */
+        if (r->off == OFF(window.lo)) {
+            if (!strcmp(val, "auto")) {
+                o->window.automatic = true;
+                break;
+            }
+            snprintf(expect, sizeof expect, "LO,HI (2 comma-separated increasing numbers) or auto");
+        }
         char buf[256], *parts[3];
         double v[3] = {0, 0, 0};
         if (split(val, ',', r->n, buf, sizeof buf, parts) != 0)
@@ -586,6 +695,46 @@ static int store_value(const opt_row *r, cli_options *o, const char *val, char *
             if (parse_u64(parts[k], &d[k]) != 0 || (double)d[k] < r->lo || (double)d[k] > r->hi)
                 BAD("%s %s: expected %s", r->name, val, expect);
         memcpy(base + r->off, d, sizeof d);
+        break;
+    }
+    case K_LIGHT: {
+        char buf[128], *parts[3];
+        double az, el;
+        const bool three = strchr(val, ',') != strrchr(val, ',');
+        if (split(val, ',', three ? 3 : 2, buf, sizeof buf, parts) != 0 ||
+            parse_double(parts[0], &az) != 0 || parse_double(parts[1], &el) != 0 ||
+            az < r->lo || az > r->hi || el < -90.0 || el > 90.0 ||
+            (three && strcmp(parts[2], "world") != 0))
+            BAD("%s %s: expected %s", r->name, val, expect);
+        cli_light *l = (cli_light *)(base + r->off);
+        l->azimuth = az;
+        l->elevation = el;
+        l->world = three;
+        break;
+    }
+    case K_VALUES: {
+        char buf[512];
+        double v[CLI_MAX_ISO];
+        int n = 0;
+        if (strlen(val) >= sizeof buf)
+            BAD("%s: %zu characters; expected %s", r->name, strlen(val), expect);
+        strcpy(buf, val);
+        for (char *p = buf, *c;; p = c + 1) {
+            c = strchr(p, ',');
+            if (c)
+                *c = '\0';
+            if (n == r->n)
+                BAD("%s %s: more than %d values; expected %s", r->name, val, r->n, expect);
+            if (parse_double(p, &v[n]) != 0 || !in_range(r, v[n]))
+                BAD("%s %s: expected %s", r->name, val, expect);
+            if (n > 0 && !(v[n] > v[n - 1]))
+                BAD("%s %s: expected %s; %g follows %g", r->name, val, expect, v[n], v[n - 1]);
+            n++;
+            if (!c)
+                break;
+        }
+        memcpy(base + r->off, v, (size_t)n * sizeof(double));
+        *(size_t *)(base + r->have) = (size_t)n;
         break;
     }
     }
@@ -654,7 +803,7 @@ int cli_parse_option(cli_options *o, int argc, char **argv, int *i, char *err, s
     if (store_value(r, o, val, err, errlen) != 0)
         return -1;
     o->given[k] = 1;
-    if (r->have != NOHAVE)
+    if (r->have != NOHAVE && r->kind != K_VALUES) /* K_VALUES: .have is its count */
         *(bool *)((char *)o + r->have) = true;
     return 1;
 }
@@ -770,15 +919,16 @@ static const char *tf_file(const cli_options *o)
 
 static int check_paths(const cli_options *o, char *err, size_t errlen)
 {
-    struct { const char *opt, *path; bool output; } f[5] = {
+    struct { const char *opt, *path; bool output; } f[6] = {
         {"-o", o->out_png, true},
         {"--raw16", o->out_raw16, true},
         {"--volume", o->volume_path, false},
         {"--tf", tf_file(o), false},
         {"--dump-dir", o->stream.dump_dir, false},
+        {"--tf2d", o->tf2d_path, false},
     };
-    for (int a = 0; a < 5; a++)
-        for (int b = a + 1; b < 5; b++)
+    for (int a = 0; a < 6; a++)
+        for (int b = a + 1; b < 6; b++)
             if (f[a].path && f[b].path && (f[a].output || f[b].output) &&
                 same_file(f[a].path, f[b].path))
                 BAD("%s %s and %s %s name the same file: an output must not overwrite another "
@@ -818,8 +968,11 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
         }
         if (r->integrations && !(r->integrations & (1u << o->integration))) {
             and_list(r->integrations, integrate_names, list, sizeof list);
-            BAD("%s does not apply to --integrate %s, which walks whole cells (it applies to "
-                "--integrate %s)", r->name, integrate_names[o->integration], list);
+            BAD("%s does not apply to --integrate %s, which %s (it applies to --integrate %s)",
+                r->name, integrate_names[o->integration],
+                o->integration == QVR_INTEGRATE_CELL
+                    ? "walks whole cells"
+                    : "pre-integrates the 1D TF between samples", list);
         }
         switch (r->need) {
         case NEED_NOTHING:
@@ -866,6 +1019,36 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
             if (cmd != CLI_CMD_STREAM && !o->out_png)
                 BAD("%s applies to the -o image only (the --raw16 file is premultiplied RGBA16 "
                     "without background)", r->name);
+            break;
+        case NEED_SHADE:
+            if (!o->shade)
+                BAD("%s applies only with --shade (a Blinn-Phong term; %s)", r->name,
+                    o->scatter ? "unshaded --scatter scales the TF colour by the light and has "
+                                 "none"
+                               : "nothing is lit without it");
+            break;
+        case NEED_LIGHTS:
+            if (!o->shade && !o->scatter)
+                BAD("%s applies only with --shade or --scatter (nothing is lit without them)",
+                    r->name);
+            break;
+        case NEED_GRADIENTS:
+            if (!o->shade && !o->tf2d_path && !o->iso_n)
+                BAD("%s applies only with --shade, --tf2d or --iso (nothing else takes a "
+                    "gradient)", r->name);
+            break;
+        case NEED_SCATTER:
+            if (!o->scatter)
+                BAD("%s applies only with --scatter", r->name);
+            break;
+        case NEED_ISO:
+            if (!o->iso_n)
+                BAD("%s applies only with --iso (a --tf2d file gives its own table)", r->name);
+            break;
+        case NEED_TF1D:
+            if (o->tf2d_path)
+                BAD("%s does not apply with --tf2d, whose table gives the colour and opacity "
+                    "(--iso builds a 2D TF from --tf)", r->name);
             break;
         }
     }
@@ -1024,8 +1207,10 @@ const char cli_volume_usage[] =
     "  --spacing SX,SY,SZ     voxel spacing in world units, overriding the file's (default: the\n"
     "                         file's, else 1,1,1); each in (0, 10000], largest/smallest at most 4096\n"
     "                         (the core's anisotropy limit)\n"
-    "  --window LO,HI         map physical values LO..HI onto the core's full voxel range (u8 0..255,\n"
-    "                         u16 0..65535; round half up, clamped); increasing\n"
+    "  --window LO,HI|auto    auto: the window from the 0.5th and 99.5th percentiles of the values\n"
+    "                         (the full range where they are equal); or map physical values LO..HI\n"
+    "                         onto the core's full voxel range (u8 0..255, u16 0..65535; round half\n"
+    "                         up, clamped); increasing\n"
     "  --window-pct P1,P2     the same window from the P1-th and P2-th percentiles of the file's\n"
     "                         values; each in [0, 100], increasing\n";
 
@@ -1073,6 +1258,7 @@ int cli_parse_volume_option(cli_volume_args *v, int argc, char **argv, int *i, c
         have = &v->load.window.enabled;
         v->load.window.lo = o.window.lo;
         v->load.window.hi = o.window.hi;
+        v->load.window.automatic = o.window.automatic;
     } else {
         if (v->load.window.enabled)
             BAD("give either --window or --window-pct, not both");

@@ -9,9 +9,13 @@
  * Rules the table enforces for every command:
  *  - an option is given at most once (a repeat is refused with one line);
  *  - options of one exclusive group (--volume/--demo, --ortho/--perspective, --stats/--stats-json,
- *    --window/--window-pct, --device/--dump-dir) exclude each other;
+ *    --window/--window-pct, --device/--dump-dir, --tf2d/--iso) exclude each other;
  *  - an option of another command, or one the chosen method, integration, projection, format or
- *    order ignores, is refused with one line naming the option and why.
+ *    order ignores, is refused with one line naming the option and why; so is a lighting option
+ *    without the model that uses it (--ambient, --diffuse, --specular, --shininess need --shade;
+ *    --light, --light2 need --shade or --scatter; --gradient, --normals need --shade, --tf2d or
+ *    --iso; --albedo, --light-grid need --scatter; --iso-width, --gmag-max need --iso; --tf is
+ *    refused with --tf2d, whose table replaces it).
  */
 #ifndef QVR_HOST_OPTIONS_H
 #define QVR_HOST_OPTIONS_H
@@ -31,7 +35,7 @@ enum {
 };
 
 /** Rows in the table (an upper bound, for the per-option "given" flags of cli_options). */
-#define CLI_MAX_OPTIONS 80
+#define CLI_MAX_OPTIONS 96
 
 /** The command bit of a command name ("render", ...), or 0 if it is none of the six. */
 unsigned cli_command_bit(const char *name);

@@ -1,7 +1,10 @@
 /*
- * tf.c - TF files and presets (formats and preset definitions in tf.h).
+ * tf.c - TF files, and presets by name (the format in tf.h; the preset database is
+ * tf/presets.c).
  */
 #include "io/tf.h"
+
+#include "tf/presets.h"
 
 #include <errno.h>
 #include <sys/types.h>
@@ -9,67 +12,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct {
-    double v, x[3];
-} curve3_point; /* colour curve point: value, r g b */
-typedef struct {
-    double v, a;
-} curve1_point; /* opacity curve point */
-
-typedef struct {
-    const char *name;
-    const curve3_point *colour;
-    size_t ncolour;
-    const curve1_point *alpha;
-    size_t nalpha;
-} preset;
-
-#define N(a) (sizeof(a) / sizeof((a)[0]))
-
-static const curve3_point vtk_colour[] = {{0, {0, 0, 1}}, {128, {0, 1, 0}}, {255, {1, 0, 0}}};
-static const curve1_point vtk_ramp_alpha[] = {{0, 0}, {80, 0}, {160, 0.3}, {255, 0.8}};
-static const curve1_point vtk_tent_alpha[] = {{100, 0}, {128, 0.5}, {156, 0}};
-static const curve3_point gray_colour[] = {{0, {0, 0, 0}}, {255, {1, 1, 1}}};
-static const curve1_point gray_alpha[] = {{0, 0}, {255, 0.5}};
-static const curve3_point bone_colour[] = {
-    {0, {0.5, 0.35, 0.25}}, {110, {0.85, 0.75, 0.6}}, {255, {1, 1, 0.95}}};
-static const curve1_point bone_alpha[] = {{0, 0}, {110, 0}, {160, 0.6}, {255, 0.9}};
-static const curve3_point skin_colour[] = {
-    {0, {0.6, 0.3, 0.2}}, {80, {0.95, 0.7, 0.6}}, {110, {0.95, 0.8, 0.7}}, {255, {1, 1, 0.95}}};
-static const curve1_point skin_alpha[] = {
-    {0, 0}, {60, 0}, {80, 0.15}, {110, 0.05}, {160, 0.6}, {255, 0.9}};
-static const curve3_point mri_colour[] = {
-    {0, {0, 0, 0}}, {60, {0.55, 0.25, 0.15}}, {120, {0.9, 0.65, 0.5}}, {255, {1, 1, 1}}};
-static const curve1_point mri_alpha[] = {{0, 0}, {30, 0}, {80, 0.05}, {150, 0.3}, {255, 0.6}};
-
-static const preset presets[] = {
-    {"vtk-ramp", vtk_colour, N(vtk_colour), vtk_ramp_alpha, N(vtk_ramp_alpha)},
-    {"vtk-tent", vtk_colour, N(vtk_colour), vtk_tent_alpha, N(vtk_tent_alpha)},
-    {"gray-ramp", gray_colour, N(gray_colour), gray_alpha, N(gray_alpha)},
-    {"ct-bone", bone_colour, N(bone_colour), bone_alpha, N(bone_alpha)},
-    {"ct-skin", skin_colour, N(skin_colour), skin_alpha, N(skin_alpha)},
-    {"mri", mri_colour, N(mri_colour), mri_alpha, N(mri_alpha)},
-};
-
-/* Piecewise-linear interpolation of channel c of a curve at v, constant beyond the ends.
- * The curves are read through a stride so one function serves both point types. */
-static double interp(const void *pts, size_t n, size_t stride, size_t off, double v)
-{
-#define PV(i) (*(const double *)((const char *)pts + (i) * stride))
-#define PX(i) (*(const double *)((const char *)pts + (i) * stride + off))
-    if (v <= PV(0))
-        return PX(0);
-    if (v >= PV(n - 1))
-        return PX(n - 1);
-    size_t i = 1;
-    while (PV(i) < v)
-        i++;
-    double t = (v - PV(i - 1)) / (PV(i) - PV(i - 1));
-    return PX(i - 1) + t * (PX(i) - PX(i - 1));
-#undef PV
-#undef PX
-}
 
 static uint32_t q16_unit(double x)
 {
@@ -79,39 +21,12 @@ static uint32_t q16_unit(double x)
 
 int tf_preset(const char *name, qvr_voxel_type type, qvr_tf_point *pts, size_t *n)
 {
-    const preset *p = NULL;
-    for (size_t i = 0; i < N(presets); i++)
-        if (strcmp(name, presets[i].name) == 0)
-            p = &presets[i];
+    const tf_preset_def *p = tf_preset_find(name);
     if (!p)
         return -1;
-    /* The union of both curves' breakpoints, ascending (both lists are ascending: merge). */
-    double vals[32];
-    size_t nv = 0, ic = 0, ia = 0;
-    while (ic < p->ncolour || ia < p->nalpha) {
-        double v;
-        if (ia >= p->nalpha || (ic < p->ncolour && p->colour[ic].v <= p->alpha[ia].v))
-            v = p->colour[ic++].v;
-        else
-            v = p->alpha[ia++].v;
-        if (nv == 0 || v > vals[nv - 1])
-            vals[nv++] = v;
-    }
-    const uint32_t scale = type == QVR_VOXEL_U16 ? 257u : 1u;
-    for (size_t i = 0; i < nv; i++) {
-        double v = vals[i];
-        pts[i].value = (uint32_t)v * scale * 256u; /* preset values are integers */
-        pts[i].r = q16_unit(interp(p->colour, p->ncolour, sizeof *p->colour,
-                                   offsetof(curve3_point, x[0]), v));
-        pts[i].g = q16_unit(interp(p->colour, p->ncolour, sizeof *p->colour,
-                                   offsetof(curve3_point, x[1]), v));
-        pts[i].b = q16_unit(interp(p->colour, p->ncolour, sizeof *p->colour,
-                                   offsetof(curve3_point, x[2]), v));
-        pts[i].a = q16_unit(interp(p->alpha, p->nalpha, sizeof *p->alpha,
-                                   offsetof(curve1_point, a), v));
-    }
-    *n = nv;
-    return 0;
+    /* the database's curves are checked by tests/host/test_tf.c: this cannot fail */
+    return tf_curves_to_points(&p->curves, p->def_lo, p->def_hi, type, pts, QVR_MAX_TF_POINTS, n,
+                               NULL, 0) == 0 ? 0 : -1;
 }
 
 int tf_parse_file(const char *path, qvr_voxel_type type, qvr_tf_point *pts, size_t *n,

@@ -9,10 +9,13 @@
  * beyond the end points. Quantisation: value -> UQ24.8 floor(256 v + 0.5); r g b a -> UQ16.16
  * floor(65536 x + 0.5).
  *
- * Presets are defined on the 0..255 scale; for u16 volumes their values are multiplied by 257
- * (so 255 -> 65535, the same relative place in the range). Each preset is a colour curve and an
- * opacity curve, each piecewise linear; they are merged exactly into control points at the union
- * of their breakpoints:
+ * Presets (`qvr tf list` names them with their modality, data range and source; the database is
+ * host-sim/tf/presets.c, the conversion tf/presets.h): each is a colour curve and an opacity
+ * curve, piecewise linear, merged exactly into control points at the union of their breakpoints,
+ * and written on a scale that maps linearly onto the core's 0..255 (u8) or 0..65535 (u16) as
+ * --window does: the CT presets in HU for --window -1000,2000, the MRI ones (mri-*) in percent of
+ * --window-pct 1,99, the generic ones and mri on the core's values. The first six on 0..255 (for
+ * u16 multiplied by 257; golden images depend on these values):
  *   vtk-ramp   colour blue (0,0,1) at 0, green (0,1,0) at 128, red (1,0,0) at 255;
  *              alpha 0 up to 80, 0.3 at 160, 0.8 at 255.
  *   vtk-tent   the same colours; alpha 0 up to 100, 0.5 at 128, 0 from 156.
@@ -25,6 +28,9 @@
  *              0.9 at 255 (a soft skin layer plus bone).
  *   mri        colour black at 0, (0.55,0.25,0.15) at 60, (0.9,0.65,0.5) at 120, white at 255;
  *              alpha 0 up to 30, 0.05 at 80, 0.3 at 150, 0.6 at 255.
+ * `qvr tf show NAME [--type u8|u16]` prints any preset as a TF file that tf_parse_file reads back
+ * to the same points; `qvr tf import` turns ParaView and 3D Slicer presets into TF files
+ * (tf/import.h documents the subset).
  */
 #ifndef QVR_HOST_TF_H
 #define QVR_HOST_TF_H
@@ -33,8 +39,11 @@
 
 #include "qvr.h"
 
-/** Preset names, comma separated, for messages. */
-#define TF_PRESET_NAMES "vtk-ramp, vtk-tent, gray-ramp, ct-bone, ct-skin, mri"
+/** Preset names, comma separated, for messages (tests/host/test_tf.c checks it against the
+ *  database). */
+#define TF_PRESET_NAMES                                                                         \
+    "vtk-ramp, vtk-tent, gray-ramp, blackbody, ct-bone, ct-skin, ct-muscle, ct-vessels, ct-lung, " \
+    "mri, mri-brain, mri-t1, mri-t2; qvr tf list"
 
 /**
  * Loads the TF named by spec: a preset name (checked first; use ./NAME for a file called like a

@@ -643,6 +643,21 @@ int vio_percentiles(const vio_source *s, const double *pct, size_t npct, double 
 
 /* ---- windowing into the core's types ------------------------------------------------------- */
 
+int vio_auto_window(const vio_source *s, double *lo, double *hi, bool *from_range, char *err,
+                    size_t errlen)
+{
+    const double pct[2] = {VIO_AUTO_PCT_LO, VIO_AUTO_PCT_HI};
+    double v[2];
+    if (vio_percentiles(s, pct, 2, v, err, errlen) != 0)
+        return -1;
+    *from_range = !(v[1] > v[0]);
+    if (*from_range)
+        vio_source_range(s, &v[0], &v[1]);
+    *lo = v[0];
+    *hi = v[1];
+    return 0;
+}
+
 /* The window mapping of volume_io.h for one physical value. */
 static inline double window_map(double v, double lo, double range, double m)
 {
@@ -684,7 +699,13 @@ int vio_to_core(const vio_source *s, const vio_window *w, vio_volume *out, char 
         return 0;
     }
     double lo, hi;
-    if (w && w->enabled) {
+    bool from_range = false;
+    if (w && w->enabled && w->automatic) {
+        if (vio_auto_window(s, &lo, &hi, &from_range, err, errlen) != 0) {
+            vio_free(out);
+            return -1;
+        }
+    } else if (w && w->enabled) {
         lo = w->lo;
         hi = w->hi;
         if (!(isfinite(lo) && isfinite(hi) && hi > lo)) {

@@ -14,6 +14,8 @@
  *  [0, M] (M = 255 or 65535). A volume whose default window is empty (all voxels equal) maps to 0.
  *  --window-pct P1,P2: LO and HI are the P1-th and P2-th percentiles of the physical values by
  *  nearest rank (vio_percentiles); an empty percentile window (LO == HI) is refused.
+ *  --window auto: LO and HI from vio_auto_window (the 0.5th and 99.5th percentiles, or the full
+ *  range where those are equal); never refused for being empty (a constant volume maps to 0).
  *  Floating-point data with NaN or infinite voxels is rejected by every reader.
  *
  * All functions return 0 on success, -1 on failure with ONE line (no newline) in err.
@@ -50,14 +52,27 @@ typedef struct {
 } vio_raw_params;
 
 /** Optional window, in physical values (slope and intercept applied): --window LO,HI, or
- *  --window-pct P1,P2 (0 <= P1 < P2 <= 100: the P1-th and P2-th percentiles of the values);
- *  neither: the full range of the data (u8/u16 data without slope/intercept stay as stored). */
+ *  --window-pct P1,P2 (0 <= P1 < P2 <= 100: the P1-th and P2-th percentiles of the values), or
+ *  --window auto (enabled and automatic: vio_auto_window); none: the full range of the data
+ *  (u8/u16 data without slope/intercept stay as stored). */
 typedef struct {
     bool enabled;
     double lo, hi;
+    bool automatic;   /* --window auto (with enabled): lo, hi are taken from vio_auto_window */
     bool percentile;
     double pct_lo, pct_hi;
 } vio_window;
+
+/** --window auto: the VIO_AUTO_PCT_LO-th and VIO_AUTO_PCT_HI-th percentiles (nearest rank) of
+ *  the physical values. 0.5 and 99.5 cut the sparse tails (noise, a few hot voxels: brainsmall,
+ *  the u8 MRI head of values 0..202, has only 14 voxels above 164 and its 99.99th percentile is
+ *  150) so that the bulk of the tissue fills the range: on brainsmall they give 0..117, so its
+ *  maximum 202 maps to 255 (clamped with the brightest 0.5 % of the voxels) and its bright
+ *  tissue 80..117 to 174..255; a gray-ramp MIP that peaked at about 0.2 grey peaks at 0.5 (the
+ *  preset's opacity at 255). Windows nearer the maximum (99.9 %: 137; 99.99 %: 150) leave the
+ *  MIP visibly darker. */
+#define VIO_AUTO_PCT_LO 0.5
+#define VIO_AUTO_PCT_HI 99.5
 
 /** A loaded volume in the core's voxel types, x fastest. */
 typedef struct {
@@ -107,6 +122,14 @@ int vio_load(const char *path, const vio_load_opts *o, vio_volume *out, char *er
  *  32-bit, four for 64-bit), so a 512^3 volume takes a few passes and 512 KiB of counters.
  *  out[i] for pct[i]; returns 0, or -1 (out of memory; one line in err). */
 int vio_percentiles(const vio_source *s, const double *pct, size_t npct, double *out, char *err,
+                    size_t errlen);
+
+/** The window of --window auto: the VIO_AUTO_PCT_LO-th and VIO_AUTO_PCT_HI-th percentiles of
+ *  the physical values of s (vio_percentiles); when they are equal (more than 99 % of the voxels
+ *  share one value) the full range min..max instead (*from_range set), so that a sparse volume
+ *  (a few vessels in empty space) keeps its structures. Both equal (a constant volume): lo == hi,
+ *  which vio_to_core maps to 0 like the default window. 0, or -1 (out of memory; one line). */
+int vio_auto_window(const vio_source *s, double *lo, double *hi, bool *from_range, char *err,
                     size_t errlen);
 
 /** The physical min and max of s (NaN-free by the readers' contract). */

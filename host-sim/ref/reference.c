@@ -50,6 +50,29 @@
  *  skipped. A ray that meets the domain in a single point (a flat nz = 1 volume seen across it,
  *  a corner) takes the field value there. The output uses the clamped TF alpha, as the core.
  *  TF steps (repeated values) are right-continuous: at the value itself the later point counts.
+ *  Sabella's exposure E (cfg.sabella_exposure): the grey output is min(E B, 1); the error weights
+ *  of the optical depth become T max(1, E / tau).
+ *  Lit path (emission-absorption with cfg.shade, cfg.scatter or a 2D TF, opts->tf2d; qvr.h's
+ *  models, the unlit path above is untouched by it). The integrand c'(s) sigma(s) exp(-tau(s))
+ *  has no closed form (c' depends on the normal and on T_l), so every TF piece of a segment (the
+ *  1D TF's control values, the 2D TF's value nodes, crossed by the cubic) is integrated with the
+ *  nested Clenshaw-Curtis pair directly: sigma and c' at the nodes, tau at the nodes from the
+ *  integration matrix, E = int c' sigma exp(-tau), bisected like the unlit leaves. At every node:
+ *  the value (the cubic), the gradient (the trilinear interpolant, at the value's cell and
+ *  fractions, of the voxel gradients of cfg.gradient's operator computed exactly in double once
+ *  per volume, world scaled; never the core's quantised normals), the TF (1D, or the 2D TF
+ *  bilinear in value and |g|), then ref_shade_color. V is the ray's own (-d/|d|).
+ *  Shadows: T_l(x) = exp(-int sigma) along a shadow ray from x towards the light, walked cell by
+ *  cell to where it leaves the domain (the same exact walk and TF splits as the primary rays;
+ *  constant pieces in closed form, the others by the adaptive pair on sigma, accepted when
+ *  T |tau9 - tau5| is within the ray's share of tol_shadow; stopped once T < tol_shadow / 8).
+ *  Along each TF piece of a primary ray, T_l is represented by the interpolants through T_l at
+ *  the 9 Chebyshev-Lobatto nodes of intervals that are bisected until the 5-node interpolant
+ *  misses the other 4 nodes by at most tol_shadow (T_l is smooth along the ray, the shaded
+ *  integrand is not: this keeps the shadow rays off the integrand's refinement). tol_shadow =
+ *  tol / (16 max(1, gain)), gain = a (kd + ks) (or a, unshaded) times the lights: T_l's error
+ *  (the ray's plus the interpolation's) moves a pixel by at most tol/8, and the leaves' error test
+ *  allows for it (T dtau gain 2 tol_shadow, which bisection cannot remove), at most as much again.
  *
  * ERROR CONTROL (tol = opts->tolerance, default 1e-5, absolute, on each output channel)
  *  - A leaf [sa,sb] is accepted when T_start * (max_channel |E9 - E5| + |phi(dtau9) - phi(dtau5)|)
@@ -73,10 +96,16 @@
  *  brute-force integrator: at tolerance 1e-9 the reference agreed with 1.28e6-step brute force to
  *  1.3e-10 on ML41 rays (vtk-ramp, both projections) and to 2e-12 for Sabella. Speed (one core,
  *  -O2, tol 1e-5): 256x256 of ML128 with vtk-ramp ~0.9 s, 128x128 of ML41 ~0.15 s.
+ *  The lit path by tests/test_shade.c (case a) against closed forms to 2e-16: a shaded linear
+ *  ramp under a world and a camera light (central and Sobel), a 2D TF between gradient nodes,
+ *  the shadows of a uniform slab, Sabella's exposure; T_l by ref_light_transmittance. Speed
+ *  (one core, -O2, tol 1e-5): 64x64 of ML41 shaded ~1.1 s (kinks of max(0, .) and the facing
+ *  flip cost refinement); with scattering, tol 1e-4, 32x32 ~2.3 s.
  *
  * ARGUMENTS are checked like the core checks them, in its order (qvr_init: volume, then
- * configuration; qvr_set_tf; qvr_render: camera), so the same bad input gives the same status.
- * opts->tolerance: 0 = default; negative, NaN or infinite is QVR_ERR_PARAM.
+ * configuration; qvr_set_tf or qvr_set_tf2d; qvr_render: camera), so the same bad input gives the
+ * same status. opts->tolerance: 0 = default; negative, NaN or infinite is QVR_ERR_PARAM.
+ * opts->tf2d without cfg->tf2d, or cfg->tf2d without opts->tf2d: QVR_ERR_STATE.
  */
 #include "ref/reference.h"
 
@@ -153,6 +182,19 @@ typedef struct {
     int colour_varies, alpha_varies;
 } tf_lin;
 
+/* T_l along a piece of a primary ray as piecewise polynomials: on each interval [a,b] of the
+ * segment parameter, the interpolant through T_l at the 9 Chebyshev-Lobatto nodes. */
+#define REF_TL_INTERVALS 64
+#define REF_TL_DEPTH 12
+typedef struct {
+    double a, b;
+    double T[QVR_MAX_LIGHTS][9];
+} ref_tl_interval;
+typedef struct {
+    int n;
+    ref_tl_interval iv[REF_TL_INTERVALS];
+} ref_tl_cache;
+
 typedef struct {
     /* volume */
     const uint8_t *v8;
@@ -177,6 +219,20 @@ typedef struct {
     double tol_q, t_term;
     ref_rule rule;
     unsigned long long evals, budget_rays;
+    /* shading, scattering and 2D TFs (the "lit" path: shade_ref.c's model at every node) */
+    int lit;               /* shade, scatter or a 2D TF: the lit path integrates the segments */
+    int shade, scatter;
+    double *grad;          /* per voxel world gradient (3 doubles; shading and 2D TFs), or NULL */
+    ref_shade_model model; /* coefficients and lights */
+    const qvr_tf2d *t2;    /* the 2D TF, or NULL (the 1D TF) */
+    double t2_vstep;       /* voxel values per value node: 1 (u8) or 256 (u16) */
+    int t2_nz_prefix[QVR_TF2D_VALUE_NODES + 1]; /* [i] = value nodes < i with an opacity > 0 */
+    double tol_shadow;     /* absolute error of each T_l */
+    double shadow_gain;    /* the most one unit of T_l error changes c' (all lights together) */
+    ref_tl_cache tl;       /* T_l along the current piece of the primary ray */
+    double sab_exposure;   /* Sabella's E */
+    double sab_wgt;        /* Sabella: d(output)/d(optical depth) <= T * sab_wgt */
+    unsigned long long shadow_evals;
 } ref_ctx;
 
 /* Per-ray state. */
@@ -188,6 +244,9 @@ typedef struct {
     double c[3], tau, T, mip;
     int done, mip_seen, over_budget;
     unsigned long long evals_start;
+    /* lit path */
+    int shadow;            /* a shadow ray: only its optical depth is integrated */
+    double V[3];           /* unit vector towards the eye */
 } ref_ray;
 
 /* One cell segment: the cubic of the field in s in [0,1] and its length. */
@@ -195,6 +254,10 @@ typedef struct {
     double k[4];           /* f(s) = k0 + k1 s + k2 s^2 + k3 s^3 */
     double length;         /* unit distances */
     double t_share;        /* segment t length / ray t length (tolerance share) */
+    /* lit path: the cell and the segment in it (index-space fractions x0 + s dx) */
+    int ci[3];
+    double x0[3], dx[3];
+    double G[8][3];        /* the corners' world gradients (when needed), corner bx + 2 by + 4 bz */
 } ref_seg;
 
 static inline double cubic(const double *k, double s) { return k[0] + s * (k[1] + s * (k[2] + s * k[3])); }
@@ -472,7 +535,7 @@ static void sab_accumulate(const ref_ctx *c, ref_ray *r, double dtau)
 {
     r->tau += dtau;
     r->T = exp(-r->tau);
-    if (r->T * fmax(1.0, 1.0 / c->tau_s) < c->t_term) r->done = 1;
+    if (r->T * c->sab_wgt < c->t_term) r->done = 1;
 }
 
 static inline double sab_sigma(const ref_ctx *c, double f)
@@ -494,8 +557,8 @@ static void sab_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, double sa, doubl
     for (int j = 0; j < 5; j++) t5 += R->w5[j] * y[2 * j];
     t9 *= g->length * half;
     t5 *= g->length * half;
-    /* dB/dtau = T/tau_s, dA/dtau = T */
-    double wgt = r->T * fmax(1.0, 1.0 / c->tau_s);
+    /* dB/dtau = T/tau_s (times the exposure E), dA/dtau = T */
+    double wgt = r->T * c->sab_wgt;
     double err = wgt * fabs(t9 - t5);
     double allowed = c->tol_q * (sb - sa) * g->t_share;
     double noise = 64.0 * DBL_EPSILON * wgt * fabs(t9);
@@ -592,6 +655,9 @@ static double field_at(const ref_ctx *c, const double u[3])
     return f;
 }
 
+static void lit_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g);
+static void shadow_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g);
+
 static void process_segment(ref_ctx *c, ref_ray *r, double ta, double tb)
 {
     double tm = 0.5 * (ta + tb), x0[3], dx[3];
@@ -636,6 +702,23 @@ static void process_segment(ref_ctx *c, ref_ray *r, double ta, double tb)
                  Cyz * (y * s + z * q) + D * (x * y * s + x * q * z + p * y * z);
         g.k[2] = Cxy * p * q + Cxz * p * s + Cyz * q * s + D * (x * q * s + p * y * s + p * q * z);
         g.k[3] = D * p * q * s;
+    }
+    if (c->lit) {
+        for (int a = 0; a < 3; a++) {
+            g.ci[a] = ci[a];
+            g.x0[a] = x0[a];
+            g.dx[a] = dx[a];
+        }
+        if (c->grad)
+            for (int corner = 0; corner < 8; corner++) {
+                size_t idx = (size_t)((corner & 1) ? i1[0] : ci[0]) * c->stride[0] +
+                             (size_t)((corner & 2) ? i1[1] : ci[1]) * c->stride[1] +
+                             (size_t)((corner & 4) ? i1[2] : ci[2]) * c->stride[2];
+                for (int a = 0; a < 3; a++) g.G[corner][a] = c->grad[3 * idx + (size_t)a];
+            }
+        if (r->shadow) shadow_segment(c, r, vmin, vmaxc, &g);
+        else lit_segment(c, r, vmin, vmaxc, &g);
+        return;
     }
     switch (c->method) {
     case QVR_METHOD_EMISSION_ABSORPTION: ea_segment(c, r, vmin, vmaxc, &g); break;
@@ -709,6 +792,452 @@ static int ray_setup(const ref_ctx *c, const double o[3], const double d[3], ref
     return 1;
 }
 
+/* ---- shading, scattering and 2D-TF models (qvr.h) ----------------------------------------- */
+
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+void ref_shade_setup(const qvr_render_config *cfg, const ref_camera *k, ref_shade_model *m)
+{
+    memset(m, 0, sizeof *m);
+    m->shade = cfg->shade;
+    m->scatter = cfg->scatter;
+    m->ka = cfg->ambient / 65536.0;
+    m->kd = cfg->diffuse / 65536.0;
+    m->ks = cfg->specular / 65536.0;
+    m->shininess = cfg->shininess / 65536.0;
+    m->albedo = cfg->albedo / 65536.0;
+    m->lights = cfg->light_count;
+    for (unsigned l = 0; l < m->lights && l < QVR_MAX_LIGHTS; l++) {
+        double sa, ca, se, ce;
+        ref_sincos_deg_q16(cfg->lights[l].azimuth_deg, &sa, &ca);
+        ref_sincos_deg_q16(cfg->lights[l].elevation_deg, &se, &ce);
+        for (int a = 0; a < 3; a++)
+            m->L[l][a] = cfg->lights[l].world
+                             ? (a == 0 ? ce * sa : a == 1 ? -ce * ca : se)
+                             : ce * sa * k->right[a] + se * k->up[a] - ce * ca * k->fwd[a];
+        double n = sqrt(dot3(m->L[l], m->L[l])); /* 1 up to rounding: make it unit exactly-ish */
+        for (int a = 0; a < 3; a++) m->L[l][a] /= n;
+    }
+}
+
+void ref_shade_color(const ref_shade_model *m, const double c[3], const double g[3],
+                     const double V[3], const double *T, double out[3])
+{
+    if (!m->shade) {
+        double w = 1.0;
+        if (m->scatter) {
+            double sum = 0.0;
+            for (unsigned l = 0; l < m->lights; l++) sum += T[l];
+            w = (1.0 - m->albedo) + m->albedo * sum;
+        }
+        for (int ch = 0; ch < 3; ch++) out[ch] = fmin(1.0, c[ch] * w);
+        return;
+    }
+    double gl = sqrt(dot3(g, g)), N[3] = { 0.0, 0.0, 0.0 };
+    if (gl > 0.0) {
+        double sgn = dot3(g, V) < 0.0 ? -1.0 : 1.0; /* turned to face the viewer */
+        for (int a = 0; a < 3; a++) N[a] = sgn * g[a] / gl;
+    }
+    double diff = 0.0, spec = 0.0; /* sum_l w_l D_l, sum_l w_l S_l */
+    for (unsigned l = 0; l < m->lights && gl > 0.0; l++) {
+        double w = m->scatter ? (1.0 - m->albedo) + m->albedo * T[l] : 1.0;
+        double nl = dot3(N, m->L[l]);
+        if (!(nl > 0.0)) continue;
+        double H[3], hn;
+        for (int a = 0; a < 3; a++) H[a] = m->L[l][a] + V[a];
+        hn = sqrt(dot3(H, H));
+        double nh = hn > 0.0 ? dot3(N, H) / hn : 0.0;
+        diff += w * nl;
+        if (nh > 0.0) spec += w * pow(nh, m->shininess);
+    }
+    for (int ch = 0; ch < 3; ch++)
+        out[ch] = fmin(1.0, m->ka * c[ch] + m->kd * diff * c[ch] + m->ks * spec);
+}
+
+static double vol_at(const qvr_volume *vol, int i, int j, int k)
+{
+    int n[3] = { (int)vol->nx, (int)vol->ny, (int)vol->nz }, p[3] = { i, j, k };
+    for (int a = 0; a < 3; a++) p[a] = p[a] < 0 ? 0 : p[a] >= n[a] ? n[a] - 1 : p[a];
+    size_t idx = (size_t)p[0] + vol->nx * ((size_t)p[1] + vol->ny * (size_t)p[2]);
+    return vol->type == QVR_VOXEL_U8 ? ((const uint8_t *)vol->voxels)[idx]
+                                     : ((const uint16_t *)vol->voxels)[idx];
+}
+
+void ref_voxel_gradient(const qvr_volume *vol, qvr_gradient op, int i, int j, int k, double g[3])
+{
+    static const int w[3] = { 1, 2, 1 };
+    for (int a = 0; a < 3; a++) {
+        if (op != QVR_GRADIENT_SOBEL) {
+            int p[3] = { i, j, k }, q[3] = { i, j, k };
+            p[a]++;
+            q[a]--;
+            g[a] = (vol_at(vol, p[0], p[1], p[2]) - vol_at(vol, q[0], q[1], q[2])) / 2.0;
+            continue;
+        }
+        int b1 = (a + 1) % 3, b2 = (a + 2) % 3; /* the two cross axes */
+        double D = 0.0;
+        for (int u = -1; u <= 1; u++)
+            for (int v = -1; v <= 1; v++) {
+                int p[3] = { i, j, k }, q[3];
+                p[b1] += u;
+                p[b2] += v;
+                memcpy(q, p, sizeof q);
+                p[a]++;
+                q[a]--;
+                D += w[u + 1] * w[v + 1] *
+                     (vol_at(vol, p[0], p[1], p[2]) - vol_at(vol, q[0], q[1], q[2]));
+            }
+        g[a] = D / 32.0;
+    }
+}
+
+double *ref_gradient_volume(const qvr_volume *vol, qvr_gradient op)
+{
+    size_t n = (size_t)vol->nx * vol->ny * vol->nz;
+    double *g = malloc(n * 3 * sizeof *g), smin = INFINITY, wgt[3];
+    if (!g) return NULL;
+    for (int a = 0; a < 3; a++) smin = fmin(smin, vol->spacing[a] / 65536.0);
+    for (int a = 0; a < 3; a++) wgt[a] = smin / (vol->spacing[a] / 65536.0);
+    size_t idx = 0;
+    for (int k = 0; k < (int)vol->nz; k++)
+        for (int j = 0; j < (int)vol->ny; j++)
+            for (int i = 0; i < (int)vol->nx; i++, idx++) {
+                ref_voxel_gradient(vol, op, i, j, k, g + 3 * idx);
+                for (int a = 0; a < 3; a++) g[3 * idx + a] *= wgt[a];
+            }
+    return g;
+}
+
+/* Node (i, j) channel ch of a 2D TF, in [0,1], opacity clamped to 1 - 2^-16. */
+static double tf2d_node(const qvr_tf2d *tf, int i, int j, int ch)
+{
+    double x = tf->rgba[4 * ((size_t)i + QVR_TF2D_VALUE_NODES * (size_t)j) + (size_t)ch] / 65535.0;
+    return ch == 3 ? fmin(x, REF_ALPHA_MAX_RAW / 65536.0) : x;
+}
+
+void ref_tf2d_eval(const qvr_tf2d *tf, qvr_voxel_type type, double f, double gmag, double *alpha,
+                   double rgb[3])
+{
+    const int vlast = (int)QVR_TF2D_VALUE_NODES - 1, glast = (int)QVR_TF2D_GRAD_NODES - 1;
+    double pv = f / (type == QVR_VOXEL_U8 ? 1.0 : 256.0);
+    double pg = gmag / (tf->gmag_max / 256.0 / glast);
+    pv = pv < 0.0 ? 0.0 : pv;
+    pg = pg < 0.0 ? 0.0 : pg;
+    int i = pv >= vlast ? vlast - 1 : (int)pv, j = pg >= glast ? glast - 1 : (int)pg;
+    double fv = fmin(pv - i, 1.0), fg = fmin(pg - j, 1.0), out[4];
+    for (int ch = 0; ch < 4; ch++)
+        out[ch] = (1.0 - fg) * ((1.0 - fv) * tf2d_node(tf, i, j, ch) + fv * tf2d_node(tf, i + 1, j, ch)) +
+                  fg * ((1.0 - fv) * tf2d_node(tf, i, j + 1, ch) + fv * tf2d_node(tf, i + 1, j + 1, ch));
+    *alpha = fmin(fmax(out[3], 0.0), REF_ALPHA_MAX_RAW / 65536.0);
+    for (int ch = 0; ch < 3; ch++) rgb[ch] = clamp01(out[ch]);
+}
+
+/* ---- the lit path: shading, scattering and 2D TFs ----------------------------------------- */
+
+/* Whether the TF is 0 over the cell's value range [vlo, vhi] (integers): then the cell adds
+ * nothing, to the colour or to a shadow ray's optical depth. The field stays within the
+ * corner range; the 2D TF is a convex combination of the nodes of that range at any |g|. */
+static int lit_transparent(const ref_ctx *c, int vlo, int vhi)
+{
+    if (c->t2) {
+        int i0 = (int)floor(vlo / c->t2_vstep), i1 = (int)ceil(vhi / c->t2_vstep);
+        if (i1 > (int)QVR_TF2D_VALUE_NODES - 1) i1 = (int)QVR_TF2D_VALUE_NODES - 1;
+        return c->t2_nz_prefix[i1 + 1] - c->t2_nz_prefix[i0] == 0;
+    }
+    if (vlo < vhi) return c->nz_prefix[vhi] - c->nz_prefix[vlo] == 0;
+    tf_lin L = tf_piece(c, (double)vlo);
+    return !(lin_alpha(c, &L, (double)vlo) > 0.0);
+}
+
+/* The split points of a segment where the TF's pieces change: the 1D TF's control values, the
+ * 2D TF's value nodes, crossed by the cubic inside (vlo, vhi). split[] holds 3 * 257 + 4. */
+static int lit_splits(const ref_ctx *c, int vlo, int vhi, const ref_seg *g, double *split)
+{
+    if (vlo < vhi) {
+        if (c->t2) {
+            double vals[QVR_TF2D_VALUE_NODES];
+            int nv = 0;
+            for (int i = (int)floor(vlo / c->t2_vstep) + 1; i * c->t2_vstep < vhi; i++)
+                if (i * c->t2_vstep > vlo) vals[nv++] = i * c->t2_vstep;
+            if (nv > 0) return cubic_splits(g->k, vals, nv, split);
+        } else {
+            int inner = c->ctrl_lt[vhi] - c->ctrl_le[vlo];
+            if (inner > 0) return cubic_splits(g->k, c->tv + c->ctrl_le[vlo], inner, split);
+        }
+    }
+    split[0] = 0.0;
+    split[1] = 1.0;
+    return 2;
+}
+
+/* One point of a segment: value, world gradient (the trilinear interpolant of the cell's corner
+ * gradients at the value's fractions), extinction per unit distance and the TF colour. */
+typedef struct {
+    double f, g[3], sigma, col[3], u[3];
+} lit_point;
+
+static void lit_eval(const ref_ctx *c, const ref_seg *g, const tf_lin *L, double s, int need_grad,
+                     lit_point *p)
+{
+    double w[3], alpha;
+    p->f = cubic(g->k, s);
+    for (int a = 0; a < 3; a++) {
+        w[a] = clamp01(g->x0[a] + s * g->dx[a]);
+        p->u[a] = g->ci[a] + w[a];
+        p->g[a] = 0.0;
+    }
+    if (need_grad) {
+        for (int corner = 0; corner < 8; corner++) {
+            double wt = ((corner & 1) ? w[0] : 1.0 - w[0]) * ((corner & 2) ? w[1] : 1.0 - w[1]) *
+                        ((corner & 4) ? w[2] : 1.0 - w[2]);
+            for (int a = 0; a < 3; a++) p->g[a] += wt * g->G[corner][a];
+        }
+    }
+    if (c->t2) {
+        ref_tf2d_eval(c->t2, c->v8 ? QVR_VOXEL_U8 : QVR_VOXEL_U16, p->f, sqrt(dot3(p->g, p->g)),
+                      &alpha, p->col);
+    } else {
+        alpha = lin_alpha(c, L, p->f);
+        for (int ch = 0; ch < 3; ch++) p->col[ch] = lin_colour(L, ch, p->f);
+    }
+    p->sigma = -log1p(-alpha);
+}
+
+static int lit_refine_stop(ref_ctx *c, ref_ray *r, int depth, double half, double mid,
+                           unsigned long long used)
+{
+    if (depth >= REF_MAX_DEPTH || !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) return 1;
+    if (used - r->evals_start > REF_RAY_BUDGET) {
+        if (!r->over_budget) c->budget_rays++;
+        r->over_budget = 1;
+        return 1;
+    }
+    return 0;
+}
+
+/* A shadow ray's optical depth over [sa,sb] of a segment, adaptively (as sab_adapt): the error of
+ * T is T |tau9 - tau5|. */
+static void shadow_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, const tf_lin *L, double sa,
+                         double sb, int depth)
+{
+    const ref_rule *R = &c->rule;
+    double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb), y[9];
+    for (int j = 0; j < 9; j++) {
+        lit_point p;
+        lit_eval(c, g, L, mid + half * R->x9[j], c->t2 != NULL, &p);
+        y[j] = p.sigma;
+    }
+    c->shadow_evals += 9;
+    double t9 = 0.0, t5 = 0.0;
+    for (int j = 0; j < 9; j++) t9 += R->w9[j] * y[j];
+    for (int j = 0; j < 5; j++) t5 += R->w5[j] * y[2 * j];
+    t9 *= g->length * half;
+    t5 *= g->length * half;
+    double err = r->T * fabs(t9 - t5);
+    double allowed = 0.5 * c->tol_shadow * (sb - sa) * g->t_share;
+    double noise = 64.0 * DBL_EPSILON * r->T * fabs(t9);
+    if (err <= allowed || err <= noise || lit_refine_stop(c, r, depth, half, mid, c->shadow_evals)) {
+        r->tau += t9 > 0.0 ? t9 : 0.0;
+        r->T = exp(-r->tau);
+        if (r->T < c->tol_shadow / 8.0) r->done = 1;
+        return;
+    }
+    shadow_adapt(c, r, g, L, sa, mid, depth + 1);
+    if (!r->done) shadow_adapt(c, r, g, L, mid, sb, depth + 1);
+}
+
+static void shadow_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
+{
+    if (lit_transparent(c, vlo, vhi)) return;
+    double split[3 * QVR_TF2D_VALUE_NODES + 4];
+    int ns = lit_splits(c, vlo, vhi, g, split);
+    for (int i = 0; i + 1 < ns && !r->done; i++) {
+        double sa = split[i], sb = split[i + 1];
+        if (!(sb > sa)) continue;
+        tf_lin L;
+        if (!c->t2) {
+            L = tf_piece(c, vlo == vhi ? (double)vlo : cubic(g->k, 0.5 * (sa + sb)));
+            if (!L.alpha_varies) { /* constant extinction: closed form */
+                double f = vlo == vhi ? (double)vlo : L.f0;
+                c->shadow_evals++;
+                r->tau += -log1p(-lin_alpha(c, &L, f)) * g->length * (sb - sa);
+                r->T = exp(-r->tau);
+                if (r->T < c->tol_shadow / 8.0) r->done = 1;
+                continue;
+            }
+        }
+        shadow_adapt(c, r, g, c->t2 ? NULL : &L, sa, sb, 0);
+    }
+}
+
+/* T_l at the index-space point u: exp(-int_0^inf sigma(x + s L) ds), the shadow ray walked to
+ * where it leaves the domain (the volume is empty outside it). */
+static double shadow_T(ref_ctx *c, const double u[3], const double L[3])
+{
+    ref_ray sr;
+    memset(&sr, 0, sizeof sr);
+    double t1 = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        double hi = c->n[a] - 1;
+        sr.u0[a] = u[a];
+        sr.du[a] = L[a] / c->sp[a];
+        if (sr.du[a] > 0.0) t1 = fmin(t1, (hi - u[a]) / sr.du[a]);
+        else if (sr.du[a] < 0.0) t1 = fmin(t1, (0.0 - u[a]) / sr.du[a]);
+    }
+    if (!(t1 > 0.0) || isinf(t1)) return 1.0;
+    sr.t_len = t1;
+    sr.dist_per_t = 1.0 / c->unit_world; /* L is a unit world vector: t is world distance */
+    sr.T = 1.0;
+    sr.shadow = 1;
+    sr.evals_start = c->shadow_evals;
+    walk(c, &sr);
+    return sr.T;
+}
+
+/* The barycentric interpolant through f[0..n) at Chebyshev-Lobatto nodes x (ascending, n = 9 or
+ * 5: weights (-1)^j, halved at the ends), at t in [-1,1]. */
+static double cl_interp(const double *x, const double *f, int n, int xstep, double t)
+{
+    double num = 0.0, den = 0.0;
+    for (int j = 0; j < n; j++) {
+        double d = t - x[j * xstep];
+        if (d == 0.0) return f[j];
+        double w = ((j & 1) ? -1.0 : 1.0) * (j == 0 || j == n - 1 ? 0.5 : 1.0) / d;
+        num += w * f[j];
+        den += w;
+    }
+    return num / den;
+}
+
+/* Builds the T_l intervals over [sa,sb] of segment g: T_l by shadow rays at the 9 nodes of an
+ * interval; accepted when the 5-node interpolant misses the other 4 nodes by at most tol_shadow
+ * (the 9-node interpolant is far better than that on a smooth T_l), else bisected. */
+static void tl_build(ref_ctx *c, const ref_seg *g, double sa, double sb, int depth)
+{
+    const ref_rule *R = &c->rule;
+    ref_tl_interval iv;
+    double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb), est = 0.0;
+    iv.a = sa;
+    iv.b = sb;
+    for (int j = 0; j < 9; j++) {
+        double u[3], s = mid + half * R->x9[j];
+        for (int a = 0; a < 3; a++) u[a] = g->ci[a] + clamp01(g->x0[a] + s * g->dx[a]);
+        for (unsigned l = 0; l < c->model.lights; l++) iv.T[l][j] = shadow_T(c, u, c->model.L[l]);
+    }
+    for (unsigned l = 0; l < c->model.lights; l++) {
+        double f5[5];
+        for (int j = 0; j < 5; j++) f5[j] = iv.T[l][2 * j];
+        for (int j = 1; j < 9; j += 2)
+            est = fmax(est, fabs(iv.T[l][j] - cl_interp(R->x9, f5, 5, 2, R->x9[j])));
+    }
+    if (est <= c->tol_shadow || depth >= REF_TL_DEPTH || c->tl.n + 2 > REF_TL_INTERVALS ||
+        !(half > 4.0 * DBL_EPSILON * fmax(1.0, fabs(mid)))) {
+        c->tl.iv[c->tl.n++] = iv;
+        return;
+    }
+    tl_build(c, g, sa, mid, depth + 1);
+    tl_build(c, g, mid, sb, depth + 1);
+}
+
+/* T_l at segment parameter s from the intervals (the one holding s, the nearest at the ends). */
+static double tl_eval(const ref_ctx *c, unsigned l, double s)
+{
+    int i = 0;
+    while (i + 1 < c->tl.n && s > c->tl.iv[i].b) i++;
+    const ref_tl_interval *iv = &c->tl.iv[i];
+    double t = (s - 0.5 * (iv->a + iv->b)) / (0.5 * (iv->b - iv->a));
+    t = t < -1.0 ? -1.0 : t > 1.0 ? 1.0 : t;
+    return clamp01(cl_interp(c->rule.x9, iv->T[l], 9, 1, t));
+}
+
+/* The integrand's colour part at the point p (segment parameter s): the shaded colour, T_l
+ * from the intervals of the piece. */
+static void lit_colour(ref_ctx *c, const ref_ray *r, const lit_point *p, double s, double out[3])
+{
+    double T[QVR_MAX_LIGHTS] = { 1.0, 1.0 };
+    if (c->scatter)
+        for (unsigned l = 0; l < c->model.lights; l++) T[l] = tl_eval(c, l, s);
+    ref_shade_color(&c->model, p->col, p->g, r->V, T, out);
+}
+
+/* Adaptive integration of emission and optical depth over [sa,sb] (one TF piece): the nested
+ * Clenshaw-Curtis pair on the integrand c'(s) sigma(s) exp(-tau(s)) with tau at the nodes from the
+ * integration matrix. Accepted when T (max_ch |E9 - E5| + |phi9 - phi5|) is within the leaf's share
+ * of the tolerance, plus what the shadow rays' own error can change (gain * tol_shadow per unit
+ * of optical depth), which refinement cannot remove. */
+static void lit_adapt(ref_ctx *c, ref_ray *r, const ref_seg *g, const tf_lin *L, double sa,
+                      double sb, int depth)
+{
+    const ref_rule *R = &c->rule;
+    double half = 0.5 * (sb - sa), mid = 0.5 * (sa + sb), scale = g->length * half;
+    double sig[9], col[9][3];
+    for (int j = 0; j < 9; j++) {
+        lit_point p;
+        lit_eval(c, g, L, mid + half * R->x9[j], c->grad != NULL, &p);
+        sig[j] = p.sigma;
+        if (p.sigma > 0.0) lit_colour(c, r, &p, mid + half * R->x9[j], col[j]);
+        else col[j][0] = col[j][1] = col[j][2] = 0.0;
+    }
+    c->evals += 9;
+    double dt9 = 0.0, dt5 = 0.0, E9[3] = { 0.0, 0.0, 0.0 }, E5[3] = { 0.0, 0.0, 0.0 };
+    for (int j = 0; j < 9; j++) {
+        dt9 += R->w9[j] * sig[j];
+        if (!(sig[j] > 0.0)) continue;
+        double tj = 0.0;
+        for (int i = 0; i < 9; i++) tj += R->m9[j][i] * sig[i];
+        double wt = R->w9[j] * sig[j] * exp(-scale * tj);
+        for (int ch = 0; ch < 3; ch++) E9[ch] += wt * col[j][ch];
+    }
+    for (int j = 0; j < 5; j++) {
+        dt5 += R->w5[j] * sig[2 * j];
+        if (!(sig[2 * j] > 0.0)) continue;
+        double tj = 0.0;
+        for (int i = 0; i < 5; i++) tj += R->m5[j][i] * sig[2 * i];
+        double wt = R->w5[j] * sig[2 * j] * exp(-scale * tj);
+        for (int ch = 0; ch < 3; ch++) E5[ch] += wt * col[2 * j][ch];
+    }
+    dt9 = fmax(0.0, dt9 * scale);
+    dt5 = fmax(0.0, dt5 * scale);
+    double de = 0.0, emax = 0.0;
+    for (int ch = 0; ch < 3; ch++) {
+        E9[ch] = fmax(0.0, E9[ch] * scale);
+        E5[ch] *= scale;
+        de = fmax(de, fabs(E9[ch] - E5[ch]));
+        emax = fmax(emax, E9[ch]);
+    }
+    double p9 = phi(dt9), err = r->T * (de + fabs(p9 - phi(dt5)));
+    double allowed = c->tol_q * (sb - sa) * g->t_share +
+                     r->T * dt9 * c->shadow_gain * 2.0 * c->tol_shadow;
+    double noise = 64.0 * DBL_EPSILON * r->T * (emax + p9 + dt9);
+    if (err <= allowed || err <= noise || lit_refine_stop(c, r, depth, half, mid, c->evals)) {
+        ea_accumulate(c, r, E9, dt9);
+        return;
+    }
+    lit_adapt(c, r, g, L, sa, mid, depth + 1);
+    if (!r->done) lit_adapt(c, r, g, L, mid, sb, depth + 1);
+}
+
+static void lit_segment(ref_ctx *c, ref_ray *r, int vlo, int vhi, const ref_seg *g)
+{
+    if (lit_transparent(c, vlo, vhi)) return;
+    double split[3 * QVR_TF2D_VALUE_NODES + 4];
+    int ns = lit_splits(c, vlo, vhi, g, split);
+    for (int i = 0; i + 1 < ns && !r->done; i++) {
+        double sa = split[i], sb = split[i + 1];
+        if (!(sb > sa)) continue;
+        tf_lin L;
+        if (!c->t2) {
+            L = tf_piece(c, vlo == vhi ? (double)vlo : cubic(g->k, 0.5 * (sa + sb)));
+            if (!L.alpha_varies && !(lin_alpha(c, &L, L.f0) > 0.0)) continue; /* transparent */
+        }
+        if (c->scatter) {
+            c->tl.n = 0;
+            tl_build(c, g, sa, sb, 0);
+        }
+        lit_adapt(c, r, g, c->t2 ? NULL : &L, sa, sb, 0);
+    }
+}
+
 static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4])
 {
     ref_ray r;
@@ -726,9 +1255,14 @@ static void trace(ref_ctx *c, const double o[3], const double d[3], double out[4
         out[3] = a;
         return;
     }
+    if (c->lit) {
+        double len = sqrt(dot3(d, d));
+        for (int a = 0; a < 3; a++) r.V[a] = -d[a] / len;
+    }
     if (r.t_len > 0.0) walk(c, &r);
     if (c->method == QVR_METHOD_SABELLA) {
         double A = phi(r.tau), B = A / c->tau_s;
+        if (c->sab_exposure != 1.0) B *= c->sab_exposure;
         out[0] = out[1] = out[2] = B < 1.0 ? B : 1.0;
         out[3] = A;
     } else {
@@ -860,6 +1394,40 @@ static qvr_status check_config(const qvr_render_config *cfg)
         (cfg->sabella_gamma < 6554 || cfg->sabella_gamma > 8 * 65536 || cfg->sabella_tau < 66 ||
          cfg->sabella_tau > 1000 * 65536))
         return QVR_ERR_PARAM;
+    /* Sabella exposure: 0 = default 1, else [1/1024, 1024], Sabella only */
+    if (cfg->sabella_exposure != 0 &&
+        (!QVR_ENABLE_SABELLA || cfg->method != QVR_METHOD_SABELLA || cfg->sabella_exposure < 64 ||
+         cfg->sabella_exposure > (1 << 26)))
+        return QVR_ERR_PARAM;
+    /* shading, scattering, 2D TFs: emission-absorption by ray casting, every field of the three
+     * in range (read only when one of them is on), a 2D TF not pre-integrated */
+    if (cfg->shade || cfg->scatter || cfg->tf2d) {
+        if (!QVR_ENABLE_SHADE || (cfg->tf2d && !QVR_ENABLE_TF2D)) return QVR_ERR_PARAM;
+        if (cfg->method != QVR_METHOD_EMISSION_ABSORPTION) return QVR_ERR_PARAM;
+        if ((unsigned)cfg->gradient > (unsigned)QVR_GRADIENT_SOBEL ||
+            (unsigned)cfg->normals > (unsigned)QVR_NORMALS_PRECOMPUTED)
+            return QVR_ERR_PARAM;
+        if (cfg->light_count < 1 || cfg->light_count > QVR_MAX_LIGHTS) return QVR_ERR_PARAM;
+        for (uint32_t l = 0; l < cfg->light_count; l++)
+            if (cfg->lights[l].elevation_deg < -90 * 65536 || cfg->lights[l].elevation_deg > 90 * 65536)
+                return QVR_ERR_PARAM;
+        if (cfg->ambient < 0 || cfg->ambient > 65536 || cfg->diffuse < 0 || cfg->diffuse > 65536 ||
+            cfg->specular < 0 || cfg->specular > 65536 || cfg->shininess < 65536 ||
+            cfg->shininess > QVR_SHININESS_MAX)
+            return QVR_ERR_PARAM;
+        if (cfg->albedo < 0 || cfg->albedo > 65536 || cfg->light_grid_log2 > QVR_LIGHT_GRID_LOG2_MAX)
+            return QVR_ERR_PARAM;
+        if (cfg->tf2d && cfg->integration == QVR_INTEGRATE_PREINT) return QVR_ERR_PARAM;
+    }
+    return QVR_OK;
+}
+
+/* The 2D TF: a table only with cfg->tf2d (and cfg->tf2d only with a table), its fields in
+ * range. */
+static qvr_status check_tf2d(const qvr_render_config *cfg, const qvr_tf2d *t2)
+{
+    if (!cfg->tf2d || !t2) return QVR_ERR_STATE;
+    if (!t2->rgba || t2->gmag_max == 0 || t2->gmag_max > 65536u * 256u) return QVR_ERR_TF;
     return QVR_OK;
 }
 
@@ -933,31 +1501,74 @@ static int build_tables(ref_ctx *c)
     return 1;
 }
 
-qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
-                          const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
-                          ref_options *opts)
+/* The lit path's set-up: gradients (shading, 2D TFs), the model, the 2D TF's transparent value
+ * nodes and the shadow rays' tolerance. 0 when out of memory. */
+static int lit_setup(ref_ctx *c, const qvr_volume *vol, const qvr_render_config *cfg,
+                     const ref_camera *k, const qvr_tf2d *t2, double tol)
 {
-    if (!rgba || !vol || !cfg) return QVR_ERR_NULL;
+    c->shade = cfg->shade;
+    c->scatter = cfg->scatter;
+    ref_shade_setup(cfg, k, &c->model);
+    if (cfg->shade || t2) {
+        c->grad = ref_gradient_volume(vol, cfg->gradient);
+        if (!c->grad) return 0;
+    }
+    c->t2 = t2;
+    if (t2) {
+        c->t2_vstep = vol->type == QVR_VOXEL_U8 ? 1.0 : 256.0;
+        c->t2_nz_prefix[0] = 0;
+        for (unsigned i = 0; i < QVR_TF2D_VALUE_NODES; i++) {
+            int nz = 0;
+            for (unsigned j = 0; j < QVR_TF2D_GRAD_NODES && !nz; j++)
+                nz = t2->rgba[4 * ((size_t)i + QVR_TF2D_VALUE_NODES * j) + 3] != 0;
+            c->t2_nz_prefix[i + 1] = c->t2_nz_prefix[i] + nz;
+        }
+    }
+    /* dc'/dT_l <= a (kd + ks) shaded, a unshaded; all lights: times their count. T_l's error,
+     * the shadow ray's (tol_shadow) plus the interpolation's (tol_shadow), then moves a pixel by
+     * at most shadow_gain * 2 tol_shadow <= tol/8, and the leaves' allowance for it
+     * (lit_adapt) adds at most as much again. */
+    c->shadow_gain = cfg->scatter ? c->model.albedo * c->model.lights *
+                                        (cfg->shade ? c->model.kd + c->model.ks : 1.0)
+                                  : 0.0;
+    c->tol_shadow = tol / (16.0 * fmax(1.0, c->shadow_gain));
+    return 1;
+}
+
+static void ctx_free(ref_ctx *c)
+{
+    free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c->grad); free(c);
+}
+
+/* Checks the arguments as the core would and builds the context (with the camera in *k);
+ * NULL with *st set on bad arguments or no memory, and NULL with *st = QVR_OK for a volume
+ * without cells (it renders empty). force_lit: the lit path even for an unlit cfg (shadow rays
+ * for ref_light_transmittance). */
+static ref_ctx *ctx_create(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+                           const qvr_camera *cam, const qvr_render_config *cfg,
+                           const ref_options *opts, int force_lit, ref_camera *k, double *tol_out,
+                           qvr_status *st_out)
+{
+    const qvr_tf2d *t2 = opts ? opts->tf2d : NULL;
     qvr_status st = check_volume(vol);
     if (st == QVR_OK) st = check_config(cfg);
-    if (st == QVR_OK) st = tf ? check_tf(tf, tf_n) : QVR_ERR_NULL;
+    if (st == QVR_OK && (t2 || cfg->tf2d)) st = check_tf2d(cfg, t2);
+    else if (st == QVR_OK) st = tf ? check_tf(tf, tf_n) : QVR_ERR_NULL;
     if (st == QVR_OK) st = cam ? check_camera(cam) : QVR_ERR_NULL;
-    if (st != QVR_OK) return st;
     double tol = REF_DEFAULT_TOLERANCE;
-    if (opts) {
-        if (!(opts->tolerance >= 0.0) || isinf(opts->tolerance)) return QVR_ERR_PARAM;
+    if (st == QVR_OK && opts) {
+        if (!(opts->tolerance >= 0.0) || isinf(opts->tolerance)) st = QVR_ERR_PARAM;
         if (opts->tolerance > 0.0) tol = opts->tolerance;
         if (tol < REF_MIN_TOLERANCE) tol = REF_MIN_TOLERANCE;
     }
-
-    if (vol->nx < 2 || vol->ny < 2 || vol->nz < 2) {
-        /* qvr.h: a volume with a single voxel along an axis has no cells and renders empty */
-        memset(rgba, 0, (size_t)cfg->width * cfg->height * 4 * sizeof *rgba);
-        if (opts) { opts->evaluations = 0; opts->rays_over_budget = 0; }
-        return QVR_OK;
-    }
+    *st_out = st;
+    *tol_out = tol;
+    if (st != QVR_OK || vol->nx < 2 || vol->ny < 2 || vol->nz < 2) return NULL;
     ref_ctx *c = calloc(1, sizeof *c);
-    if (!c) return QVR_ERR_MEM;
+    if (!c) {
+        *st_out = QVR_ERR_MEM;
+        return NULL;
+    }
     c->n[0] = (int)vol->nx; c->n[1] = (int)vol->ny; c->n[2] = (int)vol->nz;
     c->stride[0] = 1;
     c->stride[1] = vol->nx;
@@ -969,7 +1580,7 @@ qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n
         c->sp[a] = vol->spacing[a] / 65536.0;
         smin = fmin(smin, c->sp[a]);
     }
-    tf_load(c, tf, tf_n);
+    if (!t2) tf_load(c, tf, tf_n);
     c->method = cfg->method;
     c->unit_world = (cfg->unit_distance ? cfg->unit_distance / 65536.0 : 1.0) * smin;
     c->gamma = cfg->sabella_gamma / 65536.0;
@@ -978,26 +1589,85 @@ qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n
     c->sigma_max = 16.0 * log(2.0);
     c->f_clamp = c->tau_s > c->sigma_max ? c->vmax * pow(c->sigma_max / c->tau_s, 1.0 / c->gamma)
                                           : INFINITY;
+    c->sab_exposure = cfg->sabella_exposure ? cfg->sabella_exposure / 65536.0 : 1.0;
+    c->sab_wgt = fmax(1.0, c->sab_exposure / c->tau_s);
     c->tol_q = tol / 2.0;
     c->t_term = tol / 8.0;
     rule_init(&c->rule);
-    if (!build_tables(c)) {
-        free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c);
-        return QVR_ERR_MEM;
+    ref_camera_setup(vol, cam, cfg, k);
+    c->lit = force_lit ||
+             (cfg->method == QVR_METHOD_EMISSION_ABSORPTION && (cfg->shade || cfg->scatter || t2));
+    if ((c->lit && !lit_setup(c, vol, cfg, k, t2, tol)) || (!t2 && !build_tables(c))) {
+        ctx_free(c);
+        *st_out = QVR_ERR_MEM;
+        return NULL;
     }
+    return c;
+}
 
+static void ctx_report(const ref_ctx *c, ref_options *opts, double tol)
+{
+    if (opts) {
+        opts->evaluations = c->evals + c->shadow_evals;
+        opts->rays_over_budget = c->budget_rays;
+    }
+    if (c->budget_rays)
+        fprintf(stderr, "qvr reference: %llu rays used up the refinement budget; their error may "
+                        "exceed the tolerance %g\n", c->budget_rays, tol);
+}
+
+qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+                          const qvr_camera *cam, const qvr_render_config *cfg, double *rgba,
+                          ref_options *opts)
+{
+    if (!rgba || !vol || !cfg) return QVR_ERR_NULL;
+    qvr_status st;
     ref_camera k;
-    ref_camera_setup(vol, cam, cfg, &k);
+    double tol;
+    ref_ctx *c = ctx_create(vol, tf, tf_n, cam, cfg, opts, 0, &k, &tol, &st);
+    if (!c) {
+        if (st == QVR_OK) {
+            /* qvr.h: a volume with a single voxel along an axis has no cells and renders empty */
+            memset(rgba, 0, (size_t)cfg->width * cfg->height * 4 * sizeof *rgba);
+            if (opts) { opts->evaluations = 0; opts->rays_over_budget = 0; }
+        }
+        return st;
+    }
     for (uint32_t py = 0; py < cfg->height; py++)
         for (uint32_t px = 0; px < cfg->width; px++) {
             double o[3], d[3];
             ref_camera_ray(&k, px, py, o, d);
             trace(c, o, d, rgba + 4 * ((size_t)py * cfg->width + px));
         }
-    if (opts) { opts->evaluations = c->evals; opts->rays_over_budget = c->budget_rays; }
-    if (c->budget_rays)
-        fprintf(stderr, "qvr reference: %llu rays used up the refinement budget; their error may "
-                        "exceed the tolerance %g\n", c->budget_rays, tol);
-    free(c->nz_prefix); free(c->ctrl_lt); free(c->ctrl_le); free(c);
+    ctx_report(c, opts, tol);
+    ctx_free(c);
+    return QVR_OK;
+}
+
+qvr_status ref_light_transmittance(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
+                                   const qvr_camera *cam, const qvr_render_config *cfg,
+                                   const double *u, size_t n, double *T, ref_options *opts)
+{
+    if (!vol || !cfg || (n && (!u || !T))) return QVR_ERR_NULL;
+    if (cfg->method != QVR_METHOD_EMISSION_ABSORPTION || cfg->light_count < 1 ||
+        cfg->light_count > QVR_MAX_LIGHTS)
+        return QVR_ERR_PARAM;
+    qvr_status st;
+    ref_camera k;
+    double tol;
+    ref_ctx *c = ctx_create(vol, tf, tf_n, cam, cfg, opts, 1, &k, &tol, &st);
+    if (!c) {
+        for (size_t i = 0; st == QVR_OK && i < n * cfg->light_count; i++) T[i] = 1.0;
+        return st;
+    }
+    c->tol_shadow = tol;
+    for (size_t i = 0; i < n; i++) {
+        double p[3];
+        for (int a = 0; a < 3; a++) p[a] = fmin(fmax(u[3 * i + (size_t)a], 0.0), c->n[a] - 1.0);
+        for (unsigned l = 0; l < cfg->light_count; l++)
+            T[i * cfg->light_count + l] = shadow_T(c, p, c->model.L[l]);
+    }
+    ctx_report(c, opts, tol);
+    ctx_free(c);
     return QVR_OK;
 }

@@ -65,6 +65,8 @@ static void stats_add(qvr_stats *a, const qvr_stats *b)
     a->voxels_skipped += b->voxels_skipped;
     a->sheets += b->sheets;
     a->bands += b->bands;
+    a->gradients += b->gradients;
+    a->shadow_samples += b->shadow_samples;
 }
 
 /* Takes chunks until none is left (or one failed). */
@@ -78,7 +80,8 @@ static void pool_run_chunks(pool *p, pool_worker *w)
             break;
         uint32_t row0 = c * p->chunk;
         uint32_t row1 = p->out.height - row0 > p->chunk ? row0 + p->chunk : p->out.height;
-        qvr_stats cs;
+        /* zeroed: a core built without QVR_ENABLE_SHADE does not write its counters */
+        qvr_stats cs = {0};
         qvr_status st = qvr_render_rows(p->ctx, p->cam, row0, row1, w->mem, p->mem_size,
                                         strip_sink_copy, &p->out, &cs);
         if (st != QVR_OK) {

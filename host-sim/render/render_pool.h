@@ -36,8 +36,9 @@ pool *pool_create(const qvr_render_config *cfg, uint32_t threads, char *err, siz
 uint32_t pool_threads(const pool *p);
 
 /**
- * Renders one whole frame: ctx must be initialised (qvr_init, qvr_set_tf) with cfg, the
- * configuration the pool was created for (same size, format, strip rows and refinement). image:
+ * Renders one whole frame: ctx must be initialised (qvr_init, qvr_set_tf or qvr_set_tf2d, and
+ * qvr_light_volume for this camera with cfg.scatter) with cfg, the configuration the pool was
+ * created for (same size, format, strip rows and refinement). image:
  * width * height * qvr_pixel_bytes(format) bytes, rows top-down, tightly packed. stats (may be
  * NULL): the sum over the workers. Returns QVR_OK or the first failing chunk's status.
  */

@@ -43,6 +43,30 @@ void scene_free(scene_desc *s)
     free(s->voxel_storage);
     s->voxel_storage = NULL;
     s->vol.voxels = NULL;
+    free(s->tf2d_storage);
+    s->tf2d_storage = NULL;
+    s->tf2d.rgba = NULL;
+}
+
+qvr_status scene_set_tf(qvr_context *ctx, const scene_desc *s)
+{
+    return s->cfg.tf2d ? qvr_set_tf2d(ctx, &s->tf2d) : qvr_set_tf(ctx, s->tf, s->tf_n);
+}
+
+qvr_status scene_light(qvr_context *ctx, const scene_desc *s, const qvr_camera *cam,
+                       qvr_stats *stats)
+{
+    return s->cfg.scatter ? qvr_light_volume(ctx, cam, stats) : QVR_OK;
+}
+
+bool scene_light_follows_camera(const scene_desc *s)
+{
+    if (!s->cfg.scatter)
+        return false;
+    for (uint32_t k = 0; k < s->cfg.light_count && k < QVR_MAX_LIGHTS; k++)
+        if (!s->cfg.lights[k].world)
+            return true;
+    return false;
 }
 
 static double now_ms(void)
@@ -84,10 +108,15 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
         st = qvr_init(ctx, mem, mem_size, &s->vol, &s->cfg);
         double tinit = now_ms();
         if (st == QVR_OK)
-            st = qvr_set_tf(ctx, s->tf, s->tf_n);
+            st = scene_set_tf(ctx, s);
         double t1 = now_ms();
+        /* The camera is the same for every repeat: one grid serves them all. */
+        qvr_stats light = {0};
+        if (st == QVR_OK)
+            st = scene_light(ctx, s, &s->cam, &light);
+        double t2 = now_ms();
         if (run) {
-            run->setup_ms = t1 - t0;
+            run->setup_ms = t2 - t0;
             run->set_tf_ms = t1 - tinit;
             run->mem_bytes = mem_size;
         }
@@ -102,6 +131,8 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
             st = pool_render(p, ctx, &s->cfg, &s->cam, out, stats);
             ms[k] = now_ms() - a;
         }
+        if (st == QVR_OK && stats)
+            stats->shadow_samples = light.shadow_samples;
         if (st == QVR_OK && run) {
             qsort(ms, repeat, sizeof *ms, cmp_double);
             run->render_ms_median =

@@ -113,6 +113,11 @@ int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t pe
         snprintf(err, errlen, "the animation period must be at least 1 frame");
         return -1;
     }
+    if (kind == ANIM_TF_SWEEP && base->cfg.tf2d) {
+        snprintf(err, errlen, "--animate tf-sweep slides the 1D TF, which a 2D TF (--tf2d, "
+                 "--iso) replaces: use orbit, slice or none");
+        return -1;
+    }
     if (kind == ANIM_TF_SWEEP && base->tf_n + 2 > QVR_MAX_TF_POINTS) {
         snprintf(err, errlen, "--animate tf-sweep needs at most %d TF points (the TF has %zu)",
                  QVR_MAX_TF_POINTS - 2, base->tf_n);
@@ -135,6 +140,7 @@ void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *f
 {
     *frame = *base;
     frame->voxel_storage = NULL;
+    frame->tf2d_storage = NULL; /* frame->tf2d.rgba still points at the base scene's table */
     const int64_t p = (int64_t)(k % a->period), P = a->period;
     switch (a->kind) {
     case ANIM_ORBIT: {

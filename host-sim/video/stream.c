@@ -55,17 +55,22 @@ typedef struct {
 } renderer;
 
 /* Renders frame f; changes (anim_changes) says what differs from the previous frame, so the
- * context is re-initialised only for new voxels and the TF rebuilt only for a new TF. */
+ * context is re-initialised only for new voxels, the TF rebuilt only for a new TF, and the
+ * light grid of --scatter made again only for a new TF or, with a light fixed to the camera,
+ * a new camera. */
 static qvr_status render_frame(renderer *r, const scene_desc *f, int changes, qvr_stats *stats)
 {
     qvr_status st = QVR_OK;
+    const bool new_tf = !r->ready || changes >= 2;
     if (!r->ready || changes == 3) {
         st = qvr_init(r->ctx, r->mem, r->mem_size, &f->vol, &f->cfg);
         if (st == QVR_OK)
-            st = qvr_set_tf(r->ctx, f->tf, f->tf_n);
+            st = scene_set_tf(r->ctx, f);
     } else if (changes == 2) {
-        st = qvr_set_tf(r->ctx, f->tf, f->tf_n);
+        st = scene_set_tf(r->ctx, f);
     }
+    if (st == QVR_OK && (new_tf || (changes == 1 && scene_light_follows_camera(f))))
+        st = scene_light(r->ctx, f, &f->cam, NULL);
     if (st != QVR_OK)
         return st;
     r->ready = true;
@@ -217,6 +222,8 @@ int stream_open(stream_session **out, int argc, char **argv)
         return open_error("out of memory for the frame and the core's working memory");
     /* The first frame's scene must be one the core accepts: a refusal is bad input. */
     qvr_status qs = qvr_init(rr->ctx, rr->mem, rr->mem_size, &ss->scene.vol, &ss->scene.cfg);
+    if (qs == QVR_OK)
+        qs = scene_set_tf(rr->ctx, &ss->scene); /* a 2D TF the core refuses is bad input too */
     if (qs != QVR_OK) {
         snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(qs));
         return open_error(err);

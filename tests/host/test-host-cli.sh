@@ -12,6 +12,12 @@
 #     with it (exit 2, one line, existing outputs untouched), the help, qvr reference of a
 #     splatting scene (the raycast integral, byte for byte), and renders: PNG size, --stats
 #     counters, hsplat at E = 0 equal to splat, --splat-rows bands and threads invariant.
+#  5. shading, scattering, 2D TFs and Sabella's exposure (issue 12): every refusal of --shade,
+#     --scatter, --light, --light2, --ambient ... --light-grid, --tf2d, --iso, --iso-width,
+#     --gmag-max, --exposure (without the model that uses them, with another method or
+#     pre-integration, out of range), the help, renders with every option on render, reference
+#     and stream (gradients and shadow_samples in --stats), thread invariance, and a readable
+#     Sabella picture at the defaults on every demo.
 set -uo pipefail
 qvr=${1:?usage: test-host-cli.sh QVR OUTDIR}
 out=${2:?}
@@ -230,7 +236,9 @@ for cmd in render reference stream; do
 done
 "$qvr" reference --help | tr '\n' ' ' | grep -q 'splat and *hsplat give the reference of a splatting scene: *the emission-absorption *integral' ||
     bad "qvr reference --help does not say what --method splat|hsplat means there"
-"$qvr" render --method splat --help | grep -q -- '^  --lod-error ' || bad "qvr render --method splat --help lacks --lod-error"
+# (through a file: grep -q stops reading at the match, and the help's writer would get SIGPIPE)
+"$qvr" render --method splat --help >"$out/help-splat.txt"
+grep -q -- '^  --lod-error ' "$out/help-splat.txt" || bad "qvr render --method splat --help lacks --lod-error"
 checks=$((checks + 2))
 
 # 4c. qvr reference of a splatting scene is the emission-absorption integral: the same bytes as
@@ -335,5 +343,213 @@ else
     n_splat_runs=$((n_splat_runs + 2))
 fi
 
+# ---- 5. shading, scattering, 2D TFs and Sabella's exposure (issue 12) -------------------------
+# 5a. every refusal: exit 2, one line with the expected text, existing outputs untouched, nothing
+#     written (splat_refused above). A 2D TF file for the options that need one:
+cat >"$out/bone.tf2d" <<'TF2D'
+qvr-tf2d 1
+gmag-max 60
+iso 120 1.5 0.9 0.8 0.7 0.6
+TF2D
+n_shade_refusals=0
+for cmd in render reference stream; do
+    # a lighting option without the model that uses it
+    splat_refused "--ambient applies only with --shade (a Blinn-Phong term; nothing is lit without it)" $cmd --ambient 0.3
+    splat_refused "--diffuse applies only with --shade" $cmd --diffuse 0.5
+    splat_refused "--specular applies only with --shade (a Blinn-Phong term; unshaded --scatter" $cmd --scatter --specular 0.5
+    splat_refused "--shininess applies only with --shade" $cmd --scatter --shininess 20
+    splat_refused "--light applies only with --shade or --scatter" $cmd --light 30,20
+    splat_refused "--light2 applies only with --shade or --scatter" $cmd --light2 30,20,world
+    splat_refused "--gradient applies only with --shade, --tf2d or --iso" $cmd --gradient sobel
+    splat_refused "--normals applies only with --shade, --tf2d or --iso" $cmd --scatter --normals precomputed
+    splat_refused "--albedo applies only with --scatter" $cmd --shade --albedo 0.5
+    splat_refused "--light-grid applies only with --scatter" $cmd --shade --light-grid 2
+    splat_refused "--iso-width applies only with --iso" $cmd --iso-width 2
+    splat_refused "--gmag-max applies only with --iso" $cmd --tf2d "$out/bone.tf2d" --gmag-max 20
+    # the models are the emission-absorption ray caster's
+    splat_refused "--shade does not apply to --method sabella" $cmd --method sabella --shade
+    splat_refused "--scatter does not apply to --method mip" $cmd --method mip --scatter
+    splat_refused "--shade does not apply to --method splat, which splats voxels in object order and casts no rays (it applies to --method raycast)" $cmd --method splat --shade
+    splat_refused "--scatter does not apply to --method hsplat" $cmd --method hsplat --scatter
+    splat_refused "--tf2d does not apply to --method mip" $cmd --method mip --tf2d "$out/bone.tf2d"
+    splat_refused "--iso does not apply to --method sabella" $cmd --method sabella --iso 100
+    splat_refused "--iso does not apply to --method splat" $cmd --method splat --iso 100
+    splat_refused "--ambient does not apply to --method mip" $cmd --method mip --ambient 0.2
+    # 2D TFs: not pre-integrated, not both, and no 1D TF beside a table
+    splat_refused "give either --tf2d or --iso, not both" $cmd --tf2d "$out/bone.tf2d" --iso 100
+    splat_refused "--tf does not apply with --tf2d" $cmd --tf mri --tf2d "$out/bone.tf2d"
+    # Sabella's exposure
+    splat_refused "--exposure does not apply to --method raycast, which ignores it (it applies to --method sabella)" $cmd --exposure 2
+    splat_refused "--exposure 2000: expected a number in [1/1024, 1024]" $cmd --method sabella --exposure 2000
+    splat_refused "--exposure 0.0001: expected a number in [1/1024, 1024]" $cmd --method sabella --exposure 0.0001
+    # ranges
+    splat_refused "--ambient 1.5: expected a number in [0, 1]" $cmd --shade --ambient 1.5
+    splat_refused "--diffuse -0.1: expected a number in [0, 1]" $cmd --shade --diffuse -0.1
+    splat_refused "--specular x: expected a number in [0, 1]" $cmd --shade --specular x
+    splat_refused "--shininess 0.5: expected a number in [1, 128]" $cmd --shade --shininess 0.5
+    splat_refused "--shininess 129: expected a number in [1, 128]" $cmd --shade --shininess 129
+    splat_refused "--albedo 1.01: expected a number in [0, 1]" $cmd --scatter --albedo 1.01
+    splat_refused "--light-grid 4: expected an integer in 0..3" $cmd --scatter --light-grid 4
+    splat_refused "--light 30,91: expected AZ,EL or AZ,EL,world (AZ in [-32767, 32767], EL in [-90, 90] degrees)" $cmd --shade --light 30,91
+    splat_refused "--light 30: expected AZ,EL or AZ,EL,world" $cmd --shade --light 30
+    splat_refused "--light 30,20,camera: expected AZ,EL or AZ,EL,world" $cmd --shade --light 30,20,camera
+    splat_refused "--light2 1,2,world,x: expected AZ,EL or AZ,EL,world" $cmd --scatter --light2 1,2,world,x
+    splat_refused "--gradient prewitt: expected one of central, sobel" $cmd --shade --gradient prewitt
+    splat_refused "--normals cached: expected one of on-the-fly, precomputed" $cmd --shade --normals cached
+    splat_refused "--iso 300: above the u8 volume's range 0..255" $cmd --iso 300
+    splat_refused "--iso 100,50: expected 1..16 values, each in the voxel range (0..255 u8, 0..65535 u16), increasing; 50 follows 100" $cmd --iso 100,50
+    splat_refused "--iso 1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17: more than 16 values" $cmd --iso 1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17
+    splat_refused "--iso -1: expected 1..16 values" $cmd --iso -1
+    splat_refused "--iso 10,: expected 1..16 values" $cmd --iso 10,
+    splat_refused "--iso-width 0: expected a number in [1/16, 64]" $cmd --iso 100 --iso-width 0
+    splat_refused "--iso-width 65: expected a number in [1/16, 64]" $cmd --iso 100 --iso-width 65
+    splat_refused "--gmag-max 0: expected a number in (0, 65536]" $cmd --iso 100 --gmag-max 0
+    splat_refused "--gmag-max 0.001: quantises to 0 (UQ24.8); use at least 1/256" $cmd --iso 100 --gmag-max 0.001
+    splat_refused "--shade is given twice; give it once" $cmd --shade --shade
+    splat_refused "--shade takes no value" $cmd --shade=1
+    n_shade_refusals=$((n_shade_refusals + 49))
+done
+for cmd in render reference; do
+    splat_refused "--tf2d does not apply to --integrate preint, which pre-integrates the 1D TF between samples (it applies to --integrate uniform and cell)" $cmd --integrate preint --tf2d "$out/bone.tf2d"
+    n_shade_refusals=$((n_shade_refusals + 1))
+done
+splat_refused "--iso does not apply to --integrate preint" render --integrate preint --iso 100
+splat_refused "--iso does not apply to --integrate preint" stream --integrate preint --iso 100
+splat_refused "--animate tf-sweep slides the 1D TF, which a 2D TF (--tf2d, --iso) replaces" stream --iso 100 --animate tf-sweep
+n_shade_refusals=$((n_shade_refusals + 3))
+# an output may not overwrite the --tf2d file
+cp "$out/bone.tf2d" "$out/keep.tf2d"
+"$qvr" render --demo blobs --size 16x16 --tf2d "$out/keep.tf2d" -o "$out/keep.tf2d" >/dev/null 2>"$out/keep.err"
+rc=$?
+[ $rc -eq 2 ] && [ "$(wc -l <"$out/keep.err")" -eq 1 ] && cmp -s "$out/bone.tf2d" "$out/keep.tf2d" &&
+    grep -qF -- "--tf2d $out/keep.tf2d name the same file" "$out/keep.err" ||
+    bad "-o onto the --tf2d file: exit $rc, $(cat "$out/keep.err")"
+checks=$((checks + 1))
+
+# 5b. the help lists every new option with its range and default
+for cmd in render reference stream; do
+    "$qvr" help $cmd | awk '/^                         /{sub(/^ +/, " "); printf "%s", $0; next}
+        NR > 1 {print ""} {printf "%s", $0} END {print ""}' >"$out/help-$cmd.txt"
+    for want in '^  --shade ' '^  --scatter ' '^  --light AZ,EL\[,world\] .*EL in \[-90, 90\]' \
+        '^  --light2 AZ,EL\[,world\] ' '^  --ambient A .*\[0, 1\] \(default 0\.1\)' \
+        '^  --diffuse D .*\(default 0\.9\)' '^  --specular S .*\(default 0\.2\)' \
+        '^  --shininess N .*\[1, 128\] \(default 10\)' '^  --gradient G .*central, sobel' \
+        '^  --normals N .*on-the-fly, precomputed' '^  --albedo A .*\(default 0\.9\)' \
+        '^  --light-grid L .*0\.\.3 \(default 0\)' '^  --tf2d FILE ' '^  --iso V\[,V\.\.\.\] ' \
+        '^  --iso-width R .*\[1/16, 64\] \(default 1' '^  --gmag-max G ' \
+        '^  --exposure E .*\[1/1024, 1024\] \(default tau' '^  --tau T .*\(default ln 10 / G, G the 99th percentile'; do
+        grep -Eq -- "$want" "$out/help-$cmd.txt" || bad "qvr help $cmd: no line matching '$want'"
+        checks=$((checks + 1))
+    done
+done
+
+# 5c. the options that apply are accepted and the core renders with them. Before the core has
+#     shading (src/qvr_shade.c), qvr_init refuses it with QVR_ERR_PARAM ("... or feature not
+#     built"): only that refusal of the first run is a skip.
+n_shade_runs=0
+"$qvr" render --demo ml41 --shade --size 40x30 -o "$out/shade.png" --raw16 "$out/shade.rgba" --stats \
+    >"$out/shade.stats" 2>"$out/shade.err"
+rc=$?
+if [ $rc -ne 0 ] && grep -q 'feature not built' "$out/shade.err"; then
+    echo "test-host: SKIP the shaded renders: the core does not build --shade yet ($(cat "$out/shade.err"))"
+else
+    n_shade_runs=1
+    checks=$((checks + 1))
+    [ $rc -eq 0 ] || bad "qvr render --demo ml41 --shade: exit $rc: $(cat "$out/shade.err")"
+    [ "$(png_size "$out/shade.png")" = 40x30 ] || bad "--shade: the PNG is $(png_size "$out/shade.png"), expected 40x30"
+    [ "$(stat_of gradients "$out/shade.stats")" -gt 0 ] 2>/dev/null || bad "--shade --stats: gradients not > 0: $(cat "$out/shade.stats")"
+    [ "$(stat_of shadow_samples "$out/shade.stats")" = 0 ] || bad "--shade without --scatter: shadow_samples not 0: $(cat "$out/shade.stats")"
+    "$qvr" render --demo ml41 --size 40x30 --raw16 "$out/flat.rgba" 2>/dev/null
+    cmp -s "$out/shade.rgba" "$out/flat.rgba" && bad "--shade gives the unshaded image"
+    # no gradient is touched without a model that needs one, and the counters stay out of --stats
+    "$qvr" render --demo ml41 --size 16x16 --stats | grep -Eq '^(gradients|shadow_samples) ' &&
+        bad "an unshaded --stats prints the gradient counters"
+    "$qvr" render --demo ml41 --size 16x16 --stats-json | grep -q '"gradients"' &&
+        bad "an unshaded --stats-json prints the gradient counters"
+    "$qvr" render --demo ml41 --shade --size 16x16 --stats-json >"$out/shade.json" 2>&1
+    grep -Eq '"gradients":[1-9][0-9]*,"shadow_samples":0,' "$out/shade.json" || bad "--shade --stats-json: $(cat "$out/shade.json")"
+    "$qvr" render --demo blobs --scatter --size 24x20 --stats -o "$out/scatter.png" >"$out/scatter.stats" 2>&1 ||
+        bad "--scatter: $(head -1 "$out/scatter.stats")"
+    [ "$(stat_of shadow_samples "$out/scatter.stats")" -gt 0 ] 2>/dev/null || bad "--scatter --stats: shadow_samples not > 0: $(cat "$out/scatter.stats")"
+    checks=$((checks + 6))
+    # every option in a form it accepts, on render, reference (tiny images: exact integrals are
+    # slow) and stream
+    for opts in "--shade --light 30,20 --ambient 0.2 --diffuse 0.7 --specular 0.5 --shininess 40" \
+        "--shade --light2 -60,10,world --gradient sobel --normals precomputed" \
+        "--shade --light 10,-20,world --light2 0,90 --specular 0 --shininess 1" \
+        "--scatter --albedo 1 --light-grid 0 --light 45,30,world" \
+        "--scatter --shade --albedo 0.5 --light-grid 3 --light2 20,20" \
+        "--tf2d $out/bone.tf2d" "--tf2d $out/bone.tf2d --shade --gradient sobel" \
+        "--iso 100 --tf ct-bone" "--iso 60,140 --iso-width 2 --gmag-max 40 --normals precomputed" \
+        "--iso 128 --integrate cell --shade"; do
+        # shellcheck disable=SC2086
+        "$qvr" render --demo ml41 --size 24x20 $opts -o "$out/opt.png" 2>"$out/opt.err" ||
+            bad "qvr render $opts: $(cat "$out/opt.err")"
+        # shellcheck disable=SC2086
+        "$qvr" reference --demo ml41 --size 6x5 $opts -o "$out/opt-ref.png" 2>"$out/opt.err" ||
+            bad "qvr reference $opts: $(cat "$out/opt.err")"
+        rm -rf "$out/stream-opt"; mkdir -p "$out/stream-opt"
+        # shellcheck disable=SC2086
+        "$qvr" stream --demo ml41 --size 16x12 --frames 2 --dump-dir "$out/stream-opt" $opts \
+            >"$out/stream-opt.log" 2>&1 || bad "qvr stream $opts: $(head -1 "$out/stream-opt.log")"
+        checks=$((checks + 3))
+        n_shade_runs=$((n_shade_runs + 3))
+    done
+    # qvr reference --shade and --scatter on a tiny image: a lit picture, not the unlit one
+    for m in --shade --scatter; do
+        "$qvr" reference --demo ml41 --size 8x6 --azimuth 30 $m --raw16 "$out/ref$m.rgba" 2>"$out/ref.err" ||
+            bad "qvr reference $m: $(cat "$out/ref.err")"
+        checks=$((checks + 1))
+    done
+    "$qvr" reference --demo ml41 --size 8x6 --azimuth 30 --raw16 "$out/ref-flat.rgba" 2>/dev/null
+    cmp -s "$out/ref--shade.rgba" "$out/ref-flat.rgba" && bad "qvr reference --shade gives the unshaded image"
+    cmp -s "$out/ref--scatter.rgba" "$out/ref-flat.rgba" && bad "qvr reference --scatter gives the unscattered image"
+    # an orbit with a camera light makes the light grid per frame; the frames are the same for any
+    # thread count (section 1's rule)
+    for t in 1 2; do
+        rm -rf "$out/stream-scatter-t$t"; mkdir -p "$out/stream-scatter-t$t"
+        "$qvr" stream --demo blobs --scatter --shade --size 24x18 --frames 3 --threads $t \
+            --dump-dir "$out/stream-scatter-t$t" >/dev/null 2>&1 || bad "qvr stream --scatter --threads $t failed"
+    done
+    diff -r "$out/stream-scatter-t1" "$out/stream-scatter-t2" >/dev/null || bad "qvr stream --scatter: --threads 2 differs"
+    cmp -s "$out/stream-scatter-t1/frame-0000.yuyv" "$out/stream-scatter-t1/frame-0001.yuyv" &&
+        bad "qvr stream --scatter --animate orbit: frames 0 and 1 are the same"
+    same_for_threads "shade-sobel" --demo blobs --shade --gradient sobel --size 45x37 --strip-rows 5
+    same_for_threads "scatter-world" --demo ml41 --scatter --light 30,40,world --size 45x37 --perspective
+    checks=$((checks + 4))
+    n_shade_runs=$((n_shade_runs + 6))
+fi
+
+# 5d. Sabella at the defaults gives a readable picture (issue 12: solid white before): fewer
+#     than 3 % of the covered pixels at 255, and the mean of the covered pixels between 20 and
+#     235. The defaults (tau = ln 10 / the 99th percentile of the column integrals, exposure =
+#     tau) give 0 % at 255 and means 63..163 on the demos and bench volumes (README); the
+#     bounds leave a margin for other views and sizes.
+sabella_stats() { # raw16 file -> "covered saturated mean" (covered: alpha >= 1/255)
+    od -An -v -tu2 -w8 "$1" | awk '{ if ($4 >= 257) { n++; v = int(($1 * 255 + 32767) / 65535); s += v; if (v >= 255) sat++ } }
+        END { printf "%d %d %.1f", n, sat, n ? s / n : 0 }'
+}
+n_sabella=0
+for demo in ml41 ml128 blobs blobs16; do
+    if ! "$qvr" render --demo $demo --method sabella --size 64x64 --azimuth 30 --elevation 20 \
+            --raw16 "$out/sab-$demo.rgba" 2>"$out/sab.err"; then
+        bad "--method sabella --demo $demo: $(cat "$out/sab.err")"; continue
+    fi
+    read -r n sat mean <<<"$(sabella_stats "$out/sab-$demo.rgba")"
+    checks=$((checks + 1))
+    n_sabella=$((n_sabella + 1))
+    [ "$n" -gt 0 ] && [ $((sat * 100)) -lt $((3 * n)) ] &&
+        awk -v m="$mean" 'BEGIN { exit !(m >= 20 && m <= 235) }' ||
+        bad "--method sabella --demo $demo at the defaults: $sat of $n covered pixels at 255, mean $mean"
+done
+# the exposure scales the grey: 4 x tau brightens the picture of exposure = tau (the default)
+"$qvr" render --demo ml41 --method sabella --size 32x32 --tau 0.05 --raw16 "$out/sab-e1.rgba" 2>/dev/null
+"$qvr" render --demo ml41 --method sabella --size 32x32 --tau 0.05 --exposure 0.2 --raw16 "$out/sab-e4.rgba" 2>/dev/null
+read -r _ _ mean1 <<<"$(sabella_stats "$out/sab-e1.rgba")"
+read -r _ _ mean4 <<<"$(sabella_stats "$out/sab-e4.rgba")"
+awk -v a="$mean1" -v b="$mean4" 'BEGIN { exit !(b > a + 10) }' ||
+    bad "--exposure 4 tau does not brighten Sabella's picture (mean $mean1 -> $mean4)"
+checks=$((checks + 1))
+
 if [ $fail -ne 0 ]; then echo "test-host: FAIL (outputs in $out)"; exit 1; fi
-echo "test-host: passed ($checks checks: thread-count invariance on $((n_scenes + 2)) scenes and a stream, --repeat keys, refusals; splatting: $n_splat_refusals refusals, help, the reference of a splatting scene, $n_splat_runs splatting render groups)"
+echo "test-host: passed ($checks checks: thread-count invariance on $((n_scenes + 2)) scenes and a stream, --repeat keys, refusals; splatting: $n_splat_refusals refusals, help, the reference of a splatting scene, $n_splat_runs splatting render groups; shading: $n_shade_refusals refusals, $n_shade_runs renders; Sabella's defaults on $n_sabella demos)"

@@ -10,17 +10,24 @@
  *                           parser stores, what cli_make_scene hands the core (Q16.16, rounded
  *                           half up), every refusal (one line naming the option and the range or
  *                           the methods it applies to), and that the per-command help lists them
- *                           with the same ranges; exit 0 or 1
+ *                           with the same ranges;
+ *                           3. shading, scattering, 2D TFs and Sabella (issue 12): what
+ *                           cli_make_scene hands the core (Q16.16 rounded half up, the lights,
+ *                           the 2D table the scene owns, Sabella's volume-dependent defaults), a
+ *                           lighting option without its model refused, the help's ranges and
+ *                           defaults; exit 0 or 1
  *   test_options --print    prints the generated text (to update cli_volume_usage)
  */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "tf/tf2d.h"
 
 static int failures, checks;
 
@@ -321,6 +328,198 @@ static void test_splat_help(void)
     }
 }
 
+/* Parses and builds the scene of qvr render words; 0, or -1 after a failure was counted. */
+static int scene_of(const char *words, cli_options *o, scene_desc *s)
+{
+    char err[512];
+    checks++;
+    if (parse("render", words, o, err, sizeof err) != 0) {
+        fail("%s: refused: %s", words, err);
+        return -1;
+    }
+    if (cli_make_scene(o, s, err, sizeof err) != 0) {
+        fail("%s: cli_make_scene: %s", words, err);
+        return -1;
+    }
+    return 0;
+}
+
+/* Field by field: qvr_light has padding after its bool. */
+static bool same_light(const qvr_light *a, const qvr_light *b)
+{
+    return a->azimuth_deg == b->azimuth_deg && a->elevation_deg == b->elevation_deg &&
+           a->world == b->world;
+}
+
+static void test_shade_scene(void)
+{
+    const qvr_render_config def = qvr_config_default(16, 12);
+    cli_options o;
+    scene_desc s;
+    /* --shade alone: the core's defaults for every term and light */
+    if (scene_of("--demo blobs --size 16x12 --shade", &o, &s) == 0) {
+        const qvr_render_config *c = &s.cfg;
+        if (!c->shade || c->scatter || c->tf2d || c->light_count != def.light_count ||
+            !same_light(&c->lights[0], &def.lights[0]) ||
+            !same_light(&c->lights[1], &def.lights[1]) || c->ambient != def.ambient ||
+            c->diffuse != def.diffuse || c->specular != def.specular ||
+            c->shininess != def.shininess || c->gradient != def.gradient ||
+            c->normals != def.normals || c->albedo != def.albedo ||
+            c->light_grid_log2 != def.light_grid_log2)
+            fail("--shade: the core's defaults were changed");
+        scene_free(&s);
+    }
+    /* every term given: Q16.16 rounded half up (30.5 deg = 1998848, 12.5 = 819200) */
+    if (scene_of("--demo blobs --size 16x12 --shade --light 30.5,-20,world --ambient 0.25 "
+                 "--diffuse 0.5 --specular 1 --shininess 12.5 --gradient sobel "
+                 "--normals precomputed", &o, &s) == 0) {
+        const qvr_render_config *c = &s.cfg;
+        if (c->light_count != 1 || c->lights[0].azimuth_deg != 1998848 ||
+            c->lights[0].elevation_deg != -20 * 65536 || !c->lights[0].world ||
+            c->ambient != 16384 || c->diffuse != 32768 || c->specular != 65536 ||
+            c->shininess != 819200 || c->gradient != QVR_GRADIENT_SOBEL ||
+            c->normals != QVR_NORMALS_PRECOMPUTED)
+            fail("--shade with every term: light %d,%d,%d ka %d kd %d ks %d n %d gradient %d "
+                 "normals %d", (int)c->lights[0].azimuth_deg, (int)c->lights[0].elevation_deg,
+                 (int)c->lights[0].world, (int)c->ambient, (int)c->diffuse, (int)c->specular,
+                 (int)c->shininess, (int)c->gradient, (int)c->normals);
+        scene_free(&s);
+    }
+    /* --light2 alone: two lights, the first the default headlight; albedo 0.3 -> 19661 */
+    if (scene_of("--demo blobs --size 16x12 --scatter --light2 10,20 --albedo 0.3 "
+                 "--light-grid 3", &o, &s) == 0) {
+        const qvr_render_config *c = &s.cfg;
+        if (!c->scatter || c->shade || c->light_count != 2 ||
+            !same_light(&c->lights[0], &def.lights[0]) ||
+            c->lights[1].azimuth_deg != 10 * 65536 || c->lights[1].elevation_deg != 20 * 65536 ||
+            c->lights[1].world || c->albedo != 19661 || c->light_grid_log2 != 3)
+            fail("--scatter --light2: count %u light2 %d,%d,%d albedo %d grid %u",
+                 c->light_count, (int)c->lights[1].azimuth_deg, (int)c->lights[1].elevation_deg,
+                 (int)c->lights[1].world, (int)c->albedo, c->light_grid_log2);
+        if (!scene_light_follows_camera(&s))
+            fail("--scatter with camera lights: the grid does not follow the camera");
+        scene_free(&s);
+    }
+    if (scene_of("--demo blobs --size 16x12 --scatter --light 0,30,world", &o, &s) == 0) {
+        if (scene_light_follows_camera(&s))
+            fail("--scatter with one world light: the grid follows the camera");
+        scene_free(&s);
+    }
+    /* --iso: a 2D table the scene owns, gmag_max 10.5 -> UQ24.8 2688, some node opaque */
+    if (scene_of("--demo blobs --size 16x12 --iso 100,150 --iso-width 2 --gmag-max 10.5", &o,
+                 &s) == 0) {
+        const qvr_render_config *c = &s.cfg;
+        size_t opaque = 0;
+        for (size_t k = 3; s.tf2d_storage && k < TF2D_TABLE_VALUES; k += 4)
+            opaque += s.tf2d_storage[k] > 0;
+        if (!c->tf2d || c->shade || !s.tf2d_storage || s.tf2d.rgba != s.tf2d_storage ||
+            s.tf2d.gmag_max != 2688 || opaque == 0)
+            fail("--iso: tf2d %d table %p/%p gmag_max %u, %zu nodes with opacity", (int)c->tf2d,
+                 (const void *)s.tf2d.rgba, (void *)s.tf2d_storage, s.tf2d.gmag_max, opaque);
+        scene_free(&s);
+        if (s.tf2d_storage || s.tf2d.rgba)
+            fail("scene_free left the 2D table");
+    }
+    /* without --gmag-max: the volume's largest gradient magnitude of the chosen operator */
+    if (scene_of("--demo blobs --size 16x12 --iso 100 --gradient sobel", &o, &s) == 0) {
+        const uint32_t want = tf2d_volume_gmag_max(&s.vol, QVR_GRADIENT_SOBEL);
+        if (s.tf2d.gmag_max != want || s.cfg.gradient != QVR_GRADIENT_SOBEL)
+            fail("--iso without --gmag-max: gmag_max %u, the volume's is %u", s.tf2d.gmag_max,
+                 want);
+        scene_free(&s);
+    }
+    /* an unshaded scene leaves every new field at the core's default */
+    if (scene_of("--demo blobs --size 16x12", &o, &s) == 0) {
+        const qvr_render_config *c = &s.cfg;
+        if (c->shade || c->scatter || c->tf2d || s.tf2d_storage ||
+            c->sabella_exposure != def.sabella_exposure || c->sabella_tau != def.sabella_tau)
+            fail("an unshaded raycast scene changed the shading or Sabella fields");
+        scene_free(&s);
+    }
+    /* Sabella: tau = ln 10 / G99, G99 the 99th percentile of the axis-aligned column integrals
+     * of rho^gamma in unit distances, and exposure = tau; given values stand. On a uniform
+     * 8x8x8 raw volume every column holds 8 voxels: value 255 (rho 1) gives G99 = 8, so
+     * ln 10 / 8 * 65536 = 18862.8 -> 18863; at --unit-distance 2, G99 = 4 -> 37726; value 128 at
+     * --gamma 2, G99 = 8 (128/255)^2 = 2.01572 -> 74863 */
+    static const struct {
+        uint8_t value;
+        const char *words;
+        qvr_q16 tau, exposure;
+    } sab[] = {
+        {255, "--method sabella", 18863, 18863},
+        {255, "--method sabella --unit-distance 2 --exposure 0.5", 37726, 32768},
+        {128, "--method sabella --gamma 2", 74863, 74863},
+        {255, "--method sabella --tau 2", 131072, 131072},
+        {0, "--method sabella --exposure 1024", 65536, 1 << 26}, /* empty: the core's tau 1 */
+        {255, "--method sabella --tau 0.5 --exposure 1024", 32768, 1 << 26},
+    };
+    char raw[] = "/tmp/qvr-test-options-XXXXXX";
+    const int fd = mkstemp(raw);
+    checks++;
+    if (fd < 0) {
+        fail("mkstemp: cannot make the Sabella test volume");
+        return;
+    }
+    close(fd);
+    for (size_t k = 0; k < sizeof sab / sizeof *sab; k++) {
+        uint8_t voxels[512];
+        memset(voxels, sab[k].value, sizeof voxels);
+        FILE *f = fopen(raw, "wb");
+        if (!f || fwrite(voxels, 1, sizeof voxels, f) != sizeof voxels || fclose(f) != 0) {
+            fail("cannot write %s", raw);
+            break;
+        }
+        char words[512];
+        snprintf(words, sizeof words, "--volume %s --dims 8,8,8 --size 16x12 %s", raw,
+                 sab[k].words);
+        if (scene_of(words, &o, &s) != 0)
+            continue;
+        if (s.cfg.sabella_tau != sab[k].tau || s.cfg.sabella_exposure != sab[k].exposure)
+            fail("value %u, %s: tau %d exposure %d, expected %d and %d", sab[k].value, sab[k].words,
+                 (int)s.cfg.sabella_tau, (int)s.cfg.sabella_exposure, (int)sab[k].tau,
+                 (int)sab[k].exposure);
+        scene_free(&s);
+    }
+    remove(raw);
+}
+
+static void test_shade_refusals(void)
+{
+    static const char *const cmds[] = {"render", "reference", "stream"};
+    for (int c = 0; c < 3; c++) {
+        const char *cmd = cmds[c];
+        refused(cmd, "--ambient 0.2", "--ambient applies only with --shade");
+        refused(cmd, "--scatter --shininess 3", "--shininess applies only with --shade|--scatter");
+        refused(cmd, "--light 1,2", "--light applies only with --shade or --scatter");
+        refused(cmd, "--normals precomputed", "--normals applies only with --shade, --tf2d or --iso");
+        refused(cmd, "--shade --light-grid 1", "--light-grid applies only with --scatter");
+        refused(cmd, "--gmag-max 3", "--gmag-max applies only with --iso");
+        refused(cmd, "--method sabella --shade", "--shade does not apply to --method sabella|raycast");
+        refused(cmd, "--method hsplat --iso 3", "--iso does not apply to --method hsplat|raycast");
+        refused(cmd, "--integrate preint --iso 3", "--iso does not apply to --integrate preint|uniform and cell");
+        refused(cmd, "--iso 3 --tf2d x", "give either --iso or --tf2d, not both");
+        refused(cmd, "--tf2d x --tf mri", "--tf does not apply with --tf2d");
+        refused(cmd, "--exposure 1", "--exposure does not apply to --method raycast|sabella");
+        refused(cmd, "--method sabella --exposure 0", "--exposure 0: expected a number in [1/1024, 1024]");
+        refused(cmd, "--shade --light 0,-91", "--light 0,-91: expected AZ,EL or AZ,EL,world|EL in [-90, 90]");
+        refused(cmd, "--iso 5,5", "--iso 5,5|increasing; 5 follows 5");
+    }
+    /* accepted: --light2 alone, every model together */
+    cli_options o;
+    accepted("render", "--shade --scatter --light2 1,2 --ambient 0 --albedo 0 --iso 1,2 --normals precomputed", &o);
+    accepted("reference", "--shade --tf2d x --integrate cell --gradient sobel --light-grid 0 --scatter", &o);
+    accepted("stream", "--scatter --light 1,2,world --light2 3,4 --albedo 1", &o);
+    if (o.light[0].azimuth != 1 || !o.light[0].world || o.light[1].elevation != 4 ||
+        o.light[1].world || !o.have_light || !o.have_light2 || o.albedo != 1)
+        fail("--light 1,2,world --light2 3,4 --albedo 1: stored %g,%g,%d %g,%g,%d albedo %g",
+             o.light[0].azimuth, o.light[0].elevation, (int)o.light[0].world, o.light[1].azimuth,
+             o.light[1].elevation, (int)o.light[1].world, o.albedo);
+    accepted("render", "--iso 0,65535 --iso-width 0.0625", &o);
+    if (o.iso_n != 2 || o.iso[0] != 0 || o.iso[1] != 65535 || o.iso_width != 0.0625)
+        fail("--iso 0,65535 --iso-width 0.0625: stored %zu values %g %g width %g", o.iso_n,
+             o.iso[0], o.iso[1], o.iso_width);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--print")) {
@@ -334,11 +533,14 @@ int main(int argc, char **argv)
     test_splat_refusals();
     test_splat_scene();
     test_splat_help();
+    test_shade_scene();
+    test_shade_refusals();
     if (failures) {
         printf("test_options: FAIL (%d of %d checks)\n", failures, checks);
         return 1;
     }
     printf("test_options: passed (%d checks: cli_volume_usage matches the option table; the "
-           "splatting options' parsing, quantisation, refusals and help)\n", checks);
+           "splatting options' parsing, quantisation, refusals and help; the shading, "
+           "scattering, 2D TF and Sabella options' scenes and refusals)\n", checks);
     return 0;
 }

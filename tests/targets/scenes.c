@@ -19,8 +19,8 @@
 #define HSPLAT QVR_METHOD_HSPLAT
 #define GAUSS QVR_KERNEL_GAUSS
 #define CONE QVR_KERNEL_CONE
-/* The splatting fields of a ray-casting scene: the config's defaults. */
-#define NO_SPLAT GAUSS, 0, 0, 0
+/* The splatting fields of a ray-casting scene (the config's defaults), and no shading: */
+#define NO_SPLAT GAUSS, 0, 0, 0, SHADING_NONE
 
 /* The set for one volume: 64x64 GRAY8 and 160x120 RGB565, both integration schemes and MIP, plus
  * the other options once each (perspective, back to front, dithering, RGB888, RGBA16, Sabella).
@@ -38,7 +38,8 @@
     {vol "-rgb888-half", vol, 48, 40, RGB888, EA, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, Q16(0.5), 3, NO_SPLAT}, \
     {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8, NO_SPLAT},        \
     {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0, NO_SPLAT}, \
-    SPLAT_SCENES_FOR(vol, tfam, az, el)
+    SPLAT_SCENES_FOR(vol, tfam, az, el),                                                         \
+    SHADE_SCENES_FOR(vol, tfam, az, el)
 
 /* Splatting (issue 11), the same volumes and TFs: the flat splatter with the Gaussian kernel,
  * orthographic, the whole frame in one band (RGBA16: every bit of the accumulated colour is
@@ -53,18 +54,51 @@
  * default) and UNI. */
 #define SPLAT_SCENES_FOR(vol, tfam, az, el)                                                      \
     {vol "-rgba16-splat-gauss", vol, 64, 64, RGBA16, SPLAT, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8,  \
-     GAUSS, 0, 0, 0},                                                                             \
+     GAUSS, 0, 0, 0, SHADING_NONE},                                                               \
     {vol "-c64-splat-cone", vol, 64, 48, RGB565, SPLAT, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, 0, 2, \
-     CONE, 0, 2, 0},                                                                              \
+     CONE, 0, 2, 0, SHADING_NONE},                                                                \
     {vol "-g64-hsplat-e4", vol, 64, 64, GRAY8, HSPLAT, UNI, F2B, PERSP, false, tfam, az + 60, el + 15, 0, 8, \
-     GAUSS, 0, 0, Q16(4)},                                                                        \
+     GAUSS, 0, 0, Q16(4), SHADING_NONE},                                                          \
     {vol "-c160-splat-band1", vol, 160, 120, RGB565, SPLAT, UNI, F2B, ORTHO, false, tfam, az - 40, el + 5, 0, 1, \
-     GAUSS, Q16(2.4), 1, 0}
+     GAUSS, Q16(2.4), 1, 0, SHADING_NONE}
 
+/* Shading (issue 12), the same volumes and TFs, uniform steps (shading is ray casting only):
+ * the headlight with central differences on the fly, RGBA16 (every bit of the shaded colour is
+ * compared); Sobel gradients precomputed into working memory with two camera lights, under
+ * perspective, back to front; single scattering with a world light and the light grid every 4
+ * voxels; a 2D TF (value x gradient magnitude, built by target_scene_tf2d) with other lighting.
+ * On the micro:bit (about 14 KB free) the u8 volumes' on-the-fly scene fits (its 48x48 RGBA16
+ * strip of 8 rows is 3 KB; shading on the fly needs no more working memory: qvr_mem_required 8.9
+ * KB) and so does ml41's scattering (its light grid every 4 voxels, 11^3 x 2 B; 9.0 KB in all);
+ * the precomputed normals (4 B per voxel: 276-688 KB), the 2D TF (its 68 KB table and the core's
+ * 119 KB of tables per node), brain64's light grid (14.5 KB in all) and every ml41u16 scene (its
+ * u16 TF tables) do not, and are skipped by the NEED > HAVE check (SKIP in run.sh). */
+#define SHADE_SCENES_FOR(vol, tfam, az, el)                                                      \
+    {vol "-rgba16-shade", vol, 48, 48, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8,     \
+     GAUSS, 0, 0, 0, SHADING_CENTRAL_FLY},                                                        \
+    {vol "-c64-shade-sobel-pre", vol, 64, 48, RGB565, EA, UNI, B2F, PERSP, false, tfam, az + 60, el + 15, 0, 4, \
+     GAUSS, 0, 0, 0, SHADING_SOBEL_PRE},                                                          \
+    {vol "-g64-scatter", vol, 64, 64, GRAY8, EA, UNI, F2B, ORTHO, false, tfam, az - 40, el + 5, 0, 8, \
+     GAUSS, 0, 0, 0, SHADING_SCATTER},                                                            \
+    {vol "-rgb888-tf2d", vol, 48, 40, RGB888, EA, UNI, F2B, ORTHO, false, tfam, az + 135, el - 30, 0, 3, \
+     GAUSS, 0, 0, 0, SHADING_TF2D}
+
+/* Only this image's volume (scenes.h): a third of the table in each firmware image. */
+#if !defined(TARGET_SCENES_ONLY) || defined(TARGET_SCENES_ml41) || defined(TARGET_SCENES_ml41u16) || \
+    defined(TARGET_SCENES_brain64)
+#else
+#error "TARGET_SCENES_ONLY needs TARGET_SCENES_ml41, _ml41u16 or _brain64"
+#endif
 const target_scene target_scenes[] = {
+#if !defined(TARGET_SCENES_ONLY) || defined(TARGET_SCENES_ml41)
     SCENES_FOR("ml41", TF_RAMP, 30, 20),
+#endif
+#if !defined(TARGET_SCENES_ONLY) || defined(TARGET_SCENES_ml41u16)
     SCENES_FOR("ml41u16", TF_TENT, 210, -15),
+#endif
+#if !defined(TARGET_SCENES_ONLY) || defined(TARGET_SCENES_brain64)
     SCENES_FOR("brain64", TF_GRAY, 90, 10),
+#endif
 };
 const size_t target_scene_count = sizeof target_scenes / sizeof target_scenes[0];
 
@@ -103,4 +137,50 @@ size_t target_scene_tf(target_tf tf, qvr_voxel_type type, qvr_tf_point *p)
         p[i].value = v << 8; /* UQ24.8 */
     }
     return n;
+}
+
+size_t target_scene_tf2d_bytes(void)
+{
+    return TARGET_TF2D_TABLE_BYTES;
+}
+
+/* UQ16.16 channel (65536 = 1.0) -> UQ0.16 (65535 = 1.0), rounded to nearest. */
+static uint16_t to_uq16(uint32_t v)
+{
+    if (v >= 65536u)
+        return 65535u;
+    return (uint16_t)(((uint64_t)v * 65535u + 32768u) >> 16);
+}
+
+void target_scene_tf2d(target_tf tf, qvr_voxel_type type, uint16_t *rgba, qvr_tf2d *out)
+{
+    qvr_tf_point p[8];
+    const size_t n = target_scene_tf(tf, type, p);
+    for (uint32_t i = 0; i < QVR_TF2D_VALUE_NODES; i++) {
+        /* value node i: voxel value i (u8) or i * 256 (u16), UQ24.8 like the TF points */
+        const uint32_t x = (type == QVR_VOXEL_U16 ? i * 256u : i) << 8;
+        uint32_t c[4];
+        size_t k = 0;
+        while (k + 1 < n && p[k + 1].value <= x)
+            k++;
+        const qvr_tf_point *a = &p[k], *b = &p[k + 1 < n ? k + 1 : k];
+        const uint32_t span = b->value - a->value, t = x > a->value ? x - a->value : 0;
+        const uint32_t ca[4] = {a->r, a->g, a->b, a->a}, cb[4] = {b->r, b->g, b->b, b->a};
+        for (int ch = 0; ch < 4; ch++) { /* linear between the points, constant beyond the ends */
+            if (span == 0 || x >= b->value)
+                c[ch] = x >= b->value ? cb[ch] : ca[ch];
+            else
+                c[ch] = (uint32_t)(((int64_t)ca[ch] * (span - t) + (int64_t)cb[ch] * t + span / 2) / span);
+        }
+        for (uint32_t j = 0; j < QVR_TF2D_GRAD_NODES; j++) {
+            uint16_t *node = rgba + 4u * ((size_t)j * QVR_TF2D_VALUE_NODES + i);
+            const uint32_t blue = c[2] + j * 512u; /* + j/128 */
+            node[0] = to_uq16(c[0]);
+            node[1] = to_uq16(c[1]);
+            node[2] = to_uq16(blue);
+            node[3] = to_uq16(j >= 8 ? c[3] : c[3] * j / 8u);
+        }
+    }
+    out->rgba = rgba;
+    out->gmag_max = (type == QVR_VOXEL_U16 ? 48u * 257u : 48u) << 8;
 }

@@ -2,7 +2,9 @@
  * scenes.h - the golden scene set rendered on all nine targets (tests/targets/target_test.c).
  * Every scene is pure integer data in the core's formats, so each target renders the very same
  * description. Which volume a firmware image carries is chosen at link time (one image per
- * volume, because a Cortex-M0 micro:bit has 256 KiB of flash); scenes name the volume they use.
+ * volume, because a Cortex-M0 micro:bit has 256 KiB of flash); scenes name the volume they use,
+ * and each image's table holds only its volume's scenes (mk/ports.mk compiles scenes.c once per
+ * volume with -DTARGET_SCENES_ONLY -DTARGET_SCENES_<volume>; without them, every scene).
  */
 #ifndef QVR_TARGET_SCENES_H
 #define QVR_TARGET_SCENES_H
@@ -15,26 +17,44 @@
 /* The transfer function families of the scene set (values scaled to the volume's voxel type). */
 typedef enum { TF_RAMP = 0, TF_TENT = 1, TF_GRAY = 2 } target_tf;
 
+/* Shading, scattering and 2D TFs (issue 12; QVR_ENABLE_SHADE, QVR_ENABLE_TF2D; emission-absorption
+ * by ray casting only). tests/targets/target_test.c turns each into the configuration below. */
+typedef enum {
+    SHADING_NONE = 0,    /* the config's defaults: no shading */
+    SHADING_CENTRAL_FLY, /* cfg.shade, central differences on the fly, the default lighting (one
+                            headlight, ka 0.1, kd 0.9, ks 0.2, shininess 10) */
+    SHADING_SOBEL_PRE,   /* cfg.shade, Sobel gradients precomputed by qvr_init into working memory
+                            (QVR_NORMAL_BYTES per voxel), two camera lights (0,0 and 45,30) */
+    SHADING_SCATTER,     /* cfg.scatter without shading: one world light (60,40), albedo 0.75,
+                            the light grid every 4 voxels (qvr_light_volume) */
+    SHADING_TF2D         /* cfg.tf2d (qvr_set_tf2d with target_scene_tf2d's table) and cfg.shade
+                            with other lighting (ka 0.2, kd 0.7, ks 0.5, shininess 24) */
+} target_shading;
+
+/* Enumerations are stored as uint8_t and sizes as 16-bit fields: the table is part of every
+ * firmware image, and the micro:bit's 256 KiB of flash also holds the brain64 volume. */
 typedef struct {
     const char *name;      /* also the frame's file name: NAME.raw */
     const char *volume;    /* test_volume_name of the image that renders it */
-    uint32_t width, height;
-    qvr_pixel_format format;
-    qvr_method method;
-    qvr_integration integration;
-    qvr_order order;
-    qvr_projection projection;
+    uint16_t width, height;
+    uint8_t format;        /* qvr_pixel_format */
+    uint8_t method;        /* qvr_method */
+    uint8_t integration;   /* qvr_integration */
+    uint8_t order;         /* qvr_order */
+    uint8_t projection;    /* qvr_projection */
     bool dither;
-    target_tf tf;
-    int32_t azimuth_deg, elevation_deg; /* whole degrees */
+    uint8_t tf;            /* target_tf */
+    int16_t azimuth_deg, elevation_deg; /* whole degrees */
     qvr_q16 step;                       /* 0 = the config default */
-    uint32_t strip_rows;                /* 0 = 8 */
+    uint16_t strip_rows;                /* 0 = 8 */
     /* Splatting (QVR_METHOD_SPLAT, QVR_METHOD_HSPLAT only; all 0 for the ray-casting scenes,
      * which keep the config's defaults): */
-    qvr_splat_kernel kernel;            /* cfg.splat_kernel */
+    uint8_t kernel;                     /* cfg.splat_kernel (qvr_splat_kernel) */
     qvr_q16 splat_radius;               /* cfg.splat_radius, Q16.16 voxel steps; 0 = the kernel's default */
-    uint32_t splat_rows;                /* cfg.splat_rows, rows per band; 0 = the whole frame */
+    uint16_t splat_rows;                /* cfg.splat_rows, rows per band; 0 = the whole frame */
     qvr_q16 lod_error;                  /* cfg.lod_error (HSPLAT), Q16.16 8-bit LSB; 0 = never */
+    uint8_t shading;                    /* target_shading: SHADING_NONE for every scene but the
+                                           shaded ones */
 } target_scene;
 
 extern const target_scene target_scenes[];
@@ -42,5 +62,17 @@ extern const size_t target_scene_count;
 
 /* Fills points (room for 8) with the TF family scaled to the voxel type; returns the count. */
 size_t target_scene_tf(target_tf tf, qvr_voxel_type type, qvr_tf_point *points);
+
+/* The 2D TF of the SHADING_TF2D scenes: bytes of its table (4 x QVR_TF2D_VALUE_NODES x
+ * QVR_TF2D_GRAD_NODES uint16_t, 67,848 B; built in working memory, since 66 KiB of const table
+ * would not fit the micro:bit's flash beside its volume). */
+#define TARGET_TF2D_TABLE_BYTES (4u * QVR_TF2D_VALUE_NODES * QVR_TF2D_GRAD_NODES * 2u)
+size_t target_scene_tf2d_bytes(void);
+/* Builds the 2D TF into rgba (target_scene_tf2d_bytes() bytes) and fills *tf: the 1D family's
+ * colour and opacity at each value node, the opacity weighted by min(1, j/8) along the gradient
+ * nodes j (Levoy's boundary emphasis: homogeneous regions fade) and the blue channel raised by
+ * j/128 (so the gradient axis's colour interpolation shows in the frame); |g| of the last
+ * gradient node 48 value units per spacing for u8 volumes, 48 x 257 for u16. Integer only. */
+void target_scene_tf2d(target_tf tf, qvr_voxel_type type, uint16_t *rgba, qvr_tf2d *out);
 
 #endif

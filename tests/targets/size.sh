@@ -6,7 +6,9 @@
 #  really carries), plus the libgcc helpers the core pulls in, listed separately. Hosted targets:
 #  the sum over libqvr.a's members (no link-time garbage collection; shown for comparison).
 #  Then qvr_mem_required() for every golden scene configuration (32-bit: Cortex-M4F; 64-bit:
-#  x86-64), and the context size: the caller's RAM on top of the static RAM above.
+#  x86-64), and the context size: the caller's RAM on top of the static RAM above; splatting's
+#  and shading's working memory for typical displays (the "mem" lines of the default images);
+#  the flash of splatting and of shading and 2D TFs (differences of the size configurations).
 # Output: stdout and TGT/size.md.
 set -u
 TGT=$1 TARGETS=$2 CONFIGS=$3 VOLSETS=$4
@@ -40,6 +42,8 @@ feature_name() {
     os-splat) echo "ray caster alone + flat splatting (SPLAT)" ;;
     os-hsplat) echo "ray caster alone + flat and hierarchical splatting (SPLAT, HSPLAT)" ;;
     os-no-splat) echo "all features but splatting (SPLAT=0, HSPLAT=0)" ;;
+    os-shade) echo "ray caster alone + shading, scattering (SHADE)" ;;
+    os-tf2d) echo "ray caster alone + shading and 2D TFs (SHADE, TF2D)" ;;
     *) echo "$1" ;;
     esac
 }
@@ -184,6 +188,46 @@ splat_line() { # TARGET
 }
 for t in cortex-m4f cortex-m0; do
     l=$(splat_line "$t")
+    [ -n "$l" ] || continue
+    echo
+    echo "$l"
+    printf '\n%s\n' "$l" >>"$md"
+done
+
+# Shading's RAM for the same displays (the "mem shade-*" lines): the ray caster with one strip of 8
+# rows, shading with normals on the fly, precomputed normals (QVR_NORMAL_BYTES = 4 per voxel), the
+# 2D TF's tables, single scattering's light grid (one light and two, every 2 voxels; one light
+# every 4), on the 32-bit Cortex-M4F.
+{
+    echo
+    echo "Shading's working memory for the same displays (qvr_mem_required() on 32-bit targets, bytes, RGB565, strips of 8 rows; pre = normals precomputed by qvr_init, 4 bytes per voxel; tf2d = the core's tables of a 2D TF (the caller's 257x33 RGBA16 table, 67,848 bytes, may be const flash and is not counted); scatter = the light-attenuation grid, 2 bytes per grid point and light, every 2 voxels (light_grid_log2 1, the default) or every 4):"
+    echo
+    echo "| volume | image | ray caster | shade, on the fly | shade, pre | tf2d | scatter, 1 light | scatter, 2 lights | scatter, grid 4 |"
+    echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
+} >>"$md"
+echo
+echo "shading's working memory (qvr_mem_required, 32-bit, RGB565, strip 8): raycast / shade fly / shade pre / tf2d / scatter 1 light / 2 lights / grid every 4:"
+for v in $VOLSETS; do
+    log=$tmp/cortex-m4f/$v/console.log
+    [ -f "$log" ] || continue
+    for z in $(awk '$1 == "mem" { print $3 }' "$log" | sort -u -t x -k1,1n); do
+        sget() { awk -v m="$1" -v z="$z" '$1 == "mem" && $2 == m && $3 == z { sub(/bytes=/, "", $7); print $7; exit }' "$log"; }
+        rc=$(sget raycast) fly=$(sget shade-fly) pre=$(sget shade-pre) t2=$(sget tf2d)
+        sc1=$(sget scatter) sc2=$(sget scatter-2lights) sc4=$(sget scatter-grid4)
+        [ -n "$fly" ] || continue # an image without the shading lines
+        printf '  %-8s %-8s %8s %8s %8s %8s %8s %8s %8s\n' "$v" "$z" "${rc:-?}" "$fly" "${pre:-?}" "${t2:-?}" "${sc1:-?}" "${sc2:-?}" "${sc4:-?}"
+        echo "| $v | $z | ${rc:-?} | $fly | ${pre:-?} | ${t2:-?} | ${sc1:-?} | ${sc2:-?} | ${sc4:-?} |" >>"$md"
+    done
+done
+# Shading's and the 2D TFs' flash on the boards.
+shade_line() { # TARGET
+    tv=$(echo "$1" | tr -- '-' '_')
+    eval "r=\${flash_${tv}_os_raycast:-} sh=\${flash_${tv}_os_shade:-} t2=\${flash_${tv}_os_tf2d:-}"
+    [ -n "$r" ] && [ -n "$sh" ] && [ -n "$t2" ] || return 0
+    echo "$1 shading at -Os: gradients, Blinn-Phong shading and scattering (SHADE) $((sh - r)) bytes flash over the ray caster alone ($r -> $sh), 2D TFs (TF2D) $((t2 - sh)) more ($t2)"
+}
+for t in cortex-m4f cortex-m0; do
+    l=$(shade_line "$t")
     [ -n "$l" ] || continue
     echo
     echo "$l"

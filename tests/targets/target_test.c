@@ -8,14 +8,18 @@
  * Console protocol (one line each, parsed by run.sh and bench.sh):
  *   image volume=NAME target=T endian=little|big bits=32|64 work=BYTES ctx=BYTES
  *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES strip=ROWS [band=ROWS splats=N]
+ *                                  [gradients=N]
  *   scene NAME W H BPP disabled FEATURE STATUS   (a feature compiled out; the expected refusal)
  *   scene NAME W H BPP nomem NEED HAVE            (the board's RAM is too small for the scene)
  *   scene NAME W H BPP error WHAT                 (any failure: this scene fails on this target)
  *   mem METHOD WxH FORMAT band=ROWS strip=ROWS bytes=BYTES   (qvr_mem_required of the splatting
- *                                   methods for typical displays, after the scenes; make size)
+ *                                   methods and of shading for typical displays, after the
+ *                                   scenes; make size)
  *   done ok=N disabled=N nomem=N errors=N
  * band= is the splatting band height (rows per object-order pass; the frame's height for
- * splat_rows 0), given only for the splatting methods.
+ * splat_rows 0), given only for the splatting methods; gradients= (qvr_stats.gradients) only for
+ * the shaded scenes. mem= is qvr_mem_required(); a 2D-TF scene's NEED in a nomem line adds its
+ * table (target_scene_tf2d_bytes), which lives at the end of the same working memory.
  * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian, so it is the same
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
  *
@@ -136,6 +140,10 @@ static const char *disabled_feature(const target_scene *s, const qvr_volume *vol
         return "splat";
     if (!QVR_ENABLE_HSPLAT && s->method == QVR_METHOD_HSPLAT)
         return "hsplat";
+    if (!QVR_ENABLE_SHADE && s->shading != SHADING_NONE)
+        return "shade";
+    if (!QVR_ENABLE_TF2D && s->shading == SHADING_TF2D)
+        return "tf2d";
     return NULL;
 }
 
@@ -147,10 +155,10 @@ static bool scene_is_splat(const target_scene *s)
 static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camera *cam)
 {
     *cfg = qvr_config_default(s->width, s->height);
-    cfg->format = s->format;
-    cfg->method = s->method;
-    cfg->integration = s->integration;
-    cfg->order = s->order;
+    cfg->format = (qvr_pixel_format)s->format;
+    cfg->method = (qvr_method)s->method;
+    cfg->integration = (qvr_integration)s->integration;
+    cfg->order = (qvr_order)s->order;
     cfg->dither = s->dither;
     cfg->strip_rows = s->strip_rows ? s->strip_rows : 8;
     if (cfg->strip_rows > s->height)
@@ -158,16 +166,48 @@ static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camer
     if (s->step)
         cfg->step = s->step;
     if (scene_is_splat(s)) { /* the ray-casting scenes keep the splatting defaults */
-        cfg->splat_kernel = s->kernel;
+        cfg->splat_kernel = (qvr_splat_kernel)s->kernel;
         cfg->splat_radius = s->splat_radius;
         cfg->splat_rows = s->splat_rows;
         cfg->lod_error = s->lod_error;
+    }
+    switch ((target_shading)s->shading) { /* scenes.h names each configuration */
+    case SHADING_NONE:
+        break;
+    case SHADING_CENTRAL_FLY:
+        cfg->shade = true;
+        break;
+    case SHADING_SOBEL_PRE:
+        cfg->shade = true;
+        cfg->gradient = QVR_GRADIENT_SOBEL;
+        cfg->normals = QVR_NORMALS_PRECOMPUTED;
+        cfg->light_count = 2;
+        cfg->lights[1].azimuth_deg = 45 * 65536;
+        cfg->lights[1].elevation_deg = 30 * 65536;
+        cfg->lights[1].world = false;
+        break;
+    case SHADING_SCATTER:
+        cfg->scatter = true;
+        cfg->albedo = 49152; /* 0.75 */
+        cfg->light_grid_log2 = 2;
+        cfg->lights[0].azimuth_deg = 60 * 65536;
+        cfg->lights[0].elevation_deg = 40 * 65536;
+        cfg->lights[0].world = true;
+        break;
+    case SHADING_TF2D:
+        cfg->tf2d = true;
+        cfg->shade = true;
+        cfg->ambient = 13107;  /* 0.2 */
+        cfg->diffuse = 45875;  /* 0.7 */
+        cfg->specular = 32768; /* 0.5 */
+        cfg->shininess = 24 * 65536;
+        break;
     }
     cfg->background[0] = 4096; /* a dark blue-grey, so background handling is covered too */
     cfg->background[1] = 8192;
     cfg->background[2] = 16384;
     *cam = qvr_camera_default();
-    cam->projection = s->projection;
+    cam->projection = (qvr_projection)s->projection;
     cam->azimuth_deg = (qvr_q16)(s->azimuth_deg * 65536);
     cam->elevation_deg = (qvr_q16)(s->elevation_deg * 65536);
 }
@@ -191,6 +231,68 @@ static bool work_layout(work_area *w)
     return true;
 }
 
+/* A board whose whole RAM (PORT_RAM_BYTES, mk/ports.mk) is smaller than a 2D TF's table never
+ * renders a 2D-TF scene: the nomem check skips it before any call. Leaving the calls out there
+ * lets --gc-sections drop qvr_set_tf2d and the table builder (about 1.1 KB on the micro:bit,
+ * whose 256 KiB of flash also hold the brain64 volume); the frames are the same. */
+#if defined(PORT_RAM_BYTES) && PORT_RAM_BYTES < TARGET_TF2D_TABLE_BYTES
+#define TARGET_TF2D_NEVER_FITS 1
+#else
+#define TARGET_TF2D_NEVER_FITS 0
+#endif
+
+/* Working memory a scene needs beyond qvr_mem_required(): a 2D-TF scene's table, kept at the
+ * end of the work area (16-byte multiple, so the core's part stays aligned). */
+static size_t scene_extra_bytes(const target_scene *s)
+{
+    return s->shading == SHADING_TF2D ? (target_scene_tf2d_bytes() + 15u) & ~(size_t)15u : 0;
+}
+
+/* qvr_init and the scene's TF (the 1D family, or the 2D TF built at the end of the work area),
+ * then for scattering the light grid (qvr_light_volume, for this camera). *stage names the call
+ * that failed. The caller checked that need + scene_extra_bytes() fits. */
+static qvr_status scene_prepare(const target_scene *s, const qvr_render_config *cfg, const qvr_camera *cam,
+                                const work_area *w, const char **stage)
+{
+    const qvr_volume *vol = &test_volume;
+    const size_t extra = scene_extra_bytes(s);
+    qvr_status st;
+    *stage = "qvr_init";
+    if ((st = qvr_init(w->ctx, w->mem, w->mem_size - extra, vol, cfg)) != QVR_OK)
+        return st;
+    if (s->shading == SHADING_TF2D) {
+        /* A build without 2D TFs refused the configuration in qvr_init (the expected refusal of
+         * a disabled feature); it has no qvr_set_tf2d to call, so that the sizes of the feature
+         * sets (make size) hold no 2D-TF code. */
+#if QVR_ENABLE_TF2D
+        if (TARGET_TF2D_NEVER_FITS)
+            return QVR_ERR_MEM; /* unreachable: the board's RAM cannot hold the table */
+        uint16_t *table = (uint16_t *)(void *)((unsigned char *)w->mem + (w->mem_size - extra));
+        qvr_tf2d tf2d;
+        target_scene_tf2d((target_tf)s->tf, vol->type, table, &tf2d);
+        *stage = "qvr_set_tf2d";
+        st = qvr_set_tf2d(w->ctx, &tf2d);
+#else
+        (void)extra;
+        return QVR_ERR_PARAM;
+#endif
+    } else {
+        qvr_tf_point tf[8];
+        size_t tf_n = target_scene_tf((target_tf)s->tf, vol->type, tf);
+        *stage = "qvr_set_tf";
+        st = qvr_set_tf(w->ctx, tf, tf_n);
+    }
+#if QVR_ENABLE_SHADE /* without it qvr_init refused a scattering configuration */
+    if (st == QVR_OK && cfg->scatter) {
+        *stage = "qvr_light_volume";
+        st = qvr_light_volume(w->ctx, cam, NULL);
+    }
+#else
+    (void)cam;
+#endif
+    return st;
+}
+
 /* Renders one scene; returns 0 = ok, 1 = disabled as expected, 2 = error, 3 = too little RAM. */
 static int run_scene(const target_scene *s, const work_area *w)
 {
@@ -198,7 +300,7 @@ static int run_scene(const target_scene *s, const work_area *w)
     qvr_render_config cfg;
     qvr_camera cam;
     scene_setup(s, &cfg, &cam);
-    uint32_t bpp = qvr_pixel_bytes(s->format);
+    uint32_t bpp = qvr_pixel_bytes((qvr_pixel_format)s->format);
     put("scene ");
     put(s->name);
     put(" ");
@@ -209,27 +311,23 @@ static int run_scene(const target_scene *s, const work_area *w)
     put_u64(bpp);
     const char *feature = disabled_feature(s, vol);
 
-    qvr_tf_point tf[8];
-    size_t tf_n = target_scene_tf(s->tf, vol->type, tf);
     size_t need = qvr_mem_required(vol, &cfg);
     qvr_status st = QVR_OK;
     const char *stage = "";
     if (need == 0) {
         st = QVR_ERR_PARAM;
         stage = "qvr_mem_required returned 0";
-    } else if (need > w->mem_size) {
+    } else if (need + scene_extra_bytes(s) > w->mem_size) {
         /* Not an error of the core: the board is too small for this scene (run.sh reports it
          * as skipped, naming both sizes). */
         put(" nomem ");
-        put_u64(need);
+        put_u64(need + scene_extra_bytes(s));
         put(" ");
         put_u64(w->mem_size);
         put("\n");
         return 3;
-    } else if ((st = qvr_init(w->ctx, w->mem, w->mem_size, vol, &cfg)) != QVR_OK) {
-        stage = "qvr_init";
-    } else if ((st = qvr_set_tf(w->ctx, tf, tf_n)) != QVR_OK) {
-        stage = "qvr_set_tf";
+    } else {
+        st = scene_prepare(s, &cfg, &cam, w, &stage);
     }
     frame_state fs = {FNV_OFFSET, s->width * bpp, bpp == 2 || bpp == 8, true, false, 0, false};
     qvr_stats stats = {0};
@@ -288,6 +386,10 @@ static int run_scene(const target_scene *s, const work_area *w)
         put(" splats=");
         put_u64(stats.splats);
     }
+    if (s->shading != SHADING_NONE) {
+        put(" gradients=");
+        put_u64(stats.gradients);
+    }
     put("\n");
     return 0;
 }
@@ -332,6 +434,41 @@ static void print_splat_mem(void)
     }
 }
 
+/* qvr_mem_required() of shading for the same displays (RGB565 160x120 and 320x240, strips of 8
+ * rows): shading with normals on the fly (central, one light), precomputed normals
+ * (QVR_NORMAL_BYTES per voxel), a 2D TF (the core's tables per node; the caller's table, which
+ * may be const flash, is not counted) and single scattering with one and two lights (the light
+ * grid, every 2 voxels by default and every 4); "mem shade-fly ..." lines for make size, band=0.
+ * 0 means the feature is compiled out. */
+static void print_shade_mem(void)
+{
+    static const uint32_t sizes[2][2] = {{160, 120}, {320, 240}};
+    static const char *const what[6] = {"shade-fly", "shade-pre", "tf2d", "scatter", "scatter-2lights", "scatter-grid4"};
+    for (int z = 0; z < 2; z++) {
+        for (int m = 0; m < 6; m++) {
+            qvr_render_config cfg = qvr_config_default(sizes[z][0], sizes[z][1]);
+            cfg.format = QVR_PIXEL_RGB565;
+            cfg.strip_rows = 8;
+            cfg.shade = m <= 1;
+            cfg.normals = m == 1 ? QVR_NORMALS_PRECOMPUTED : QVR_NORMALS_ON_THE_FLY;
+            cfg.tf2d = m == 2;
+            cfg.scatter = m >= 3;
+            cfg.light_count = m == 4 ? 2u : 1u;
+            if (m == 5)
+                cfg.light_grid_log2 = 2;
+            put("mem ");
+            put(what[m]);
+            put(" ");
+            put_u64(sizes[z][0]);
+            put("x");
+            put_u64(sizes[z][1]);
+            put(" rgb565 band=0 strip=8 bytes=");
+            put_u64(qvr_mem_required(&test_volume, &cfg));
+            put("\n");
+        }
+    }
+}
+
 /* "bench SCENE REPEAT" */
 static int run_bench(const char *args, const work_area *w)
 {
@@ -357,9 +494,7 @@ static int run_bench(const char *args, const work_area *w)
     qvr_render_config cfg;
     qvr_camera cam;
     scene_setup(s, &cfg, &cam);
-    qvr_tf_point tf[8];
-    size_t tf_n = target_scene_tf(s->tf, test_volume.type, tf);
-    size_t need = qvr_mem_required(&test_volume, &cfg);
+    size_t need = qvr_mem_required(&test_volume, &cfg) + scene_extra_bytes(s);
     if (need > w->mem_size) {
         put("bench ");
         put(name);
@@ -370,9 +505,8 @@ static int run_bench(const char *args, const work_area *w)
         put("\n");
         return 0;
     }
-    qvr_status st = qvr_init(w->ctx, w->mem, w->mem_size, &test_volume, &cfg);
-    if (st == QVR_OK)
-        st = qvr_set_tf(w->ctx, tf, tf_n);
+    const char *stage = "";
+    qvr_status st = scene_prepare(s, &cfg, &cam, w, &stage);
     qvr_stats stats = {0};
     for (uint32_t r = 0; r < repeat && st == QVR_OK; r++) {
         frame_state fs = {FNV_OFFSET, 0, false, false, false, 0, false};
@@ -439,6 +573,7 @@ int app_main(void)
             errors++;
     }
     print_splat_mem();
+    print_shade_mem();
     put("done ok=");
     put_u64(ok);
     put(" disabled=");

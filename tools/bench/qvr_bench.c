@@ -6,8 +6,10 @@
  *       Writes the demo volumes (ml41, ml128, blobs; host-sim/io/demo_volumes.c) as DIR/NAME.raw with
  *       DIR/NAME.scene, and the TF presets as DIR/tf/PRESET.tf (exact decimal of the quantised
  *       points), so that VTK and VolPack read the very voxels and TF that qvr renders.
- *   qvr-bench ref SCENE VIEW [--method raycast|mip] -o REF.f32
- *       The double-precision reference image (ref_render).
+ *   qvr-bench ref SCENE VIEW [--method raycast|mip] [--shade central|sobel] -o REF.f32
+ *       The double-precision reference image (ref_render); --shade: the shaded one (cfg.shade with
+ *       that gradient operator and qvr_config_default's lighting: ka 0.1, kd 0.9, ks 0.2,
+ *       shininess 10, one camera light at 0,0, the headlight), for the shaded rows.
  *   qvr-bench run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv
  *                 [--stats STATS.csv] [--skipped SKIPPED.csv] [--settings LIST] [--save-dir DIR]
  *       For each setting (default: the full list below): qvr_init + qvr_set_tf once (reported
@@ -36,8 +38,13 @@
  *   rows=N      splatting: cfg.splat_rows = N rows per band (1..4096; default the whole frame)
  *   lod=E       hsplat: cfg.lod_error = E (8-bit LSB RMS, 0..255; default 0 = the flat image)
  *   pixels=P    hsplat: cfg.lod_pixels = P (projected footprint diameter in pixels, 0..64)
+ *   shade=G     raycast: cfg.shade with cfg.gradient G = central | sobel (the other lighting
+ *               parameters are qvr_config_default's, as in the shaded reference)
+ *   normals=N   with shade: cfg.normals N = fly (QVR_NORMALS_ON_THE_FLY, the default) | pre
+ *               (QVR_NORMALS_PRECOMPUTED: qvr_init quantises them into working memory, in prep_ms)
  * e.g. "raycast/uniform/2/0.998/1/refine=4/levels=3", "raycast/uniform/1/0.998/1/threads=2",
- * "splat/gauss/1/0.998/1/radius=2.4", "hsplat/gauss/1/0.998/1/lod=8", "splat/gauss/1/0.998/1/rows=1".
+ * "splat/gauss/1/0.998/1/radius=2.4", "hsplat/gauss/1/0.998/1/lod=8", "splat/gauss/1/0.998/1/rows=1",
+ * "raycast/uniform/1/0.998/1/shade=sobel/normals=pre".
  * The CSV setting column is "step=S;ert=T;leap=L" (cell: "ert=T;leap=L") followed by
  * ";refine=T;levels=L" with refinement and ";threads=N" with N > 1; splatting's is
  * "kernel=K;radius=R;ert=T;leap=L" followed by ";lod=E" (hsplat), ";pixels=P" and ";rows=N" when
@@ -93,10 +100,11 @@ static const char *const default_settings[] = {
 static int usage(const char *msg)
 {
     fprintf(stderr, "qvr-bench: %s\n", msg);
-    fprintf(stderr, "usage: qvr-bench prep DIR | ref SCENE VIEW [--method raycast|mip] -o REF.f32 |\n"
+    fprintf(stderr, "usage: qvr-bench prep DIR | ref SCENE VIEW [--method raycast|mip] [--shade central|sobel] -o REF.f32 |\n"
                     "       run SCENE VIEW --name NAME --ref REF.f32|none --reps N --csv OUT.csv [--stats F] [--skipped F]\n"
                     "           [--settings A,B] (a setting: method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]\n"
-                    "            [/radius=R][/rows=N][/lod=E][/pixels=P]; splat|hsplat: scheme gauss|cone, step 1) |\n"
+                    "            [/radius=R][/rows=N][/lod=E][/pixels=P][/shade=central|sobel][/normals=fly|pre];\n"
+                    "            splat|hsplat: scheme gauss|cone, step 1) |\n"
                     "       score --ref REF.f32 --img IMG.f32 --size WxH [--shift DX,DY]\n"
                     "VIEW: --size WxH [--azimuth A] [--elevation E] [--view-height-r H]\n");
     return 2;
@@ -254,7 +262,11 @@ static int load_scene(const char *path, const view_opts *vo, scene_desc *s)
 
 /* ---- ref --------------------------------------------------------------------------------------- */
 
-static int cmd_ref(const char *scene_path, const view_opts *vo, const char *method, const char *out)
+/* shade: NULL (unshaded) or the gradient operator, "central" or "sobel": the shaded reference
+ * (cfg.shade with qvr_config_default's lighting: ka 0.1, kd 0.9, ks 0.2, n 10, the headlight),
+ * the yardstick of the qvr-shade-* rows and of the peers' shaded rows. */
+static int cmd_ref(const char *scene_path, const view_opts *vo, const char *method, const char *shade,
+                   const char *out)
 {
     scene_desc s;
     if (load_scene(scene_path, vo, &s) != 0) {
@@ -262,6 +274,10 @@ static int cmd_ref(const char *scene_path, const view_opts *vo, const char *meth
         return 2;
     }
     s.cfg.method = !strcmp(method, "mip") ? QVR_METHOD_MIP : QVR_METHOD_EMISSION_ABSORPTION;
+    if (shade) {
+        s.cfg.shade = true;
+        s.cfg.gradient = !strcmp(shade, "sobel") ? QVR_GRADIENT_SOBEL : QVR_GRADIENT_CENTRAL;
+    }
     size_t n = (size_t)vo->w * vo->h;
     double *rgba = malloc(n * 4 * sizeof *rgba);
     float *img = malloc(n * 4 * sizeof *img);
@@ -277,8 +293,8 @@ static int cmd_ref(const char *scene_path, const view_opts *vo, const char *meth
             for (size_t i = 0; i < 4 * n; i++)
                 img[i] = (float)rgba[i];
             rc = bench_image_write(out, img, vo->w, vo->h) == 0 ? 0 : 1;
-            fprintf(stderr, "qvr-bench: reference %s %ux%u: %.1f s, %llu field evaluations\n", s.name, vo->w, vo->h,
-                    bench_now() - t0, opts.evaluations);
+            fprintf(stderr, "qvr-bench: reference %s %ux%u%s%s: %.1f s, %llu field evaluations\n", s.name, vo->w,
+                    vo->h, shade ? " shaded " : "", shade ? shade : "", bench_now() - t0, opts.evaluations);
         }
     }
     free(rgba);
@@ -300,6 +316,12 @@ typedef struct {
     qvr_splat_kernel kernel;
     double radius, lod, pixels;
     int rows;
+    /* shading (raycast only): cfg.shade with the gradient operator and the normals' source;
+     * every other shading parameter is qvr_config_default's (ka 0.1, kd 0.9, ks 0.2, n 10, one
+     * camera light at 0,0: the headlight), the ones the shaded reference and the peers use */
+    int shade;
+    qvr_gradient gradient;
+    qvr_normals normals;
     char renderer[48], tag[160];
 } setting;
 
@@ -338,6 +360,26 @@ static int parse_field(const char *f, setting *st)
         long v = strtol(f + 5, &end, 10);
         st->rows = (int)v;
         return end && !*end && end != f + 5 && v >= 1 && v <= 4096 ? 0 : -1;
+    }
+    /* shading's fields (refused for the other methods by parse_setting) */
+    if (!strncmp(f, "shade=", 6)) {
+        st->shade = 1;
+        if (!strcmp(f + 6, "central"))
+            st->gradient = QVR_GRADIENT_CENTRAL;
+        else if (!strcmp(f + 6, "sobel"))
+            st->gradient = QVR_GRADIENT_SOBEL;
+        else
+            return -1;
+        return 0;
+    }
+    if (!strncmp(f, "normals=", 8)) {
+        if (!strcmp(f + 8, "fly"))
+            st->normals = QVR_NORMALS_ON_THE_FLY;
+        else if (!strcmp(f + 8, "pre"))
+            st->normals = QVR_NORMALS_PRECOMPUTED;
+        else
+            return -1;
+        return 0;
     }
     return -1;
 }
@@ -382,7 +424,7 @@ static int parse_setting(const char *text, setting *st)
     if (!(step >= 1.0 / 1024 && step <= 4) || !(ert > 0 && ert <= 1) || (leap != 0 && leap != 1))
         return -1;
     st->step = step, st->ert = ert, st->leap = leap;
-    int have_levels = 0, have_splat_field = 0, have_lod_field = 0;
+    int have_levels = 0, have_splat_field = 0, have_lod_field = 0, have_normals = 0;
     for (const char *p = text + used; *p;) { /* "/key=value" fields */
         if (*p != '/')
             return -1;
@@ -399,6 +441,7 @@ static int parse_setting(const char *text, setting *st)
         have_levels |= !strncmp(f, "levels=", 7);
         have_splat_field |= !strncmp(f, "radius=", 7) || !strncmp(f, "rows=", 5);
         have_lod_field |= !strncmp(f, "lod=", 4) || !strncmp(f, "pixels=", 7);
+        have_normals |= !strncmp(f, "normals=", 8);
         p += n;
     }
     if (have_levels && st->refine == 0)
@@ -409,6 +452,10 @@ static int parse_setting(const char *text, setting *st)
         return -1; /* the error bounds belong to the hierarchy */
     if (st->splat && st->refine > 0)
         return -1; /* splatting has no rays to refine */
+    if (st->shade && st->method != QVR_METHOD_EMISSION_ABSORPTION)
+        return -1; /* shading is emission-absorption by ray casting only (qvr.h) */
+    if (have_normals && !st->shade)
+        return -1; /* normals without shading means nothing */
     size_t len;
     if (st->splat) {
         /* one row per configuration: the kernel (flat), the band (rows=N), the error bound (hsplat) */
@@ -431,11 +478,19 @@ static int parse_setting(const char *text, setting *st)
             snprintf(st->tag + len, sizeof st->tag - len, ";threads=%d", st->threads);
         return 0;
     }
-    snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
+    if (st->shade) /* qvr-shade-fly, qvr-shade-pre (uniform); other schemes name theirs */
+        snprintf(st->renderer, sizeof st->renderer, "qvr-shade-%s%s%s",
+                 st->scheme == QVR_INTEGRATE_UNIFORM ? "" : sc, st->scheme == QVR_INTEGRATE_UNIFORM ? "" : "-",
+                 st->normals == QVR_NORMALS_PRECOMPUTED ? "pre" : "fly");
+    else
+        snprintf(st->renderer, sizeof st->renderer, "qvr-%s-%s", m, sc);
     if (st->scheme != QVR_INTEGRATE_CELL)
         len = (size_t)snprintf(st->tag, sizeof st->tag, "step=%g;ert=%g;leap=%d", step, ert, leap);
     else
         len = (size_t)snprintf(st->tag, sizeof st->tag, "ert=%g;leap=%d", ert, leap);
+    if (st->shade)
+        len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";gradient=%s",
+                                st->gradient == QVR_GRADIENT_SOBEL ? "sobel" : "central");
     if (st->refine > 0)
         len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";refine=%g;levels=%d", st->refine, st->levels);
     if (st->threads > 1)
@@ -493,6 +548,7 @@ static void *worker_main(void *arg)
         w->stats.voxels_skipped += part.voxels_skipped;
         w->stats.sheets += part.sheets;
         w->stats.bands += part.bands;
+        w->stats.gradients += part.gradients;
     }
     return NULL;
 }
@@ -529,6 +585,7 @@ static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam,
         stats->voxels_skipped += ws[i].stats.voxels_skipped;
         stats->sheets += ws[i].stats.sheets;
         stats->bands += ws[i].stats.bands;
+        stats->gradients += ws[i].stats.gradients;
     }
     if (started < n && atomic_load(&job.status) == QVR_OK)
         fprintf(stderr, "qvr-bench: only %d of %d threads started\n", started, n);
@@ -548,6 +605,11 @@ static int run_setting(const scene_desc *base, const setting *st, int reps, cons
     s.cfg.leap = st->leap != 0;
     s.cfg.refine_tol = st->refine > 0 ? (qvr_q16)floor(st->refine * 65536.0 + 0.5) : 0;
     s.cfg.refine_levels = (uint32_t)st->levels;
+    s.cfg.shade = st->shade != 0;
+    if (st->shade) {
+        s.cfg.gradient = st->gradient;
+        s.cfg.normals = st->normals;
+    }
     if (st->splat) { /* no step: cfg.step keeps its default (parse_setting required step 1) */
         s.cfg.splat_kernel = st->kernel;
         s.cfg.splat_radius = st->radius > 0 ? (qvr_q16)floor(st->radius * 65536.0 + 0.5) : 0;
@@ -633,12 +695,12 @@ refused:
         fprintf(csv, "%s,%u,%u,%s,%s,%.4f,,,\n", name, w, h, st->renderer, st->tag, med);
     }
     if (stats)
-        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u,%llu,%llu,%llu,%llu,%u,%u,%zu\n", name, w, h,
+        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u,%llu,%llu,%llu,%llu,%u,%u,%zu,%llu\n", name, w, h,
                 st->renderer, st->tag, prep_ms, qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples,
                 (unsigned long long)qs.cells_visited, (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early,
                 qs.pixels_interpolated, (unsigned long long)qs.splats, (unsigned long long)qs.splat_pixels,
                 (unsigned long long)qs.nodes_visited, (unsigned long long)qs.voxels_skipped, qs.sheets, qs.bands,
-                mem_size);
+                mem_size, (unsigned long long)qs.gradients);
     if (save_dir) {
         char path[1200], tag[128];
         snprintf(tag, sizeof tag, "%s", st->tag);
@@ -675,7 +737,7 @@ static int cmd_run(const char *scene_path, const view_opts *vo, const char *name
             if (parse_setting(tok, &list[n++]) != 0) {
                 fprintf(stderr,
                         "qvr-bench: bad setting %s (method/scheme/step/ert/leap[/refine=T][/levels=L][/threads=N]"
-                        "[/radius=R][/rows=N][/lod=E][/pixels=P])\n",
+                        "[/radius=R][/rows=N][/lod=E][/pixels=P][/shade=G][/normals=N])\n",
                         tok);
                 return 2;
             }
@@ -763,7 +825,7 @@ int main(int argc, char **argv)
         return argc == 3 ? (cmd_prep(argv[2]) ? 1 : 0) : usage("prep needs DIR");
     view_opts vo = {0};
     const char *scene = NULL, *out = NULL, *name = NULL, *ref = NULL, *csv = NULL, *stats = NULL, *settings = NULL, *skipped = NULL,
-               *img = NULL, *method = "raycast", *save_dir = NULL, *shift = NULL;
+               *img = NULL, *method = "raycast", *save_dir = NULL, *shift = NULL, *shade = NULL;
     int reps = 5;
     for (int i = 2; i < argc; i++) {
         int v = parse_view(&vo, argc, argv, &i);
@@ -799,7 +861,11 @@ int main(int argc, char **argv)
             shift = val;
         else if (!strcmp(a, "--save-dir"))
             save_dir = val;
-        else if (!strcmp(a, "--method")) {
+        else if (!strcmp(a, "--shade")) {
+            shade = val;
+            if (strcmp(shade, "central") && strcmp(shade, "sobel"))
+                return usage("--shade must be central or sobel");
+        } else if (!strcmp(a, "--method")) {
             method = val;
             if (strcmp(method, "raycast") && strcmp(method, "mip"))
                 return usage("--method must be raycast or mip");
@@ -823,7 +889,9 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "ref")) {
         if (!out)
             return usage("ref needs -o");
-        return cmd_ref(scene, &vo, method, out);
+        if (shade && strcmp(method, "raycast"))
+            return usage("--shade needs --method raycast");
+        return cmd_ref(scene, &vo, method, shade, out);
     }
     if (!strcmp(cmd, "run")) {
         if (!name || !ref || !csv)

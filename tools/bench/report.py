@@ -32,6 +32,15 @@ their own table (64x64 and 256x256): per renderer time and RMSE, and the time of
 one-thread ray-casting setting whose RMSE is at most the splat's over the splat's (equal or lower
 error), next to qvr's default ray caster; and the pyramid's set-up (prep_ms from stats.csv:
 qvr_init + qvr_set_tf) for hsplat.
+
+Shading (issue 12; renderers qvr-shade-fly and qvr-shade-pre, normals on the fly and precomputed,
+setting "...;gradient=central|sobel"; vtk-fp-shade, VTK ShadeOn; volpack-shade, VolPack's lookup
+shading), each against the shaded reference of its gradient operator (the peers: central), is not
+a bar candidate either; its rows are series in the plots and have their own table (64x64 and
+256x256): each renderer's ms, max and RMSE, the peers' unshaded RMSE beside their shaded one (what
+shading adds to their error), and the peer's time over the fastest qvr central shaded setting
+whose max error and RMSE are both at most the peer's (equal or lower error, as the bar), and
+shading's cost in qvr (qvr-shade-fly step 1 over the unshaded default).
 """
 import csv
 import os
@@ -56,6 +65,10 @@ MIP_DEFAULTS = [('qvr-mip-uniform', 'step=1;ert=1;leap=1'), ('vtk-fp', 'mip;step
 
 def is_splat(renderer):
     return renderer.startswith('qvr-splat-') or renderer.startswith('qvr-hsplat-')
+
+
+def is_shade(renderer):
+    return renderer.startswith('qvr-shade-') or renderer in ('vtk-fp-shade', 'volpack-shade')
 BEGIN, END = '<!-- bench:begin -->', '<!-- bench:end -->'
 
 
@@ -139,7 +152,9 @@ def plots(out, rows):
                    'volpack': '#a0a000', 'qvr-raycast-uniform (2 threads)': '#80b0ff',
                    'vtk-fp (2 threads)': '#ffb080',
                    'qvr-splat-gauss': '#c000c0', 'qvr-splat-cone': '#ff40a0', 'qvr-splat-band1': '#804060',
-                   'qvr-hsplat-e2': '#606000', 'qvr-hsplat-e8': '#c08000', 'qvr-hsplat-e0': '#408080'}
+                   'qvr-hsplat-e2': '#606000', 'qvr-hsplat-e8': '#c08000', 'qvr-hsplat-e0': '#408080',
+                   'qvr-shade-fly': '#003080', 'qvr-shade-pre': '#006040', 'vtk-fp-shade': '#802000',
+                   'volpack-shade': '#606020'}
         for (w, h), series in panels:
             gp.append('set title "%dx%d"' % (w, h))
             parts = []
@@ -258,6 +273,56 @@ def splat_markdown(rows, stats):
     return lines
 
 
+def shade_markdown(rows):
+    """The shading table: per scene and size, qvr's shaded rows next to the peers' shaded ones."""
+    here_all = [r for r in rows if is_shade(r['renderer']) and fnum(r['rmse']) is not None
+                and fnum(r['time_ms_median']) and threads_of(r['setting']) == 1]
+    if not here_all:
+        return []
+    lines = ['', 'Shading (issue 12; one thread, the same scenes and views; Blinn-Phong with ka 0.1, kd 0.9, '
+             'ks 0.2, shininess 10 and one headlight in qvr, in the reference and in both peers; errors against '
+             '`qvr reference --shade` with the gradient operator of the row: central for the peers, whose '
+             'gradients are central differences; not part of the bar). Each cell: ms, max LSB, RMSE. fly / pre: '
+             'normals on the fly / precomputed (qvr_init quantises them, 4 bytes per voxel; that set-up is not '
+             'in the frame time, like VolPack\'s normals and classification and VTK\'s first render); the '
+             'peers\' unshaded RMSE (same scene, unshaded reference) in brackets; "peer / qvr": the peer\'s '
+             'time over the fastest qvr central shaded setting whose max and RMSE are both at most the '
+             'peer\'s ("-": none that coarse); "cost": qvr-shade-fly step 1 over the unshaded default (same '
+             'frame otherwise).', '',
+             '| scene | size | qvr fly | qvr pre | qvr fly Sobel | VTK ShadeOn step 1 | VTK / qvr | VolPack shaded '
+             '| VolPack / qvr | cost |',
+             '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|']
+
+    def cell(r):
+        return '%.3g, %.1f, %.2f' % (float(r['time_ms_median']), float(r['max_lsb']), float(r['rmse'])) if r else '-'
+
+    for scene in SCENES:
+        for w, h in BAR_SIZES:
+            here = [r for r in here_all if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h]
+            if not here:
+                continue
+            fly = find(here, scene, w, h, 'qvr-shade-fly', 'step=1;ert=0.998;leap=1;gradient=central')
+            pre = find(here, scene, w, h, 'qvr-shade-pre', 'step=1;ert=0.998;leap=1;gradient=central')
+            sob = find(here, scene, w, h, 'qvr-shade-fly', 'step=1;ert=0.998;leap=1;gradient=sobel')
+            vtk = find(here, scene, w, h, 'vtk-fp-shade', 'step=1')
+            vp = find(here, scene, w, h, 'volpack-shade', VOLPACK_HEADLINE)
+            cands = [r for r in here if r['renderer'].startswith('qvr-shade-') and r['setting'].endswith('gradient=central')
+                     and fnum(r['max_lsb']) is not None]
+            ratios = []
+            for p in (vtk, vp):
+                q = fastest_at(cands, p) if p else None
+                ratios.append('%.2f' % (float(p['time_ms_median']) / float(q['time_ms_median'])) if q else '-')
+            vtk0 = find(rows, scene, w, h, 'vtk-fp', 'step=1')
+            vp0 = find(rows, scene, w, h, 'volpack', VOLPACK_HEADLINE)
+            qd = find(rows, scene, w, h, *QVR_DEFAULT)
+            cost = '%.2f' % (float(fly['time_ms_median']) / float(qd['time_ms_median'])) if fly and qd else '-'
+            lines.append('| %s | %dx%d | %s | %s | %s | %s%s | %s | %s%s | %s | %s |' % (
+                scene, w, h, cell(fly), cell(pre), cell(sob), cell(vtk),
+                ' (%.2f)' % float(vtk0['rmse']) if vtk and vtk0 else '', ratios[0], cell(vp),
+                ' (%.2f)' % float(vp0['rmse']) if vp and vp0 else '', ratios[1], cost))
+    return lines
+
+
 def summary(rows, srows, skipped=(), stats=()):
     lines = ['Measured by `make bench` (one thread, orthographic, azimuth 30, elevation 20; '
              'median of at least 5 frames, and of at least 0.2 s of frames, after a warm-up; '
@@ -291,6 +356,7 @@ def summary(rows, srows, skipped=(), stats=()):
                     float(r['psnr_db'])))
     lines += bar_markdown(bar(rows), rows, skipped)
     lines += splat_markdown(rows, stats)
+    lines += shade_markdown(rows)
     lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',
               '| scene | size | renderer | setting | ms | vs VTK | max LSB | RMSE | PSNR dB |',
               '|---|---|---|---|---:|---:|---:|---:|---:|']

@@ -16,8 +16,17 @@
 #        the check that qvr on two threads gives the one-thread image; one flat splatting row and
 #        the check that the hierarchy at lod_error 0 gives the flat splatter's image; the report
 #        without the README; writes into BUILD/bench-smoke/ so it never overwrites a full run.
+#        Both modes add the shaded rows (issue 12): qvr shaded (uniform steps, normals on the fly
+#        and precomputed, central and Sobel gradients), VTK ShadeOn and VolPack's lookup-table
+#        shading, each against the shaded reference (qvr-bench ref --shade) of its gradient
+#        operator (the peers: central, which is theirs); full: at 64x64 and 256x256 only; smoke:
+#        three qvr settings.
 # BENCH_README (full only; default README.md) is the file whose bench table the report rewrites;
 # BENCH_README=- leaves every README alone (the tables are still in BUILD/bench/summary.md).
+# For development: BENCH_PARTS (default "base shade scaling"; smoke has no scaling) picks the
+# parts: base = the unshaded rows, shade = the shaded ones, scaling = the scaling runs; and
+# BENCH_SCENES="ml41 blobs" restricts the scenes. A run with either set writes the same files
+# with fewer rows (and BENCH_README=- keeps the README's table).
 # A qvr setting the core refuses (a scheme or option not landed yet) is reported, listed in
 # skipped.csv and skipped; the run goes on.
 # A missing peer (no VTK, no Xvfb, no VolPack) is reported and skipped, not an error.
@@ -34,6 +43,8 @@ VOL=$OUT/vol REF=$OUT/ref IMG=$OUT/img
 mkdir -p "$VOL" "$REF" "$IMG"
 AZ=30 EL=20
 log() { printf 'bench: %s\n' "$*" >&2; }
+PARTS=" ${BENCH_PARTS:-base shade scaling} "
+has_part() { [[ $PARTS == *" $1 "* ]]; }
 
 # ---- peers available? -------------------------------------------------------------------------
 HAVE_VTK=0 HAVE_VOLPACK=0
@@ -90,22 +101,41 @@ if [ "$MODE" = full ]; then
         SCENES="$SCENES ch2bet"
     else log "ch2bet.nii.gz not found (mricron-data): scene skipped"; fi
 fi
+if [ -n "${BENCH_SCENES:-}" ]; then # development: only these (of the ones found)
+    only=""
+    for s in $SCENES; do [[ " $BENCH_SCENES " == *" $s "* ]] && only="$only $s"; done
+    SCENES=${only# }
+    log "BENCH_SCENES: $SCENES"
+fi
 
 if [ "$MODE" = smoke ]; then SIZES="64x64"; REPS=1; else SIZES="64x64 160x120 256x256"; REPS=5; fi
+# The shaded rows at the bar's sizes only (their table's): the shaded references and qvr's shaded
+# frames are the costly part of the run.
+if [ "$MODE" = smoke ]; then SHADE_SIZES=$SIZES; else SHADE_SIZES="64x64 256x256"; fi
+in_shade_sizes() { [[ " $SHADE_SIZES " == *" $1 "* ]]; }
 CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part SKIP=$OUT/skipped.csv.part
 echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
-echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes" > "$STATS"
+echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes,gradients" > "$STATS"
 echo "scene,renderer,setting,what,ms" > "$PREP"
 echo "scene,width,height,renderer,setting,status" > "$SKIP"
 
 # ---- references (cached: they only depend on the scene, the view and qvr-bench) ----------------
-ref_of() { echo "$REF/$1-$2-${3:-raycast}.f32"; } # scene size [method]
+ref_of() { echo "$REF/$1-$2-${3:-raycast}.f32"; } # scene size [method | shade-central | shade-sobel]
+REF_KINDS=""
+has_part base && REF_KINDS="raycast mip"
+has_part shade && REF_KINDS="$REF_KINDS shade-central shade-sobel"
 for s in $SCENES; do
     for z in $SIZES; do
-        for m in raycast mip; do
+        for m in $REF_KINDS; do
+            case $m in shade-*) in_shade_sizes "$z" || continue ;; esac
             r=$(ref_of "$s" "$z" $m)
             if [ ! -f "$r" ] || [ "$r" -ot "$QB" ] || [ "$r" -ot "$VOL/$s.raw" ]; then
-                "$QB" ref "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --method $m -o "$r"
+                case $m in
+                shade-*) opt="--method raycast --shade ${m#shade-}" ;;
+                *) opt="--method $m" ;;
+                esac
+                # shellcheck disable=SC2086 # opt is two options
+                "$QB" ref "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL $opt -o "$r"
             fi
         done
     done
@@ -122,6 +152,17 @@ VP_SETTINGS="classified:1:0 classified:0.95:0 classified:0.95:0.05 octree:1:0"
 # VTK jobs STEP:THREADS (one thread is the comparison; step 1 on two threads matches qvr's
 # threads=2 row).
 VTK_STEPS="0.5:1 1:1 2:1 1:2" VTK_MIP_STEPS="0.5 1 2"
+# Shaded (issue 12; qvr_config_default's lighting: ka 0.1, kd 0.9, ks 0.2, shininess 10, the
+# headlight, in qvr, in the reference and in both peers): qvr with normals on the fly at steps
+# 0.5, 1, 2 and precomputed (quantised per voxel in qvr_init, prep_ms) at steps 1, 2, against the
+# central-difference reference; both sources at step 1 with the Sobel gradient against the Sobel
+# reference. VTK at sample distance 1 voxel and VolPack classified and exact (ert 1, minop 0),
+# both central differences, against the central reference.
+SHADE_CENTRAL="raycast/uniform/0.5/0.998/1/shade=central,raycast/uniform/1/0.998/1/shade=central"
+SHADE_CENTRAL="$SHADE_CENTRAL,raycast/uniform/2/0.998/1/shade=central,raycast/uniform/1/0.998/1/shade=central/normals=pre"
+SHADE_CENTRAL="$SHADE_CENTRAL,raycast/uniform/2/0.998/1/shade=central/normals=pre"
+SHADE_SOBEL="raycast/uniform/1/0.998/1/shade=sobel,raycast/uniform/1/0.998/1/shade=sobel/normals=pre"
+VTK_SHADE_STEPS="1"
 if [ "$MODE" = smoke ]; then
     # Every kind of setting once (the new ones may be refused by the core: then reported, skipped).
     SETTINGS="--settings raycast/uniform/1/0.998/1,raycast/cell/1/0.998/1,raycast/preint/1/0.998/1"
@@ -130,6 +171,8 @@ if [ "$MODE" = smoke ]; then
     SETTINGS="$SETTINGS,splat/gauss/1/0.998/1,hsplat/gauss/1/0.998/1/lod=0"
     MIP_SETTINGS="mip/uniform/1/1/1"
     VP_SETTINGS="classified:1:0" VTK_STEPS="1:1 1:2" VTK_MIP_STEPS="1"
+    SHADE_CENTRAL="raycast/uniform/1/0.998/1/shade=central,raycast/uniform/1/0.998/1/shade=central/normals=pre"
+    SHADE_SOBEL="raycast/uniform/1/0.998/1/shade=sobel"
 fi
 
 # One VTK process for the whole run (its start and each scene's first render are paid once), fed
@@ -154,9 +197,41 @@ score() { # ref image size -> "max_lsb rmse psnr"
     "$QB" score --ref "$1" --img "$2" --size "$3" | sed 's/[a-z_]*=//g'
 }
 
+vp_row() { # scene size renderer setting-tag mode ert minop image [--shade]: one VolPack row
+    local line t p
+    line=$("$VP" "$VOL/$1.scene" --size "$2" --azimuth $AZ --elevation $EL --reps $REPS \
+        --mode "$5" --max-ray-opacity "$6" --min-voxel-opacity "$7" -o "$8" ${9:-})
+    t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$line")
+    p=$(sed -n 's/.*prep_ms=\([0-9.]*\).*/\1/p' <<< "$line")
+    read -r ml rm ps <<< "$(score "$REF_NOW" "$8" "$2")"
+    echo "$1,${2%x*},${2#*x},$3,$4,$t,$ml,$rm,$ps" >> "$CSV"
+    if [ "$5" = classified ]; then what=classify; else what=octree; fi
+    echo "$1,$3,$4,$what,$p" >> "$PREP"
+    if [ -n "${9:-}" ]; then # shading's own set-up: the normals and the (per-view) shade table
+        echo "$1,$3,$4,normals,$(sed -n 's/.*normals_ms=\([0-9.]*\).*/\1/p' <<< "$line")" >> "$PREP"
+        echo "$1,$3,$4,shade-table-$2,$(sed -n 's/.*shade_table_ms=\([0-9.]*\).*/\1/p' <<< "$line")" >> "$PREP"
+    fi
+}
+vtk_row() { # scene size renderer setting-tag blend step threads image: one VTK row against $REF_NOW
+    local reply t f cpw
+    reply=$(vtk_job "$VOL/$1.scene ${2%x*} ${2#*x} $AZ $EL 0 $6 $REPS $8 $1:$2:$6:$5:$7 $5 $7")
+    t=$(sed -n 's/.*time_ms_median=\([0-9.]*\).*/\1/p' <<< "$reply")
+    f=$(sed -n 's/.*first_ms=\([-0-9.]*\).*/\1/p' <<< "$reply")
+    cpw=$(sed -n 's/.*cpu_per_wall=\([0-9.]*\).*/\1/p' <<< "$reply")
+    # A one-thread job must have used one core (the VTK rows are the one-thread claim).
+    if [ "$7" = 1 ] && awk -v c="$cpw" 'BEGIN { exit !(c > 1.3) }'; then
+        log "WARNING: VTK $1 $2 $3 $4 used $cpw cores' worth of CPU time on one thread"
+    fi
+    read -r ml rm ps <<< "$(score "$REF_NOW" "$8" "$2")"
+    echo "$1,${2%x*},${2#*x},$3,$4,$t,$ml,$rm,$ps" >> "$CSV"
+    if [ "$f" != "-1.000" ]; then echo "$1,$3,$4,first-render,$f" >> "$PREP"; fi
+    echo "$1,$3,$4,cpu-per-wall-$2,$cpw" >> "$PREP"
+}
+
 for s in $SCENES; do
     for z in $SIZES; do
         log "$s $z"
+        if has_part base; then
         # qvr: emission-absorption against the reference, MIP against the MIP reference.
         "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
             --ref "$(ref_of "$s" "$z")" --reps $REPS --csv "$CSV" --stats "$STATS" --skipped "$SKIP" $SETTINGS
@@ -202,11 +277,31 @@ for s in $SCENES; do
                 echo "$s,vtk-fp,$tag,cpu-per-wall-$z,$cpw" >> "$PREP"
             done
         fi
+        fi # base
+        if has_part shade && in_shade_sizes "$z"; then
+            # Shaded: qvr against the shaded reference of each gradient operator; the peers (central
+            # differences, like theirs) against the central one.
+            REF_NOW=$(ref_of "$s" "$z" shade-central)
+            "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
+                --ref "$REF_NOW" --reps $REPS --csv "$CSV" --stats "$STATS" --skipped "$SKIP" --settings "$SHADE_CENTRAL"
+            "$QB" run "$VOL/$s.scene" --size "$z" --azimuth $AZ --elevation $EL --name "$s" \
+                --ref "$(ref_of "$s" "$z" shade-sobel)" --reps $REPS --csv "$CSV" --stats "$STATS" --skipped "$SKIP" \
+                --settings "$SHADE_SOBEL"
+            if [ $HAVE_VOLPACK = 1 ]; then
+                vp_row "$s" "$z" volpack-shade "mode=classified;ert=1;minop=0" classified 1 0 \
+                    "$IMG/$s-$z-volpack-shade.f32" --shade
+            fi
+            if [ $HAVE_VTK = 1 ]; then
+                for step in $VTK_SHADE_STEPS; do
+                    vtk_row "$s" "$z" vtk-fp-shade "step=$step" shade "$step" 1 "$IMG/$s-$z-vtk-shade-$step.f32"
+                done
+            fi
+        fi
     done
 done
 
 # ---- peer alignment (smoke): a camera or TF mismatch must not pass unnoticed ----------------------
-if [ "$MODE" = smoke ]; then
+if [ "$MODE" = smoke ] && has_part base; then
     # blobs is smooth and its content stays off the volume's boundary, so a peer that renders the
     # same scene is close to the reference: measured RMSE 0.18 LSB (VTK) and 0.96 LSB (VolPack,
     # pre-classified shear-warp with an 8-bit image); a one-pixel camera offset raises it to
@@ -251,7 +346,7 @@ if [ "$MODE" = smoke ]; then
 fi
 
 # ---- scaling runs (full) ---------------------------------------------------------------------------
-if [ "$MODE" = full ]; then
+if [ "$MODE" = full ] && has_part scaling; then
     SC=$OUT/scaling.csv.part
     echo "kind,volume,width,height,renderer,setting,time_ms_median" > "$SC"
     add_qvr() { # kind volume size scene view-height-r settings

@@ -4,8 +4,9 @@
  *
  *   volpack-bench SCENE.scene --size WxH [--azimuth A] [--elevation E] [--view-height-r H]
  *                 [--reps N] [--max-ray-opacity T] [--min-voxel-opacity M] [--mode classified|octree]
- *                 [-o OUT.f32]
- * Prints one line: "prep_ms=<classification or octree build> time_ms_median=<per frame> reps=N".
+ *                 [--shade [--face-normals]] [-o OUT.f32]
+ * Prints one line: "prep_ms=<classification or octree build> time_ms_median=<per frame> reps=N",
+ * with --shade also "normals_ms=<vpVolumeNormals> shade_table_ms=<vpShadeTable>".
  * Orthographic only (VolPack 1.0 has parallel projection only).
  *
  * Mapping qvr's scene onto VolPack:
@@ -23,6 +24,27 @@
  *    L/t = 1 (the table is qvr's alpha unchanged); it only differs for anisotropic spacing.
  *  - Output: VP_RGBA, 8 bits per channel, premultiplied colour (VolPack's documented compositing
  *    is colour + C*(1 - alpha)); rows are stored bottom-up and flipped here.
+ *  - --shade: qvr's Blinn-Phong (qvr.h; the qvr_config_default parameters ka 0.1, kd 0.9, ks 0.2,
+ *    shininess 10, one headlight) with VolPack's own shading: vpVolumeNormals puts a 13-bit
+ *    normal index (central differences in index space, quantised to VP_NORM_MAX+1 = 7924
+ *    directions; 0 = no normal, at the volume's faces and where the gradient is 0) into field 0
+ *    in place of the colour index, vpShadeTable fills the lookup table per normal index and
+ *    material, and each voxel's colour is sum_m weight_m(value) * table[normal][m]. Four
+ *    materials give qvr's c' = ka c + kd D c + ks S: materials 0..2 carry ka and kd in one colour
+ *    channel each (weights r(v), g(v), b(v) of the TF), material 3 the white specular ks (weight
+ *    1). Two-sided lighting (VP_LIGHT_BOTH_SIDES: |N.L|, |N.H|) with the light along the view is
+ *    qvr's normal turned to face the viewer. vpShadeTable takes the viewer at +z of the model
+ *    matrix current when it runs, and vpSetLight a direction in the object space of the model
+ *    matrix current at its call; both run under a rotation whose third row is the direction to
+ *    the eye, so that L = V = H is exactly the headlight (our model matrix scales and shifts,
+ *    which would tilt both), then the model matrix is restored. The shade table depends on the
+ *    view (a headlight moves with the camera): its time is reported apart from the frame time,
+ *    like the classification, which is the peer's most favourable reading.
+ *  - --face-normals (analysis, not a bench row): after vpVolumeNormals, the voxels on the volume's
+ *    faces, which VolPack leaves without a normal (ambient only), get one from qvr's clamped
+ *    central differences (the border voxel repeats) through vpNormalIndex; the difference to the
+ *    plain --shade image is the part of VolPack's error that its faces explain
+ *    (tools/bench/README.md, "Shaded rows").
  */
 #include "bench_common.h"
 
@@ -34,17 +56,48 @@
 #include <volpack.h>
 
 typedef struct {
-    uint16_t colour_index; /* = the voxel value, indexes the colour lookup table */
-    uint8_t density;       /* = the voxel value, indexes the opacity table */
+    uint16_t colour_index; /* unshaded: the voxel value, indexes the colour lookup table;
+                              --shade: VolPack's normal index (vpVolumeNormals) */
+    uint8_t density;       /* = the voxel value, indexes the opacity table (and the weights) */
     uint8_t pad;
 } vp_voxel;
+
+/* --shade: qvr_config_default's lighting (src/qvr.h), the same in the shaded reference. */
+#define SHADE_KA 0.1
+#define SHADE_KD 0.9
+#define SHADE_KS 0.2
+#define SHADE_N 10.0
+#define SHADE_MATERIALS 4
 
 static int usage(const char *msg)
 {
     fprintf(stderr, "volpack-bench: %s\n", msg);
     fprintf(stderr, "usage: volpack-bench SCENE --size WxH [--azimuth A] [--elevation E] [--view-height-r H] "
-                    "[--reps N] [--max-ray-opacity T] [--min-voxel-opacity M] [--mode classified|octree] [-o OUT.f32]\n");
+                    "[--reps N] [--max-ray-opacity T] [--min-voxel-opacity M] [--mode classified|octree] "
+                    "[--shade [--face-normals]] [-o OUT.f32]\n");
     return 2;
+}
+
+/* --face-normals: VolPack's normal index for the voxels on the volume's faces, from qvr's central
+ * differences with the indices clamped to the grid (src/qvr.h), in index space as VolPack's. */
+static void face_normals(vp_voxel *vv, const uint8_t *vox, int nx, int ny, int nz)
+{
+#define V(i, j, k) ((int)vox[(size_t)(i) + (size_t)nx * ((size_t)(j) + (size_t)ny * (size_t)(k))])
+#define CL(a, n) ((a) < 0 ? 0 : (a) >= (n) ? (n) - 1 : (a))
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                if (i > 0 && j > 0 && k > 0 && i < nx - 1 && j < ny - 1 && k < nz - 1)
+                    continue; /* an inner voxel: vpVolumeNormals computed the same differences */
+                double gx = V(CL(i + 1, nx), j, k) - V(CL(i - 1, nx), j, k);
+                double gy = V(i, CL(j + 1, ny), k) - V(i, CL(j - 1, ny), k);
+                double gz = V(i, j, CL(k + 1, nz)) - V(i, j, CL(k - 1, nz));
+                double m = sqrt(gx * gx + gy * gy + gz * gz);
+                vv[(size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k)].colour_index =
+                    m > 0 ? (uint16_t)vpNormalIndex(gx / m, gy / m, gz / m) : 0;
+            }
+#undef V
+#undef CL
 }
 
 static int vp_check(vpContext *vpc, vpResult r, const char *what)
@@ -83,7 +136,7 @@ int main(int argc, char **argv)
 {
     const char *scene_path = NULL, *out_path = NULL, *mode = "classified";
     unsigned w = 0, h = 0;
-    int reps = 5;
+    int reps = 5, shade = 0, faces = 0;
     double max_ray_opacity = 1.0, min_voxel_opacity = 0.0;
     bench_camera cam = {0};
     for (int i = 1; i < argc; i++) {
@@ -91,6 +144,14 @@ int main(int argc, char **argv)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (a[0] != '-') {
             scene_path = a;
+            continue;
+        }
+        if (!strcmp(a, "--shade")) {
+            shade = 1;
+            continue;
+        }
+        if (!strcmp(a, "--face-normals")) {
+            faces = 1;
             continue;
         }
         if (!v)
@@ -129,6 +190,10 @@ int main(int argc, char **argv)
     }
     if (!scene_path || !w)
         return usage("needs a scene file and --size");
+    if (shade && strcmp(mode, "classified"))
+        return usage("--shade needs --mode classified");
+    if (faces && !shade)
+        return usage("--face-normals needs --shade");
 
     bench_scene s;
     if (bench_scene_read(scene_path, &s) != 0)
@@ -153,11 +218,21 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < nvox; i++)
         vv[i].colour_index = vox[i], vv[i].density = vox[i], vv[i].pad = 0;
-    bad |= vp_check(vpc, vpSetVoxelSize(vpc, sizeof(vp_voxel), 2, 1, 1), "vpSetVoxelSize");
-    bad |= vp_check(vpc, vpSetVoxelField(vpc, 0, 2, offsetof(vp_voxel, colour_index), 255), "vpSetVoxelField");
+    /* Shaded, the density is a shading field too (it indexes the material weights). */
+    bad |= vp_check(vpc, vpSetVoxelSize(vpc, sizeof(vp_voxel), 2, shade ? 2 : 1, 1), "vpSetVoxelSize");
+    bad |= vp_check(vpc, vpSetVoxelField(vpc, 0, 2, offsetof(vp_voxel, colour_index), shade ? VP_NORM_MAX : 255),
+                    "vpSetVoxelField");
     bad |= vp_check(vpc, vpSetVoxelField(vpc, 1, 1, offsetof(vp_voxel, density), 255), "vpSetVoxelField");
     bad |= vp_check(vpc, vpSetRawVoxels(vpc, vv, (int)(nvox * sizeof *vv), sizeof *vv, nx * (int)sizeof *vv,
                                         nx * ny * (int)sizeof *vv), "vpSetRawVoxels");
+    double normals_ms = 0;
+    if (shade && !bad) {
+        double tn = bench_now();
+        bad |= vp_check(vpc, vpVolumeNormals(vpc, vox, (int)nvox, 1, VP_SKIP_FIELD, 0), "vpVolumeNormals");
+        normals_ms = (bench_now() - tn) * 1e3;
+        if (faces && !bad)
+            face_normals(vv, vox, nx, ny, nz);
+    }
 
     /* Model: VolPack object space -> qvr world (see the top comment). */
     int maxdim = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
@@ -221,8 +296,52 @@ int main(int argc, char **argv)
         colour[v][0][2] = (float)(255.0 * p.b);
     }
     bad |= vp_check(vpc, vpSetClassifierTable(vpc, 0, 1, opacity, sizeof opacity), "vpSetClassifierTable");
-    bad |= vp_check(vpc, vpSetLookupShader(vpc, 3, 1, 0, &colour[0][0][0], sizeof colour, 0, NULL, 0),
-                    "vpSetLookupShader");
+    static float shade_table[VP_NORM_MAX + 1][SHADE_MATERIALS][3];
+    static float weights[256][SHADE_MATERIALS];
+    double shade_table_ms = 0;
+    if (!shade) {
+        bad |= vp_check(vpc, vpSetLookupShader(vpc, 3, 1, 0, &colour[0][0][0], sizeof colour, 0, NULL, 0),
+                        "vpSetLookupShader");
+    } else {
+        for (int v = 0; v < 256; v++) { /* material c's weight: the TF colour's channel c */
+            for (int c = 0; c < 3; c++)
+                weights[v][c] = colour[v][0][c] / 255.0f;
+            weights[v][3] = 1.0f;
+        }
+        bad |= vp_check(vpc, vpSetLookupShader(vpc, 3, SHADE_MATERIALS, 0, &shade_table[0][0][0], sizeof shade_table, 1,
+                                               &weights[0][0], sizeof weights),
+                        "vpSetLookupShader");
+        for (int m = 0; m < SHADE_MATERIALS; m++) {
+            double e[3] = {m == 0, m == 1, m == 2}, spec = m == 3 ? SHADE_KS : 0;
+            bad |= vp_check(vpc, vpSetMaterial(vpc, VP_MATERIAL0 + m, VP_AMBIENT, VP_BOTH_SIDES, SHADE_KA * e[0],
+                                               SHADE_KA * e[1], SHADE_KA * e[2]), "vpSetMaterial");
+            bad |= vp_check(vpc, vpSetMaterial(vpc, VP_MATERIAL0 + m, VP_DIFFUSE, VP_BOTH_SIDES, SHADE_KD * e[0],
+                                               SHADE_KD * e[1], SHADE_KD * e[2]), "vpSetMaterial");
+            bad |= vp_check(vpc, vpSetMaterial(vpc, VP_MATERIAL0 + m, VP_SPECULAR, VP_BOTH_SIDES, spec, spec, spec),
+                            "vpSetMaterial");
+            bad |= vp_check(vpc, vpSetMaterial(vpc, VP_MATERIAL0 + m, VP_SHINYNESS, VP_BOTH_SIDES, SHADE_N, 0, 0),
+                            "vpSetMaterial");
+        }
+        bad |= vp_check(vpc, vpEnable(vpc, VP_LIGHT_BOTH_SIDES, 1), "VP_LIGHT_BOTH_SIDES");
+        bad |= vp_check(vpc, vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1, 1, 1), "vpSetLight");
+        bad |= vp_check(vpc, vpEnable(vpc, VP_LIGHT0, 1), "vpEnable(VP_LIGHT0)");
+        /* The headlight (see the top comment): under a rotation whose third row is the direction
+         * to the eye, VolPack's viewer (+z) and the light given in object space coincide. */
+        vpMatrix4 towards_eye = {{0}};
+        for (int c = 0; c < 3; c++) {
+            towards_eye[0][c] = view.right[c];
+            towards_eye[1][c] = view.up[c];
+            towards_eye[2][c] = -view.forward[c];
+        }
+        towards_eye[3][3] = 1;
+        double ts = bench_now();
+        bad |= vp_check(vpc, vpSetMatrix(vpc, towards_eye), "vpSetMatrix(shading)");
+        bad |= vp_check(vpc, vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, -view.forward[0], -view.forward[1],
+                                        -view.forward[2]), "vpSetLight");
+        bad |= vp_check(vpc, vpShadeTable(vpc), "vpShadeTable");
+        shade_table_ms = (bench_now() - ts) * 1e3;
+        bad |= vp_check(vpc, vpSetMatrix(vpc, model), "vpSetMatrix(model)");
+    }
     bad |= vp_check(vpc, vpSetd(vpc, VP_MIN_VOXEL_OPACITY, min_voxel_opacity), "VP_MIN_VOXEL_OPACITY");
     bad |= vp_check(vpc, vpSetd(vpc, VP_MAX_RAY_OPACITY, max_ray_opacity), "VP_MAX_RAY_OPACITY");
     unsigned char *img = calloc((size_t)w * h, 4);
@@ -260,7 +379,11 @@ int main(int argc, char **argv)
             times[done++] = dt * 1e3, spent += dt;
     }
     double med = bench_median(times, (size_t)done);
-    printf("prep_ms=%.3f time_ms_median=%.3f reps=%d\n", prep_ms, med, done);
+    if (shade)
+        printf("prep_ms=%.3f time_ms_median=%.3f reps=%d normals_ms=%.3f shade_table_ms=%.3f\n", prep_ms, med, done,
+               normals_ms, shade_table_ms);
+    else
+        printf("prep_ms=%.3f time_ms_median=%.3f reps=%d\n", prep_ms, med, done);
 
     if (out_path) {
         float *f = malloc(sizeof(float) * 4 * w * h);

@@ -7,10 +7,12 @@ window class):  xvfb-run -a /usr/bin/python3 vtk_bench.py JOBS
 JOBS (a file, or - for stdin): one job per line,
 "SCENE W H AZIMUTH ELEVATION VIEW_HEIGHT_R STEP REPS OUT.f32 TAG [BLEND [THREADS]]"
 (VIEW_HEIGHT_R 0 = qvr's default 2, the bounding sphere's diameter; BLEND ea, the default,
-for emission-absorption compositing, or mip for maximum intensity projection; THREADS, default 1,
+for emission-absorption compositing, shade for the same with ShadeOn (below), or mip for maximum
+intensity projection; THREADS, default 1,
 the mapper's SetNumberOfThreads, 1..MAX_THREADS). For every job one line on stdout:
 "TAG first_ms=<first render of this scene, which builds gradients and the min-max volume; -1 if
-the scene was already warm> time_ms_median=<median GetTimeToDraw of at least REPS renders, and of
+the scene was already warm in this blend mode; shading's first render also builds the encoded
+normals> time_ms_median=<median GetTimeToDraw of at least REPS renders, and of
 at least MIN_SECONDS of them, after a warm-up> cpu_per_wall=<process CPU time / wall time over
 the timed renders: about 1 on one thread, up to THREADS with more>". A bad job line is one
 message on stderr and exit status 2.
@@ -28,6 +30,15 @@ Mapping qvr's scene (src/qvr.h) onto VTK:
    global thread cap (vtkMultiThreader.SetGlobalMaximumNumberOfThreads) is MAX_THREADS, and each
    job sets the mapper's own thread count (its vtkMultiThreader, which splits the image rows);
    cpu_per_wall in the reply shows that a one-thread job really ran on one core.
+ - shade: vtkVolumeProperty ShadeOn with qvr_config_default's lighting (ambient 0.1, diffuse
+   0.9, specular 0.2, specular power 10: SHADE below) and one light, a headlight of intensity 1
+   with white ambient, diffuse and specular colours (vtkLight SetLightTypeToHeadlight; the
+   renderer's automatic light is switched off), two-sided lighting on (VTK then flips a normal
+   that points away from the viewer, which is qvr's normal turned to face the viewer). VTK's
+   own model beyond that: per-voxel gradients by central differences, encoded as a direction
+   index and a magnitude byte (vtkFixedPointVolumeRayCastMapper's gradient tables), a shading
+   table per direction index (vtkEncodedGradientShader, rebuilt per render), and at each sample
+   the diffuse and specular table entries of the cell's eight voxels interpolated trilinearly.
  - The image is the mapper's own ray-cast image (GetRayCastImage: premultiplied RGBA,
    0..32767 = 0..1, rows bottom-up, placed at its image origin in the viewport), not the window's
    8-bit pixels, which went through a linearly filtered textured quad.
@@ -44,6 +55,7 @@ import vtkmodules.all as vtk
 
 MIN_SECONDS, MAX_REPS = 0.2, 1000  # as BENCH_MIN_SECONDS, BENCH_MAX_REPS in bench_common.h
 MAX_THREADS = 2  # the machine's cores; one-thread jobs set the mapper to 1
+SHADE = dict(ambient=0.1, diffuse=0.9, specular=0.2, power=10.0)  # qvr_config_default's (src/qvr.h)
 
 
 def fail(msg):
@@ -124,16 +136,31 @@ class Scene:
             otf.AddPoint(v, min(a, 1.0 - 1.0 / 65536))  # qvr.h clamps alpha the same way
         prop.SetColor(ctf)
         prop.SetScalarOpacity(otf)
+        prop.SetAmbient(SHADE['ambient'])
+        prop.SetDiffuse(SHADE['diffuse'])
+        prop.SetSpecular(SHADE['specular'])
+        prop.SetSpecularPower(SHADE['power'])
+        self.prop = prop
         vol = vtk.vtkVolume()
         vol.SetMapper(m)
         vol.SetProperty(prop)
         ren = vtk.vtkRenderer()
         ren.AddVolume(vol)
         ren.SetBackground(0, 0, 0)
+        # One headlight, as qvr's default camera light at 0,0 (used by the shade jobs only).
+        ren.AutomaticLightCreationOff()
+        light = vtk.vtkLight()
+        light.SetLightTypeToHeadlight()
+        light.SetIntensity(1.0)
+        light.SetAmbientColor(1, 1, 1)
+        light.SetDiffuseColor(1, 1, 1)
+        light.SetSpecularColor(1, 1, 1)
+        ren.AddLight(light)
+        ren.TwoSidedLightingOn()
         rw = vtk.vtkRenderWindow()
         rw.SetOffScreenRendering(1)
         rw.AddRenderer(ren)
-        self.ren, self.rw, self.warm = ren, rw, False
+        self.ren, self.rw, self.warm = ren, rw, set()  # the blend modes rendered once
         sq = sum(((n - 1) * sp) ** 2 for n, sp in zip(s['dims'], s['spacing']))
         self.radius = 0.5 * math.sqrt(sq) if sq > 0 else 0.5 * max(s['spacing'])
 
@@ -144,6 +171,7 @@ class Scene:
             self.mapper.SetBlendModeToMaximumIntensity()
         else:
             self.mapper.SetBlendModeToComposite()
+        self.prop.SetShade(1 if blend == 'shade' else 0)
         self.mapper.SetSampleDistance(step * self.smin)
         a, e = math.radians(az), math.radians(el)
         d = 2.0 * self.radius  # qvr's default orthographic distance (2R)
@@ -203,7 +231,7 @@ def main():
             job.append('ea')
         if len(job) == 11:
             job.append('1')
-        if len(job) != 12 or job[10] not in ('ea', 'mip'):
+        if len(job) != 12 or job[10] not in ('ea', 'shade', 'mip'):
             fail("bad job line: %s" % ' '.join(job))
         path, w, h, az, el, vh, step, reps, out, tag, blend, threads = job
         try:
@@ -219,9 +247,9 @@ def main():
         sc.setup(w, h, az, el, vh, step, blend, threads)
         first_ms = -1.0
         sc.rw.Render()  # warm-up; the scene's first render also builds gradients and min-max
-        if not sc.warm:
+        if blend not in sc.warm:
             first_ms = sc.mapper.GetTimeToDraw() * 1e3
-            sc.warm = True
+            sc.warm.add(blend)
             sc.rw.Render()
         times = []  # at least REPS frames and MIN_SECONDS of them, as bench_common.h
         cpu0, wall0 = time.process_time(), time.perf_counter()
