@@ -143,6 +143,27 @@ for demo in blobs blobs16; do
     fi
 done
 
+# The real CT head (InVesalius' Cranium.inv3, invesalius-examples: the bench's cthead; make test
+# installs it, .ci/install-bench.sh). Its boundaries are known only from the physics, not to a
+# value bin: air is -1000 HU, the scalp's soft tissue 0..60 HU and the skull's bone 700..1500 HU
+# (cortical and cancellous mixed at 1 mm voxels), so the air/skin iso-value lies near the
+# midpoint -500..-470 and the skin/bone one near 350..780, each shifted by the partial-volume
+# blur of thin skin and thin bone toward the thinner material. Asserted: two boundaries, the
+# first in [-600, -200] HU, the second in [200, 800] HU (measured -345.5 and 351.3).
+cranium=/usr/share/doc/invesalius-examples/examples/Cranium.inv3
+if [ -f "$cranium" ]; then
+    if "$qvr" tf auto --volume "$cranium" -o "$out/cranium.tf" --json >"$out/cranium.json" 2>"$out/cranium.err"; then
+        read -r nb v1 v2 <<<"$(jget "$out/cranium.json" '"%d %s %s" % (len(j["boundaries"]), j["boundaries"][0]["physical"], j["boundaries"][-1]["physical"])')"
+        [ "$nb" = 2 ] && python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(not (-600 <= a <= -200 and 200 <= b <= 800))" "$v1" "$v2" ||
+            bad "CT head: $nb boundaries at $v1 and $v2 HU, expected air/skin in [-600, -200] and skin/bone in [200, 800]"
+    else
+        bad "qvr tf auto on the CT head: $(head -1 "$out/cranium.err")"
+    fi
+    ok
+else
+    echo "test-tf-auto: note: $cranium not installed (invesalius-examples): the CT head case is skipped"
+fi
+
 # ---- 2. refusals: exit 2, one line, nothing written -----------------------------------------
 refuse() { # what, args... (the output is $out/refused.tf)
     local what=$1; shift
@@ -257,4 +278,4 @@ read -r p05 p995 <<<"$(od -An -tu1 -v "$out/range.raw" | tr -s ' ' '\n' | grep -
 ok; ok; ok
 
 if [ $fail -ne 0 ]; then echo "test-tf-auto: FAIL (outputs in $out)"; exit 1; fi
-echo "test-tf-auto: passed ($checks checks: boundaries of the CT phantom, blob 0 and the blobs demos, the TF file, refusals, --window auto, qvr info's data range$( [ $via_qvr = 1 ] && echo '; qvr tf auto matches tf_auto_main'))"
+echo "test-tf-auto: passed ($checks checks: boundaries of the CT phantom, the CT head, blob 0 and the blobs demos, the TF file, refusals, --window auto, qvr info's data range$( [ $via_qvr = 1 ] && echo '; qvr tf auto matches tf_auto_main'))"

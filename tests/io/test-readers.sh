@@ -96,7 +96,9 @@ if c['type'] != 'u8' or not c['windowed'] or c['window'] != [pct(1), pct(99)]:
     errs.append('core %s, expected u8 window %s,%s' % (c, pct(1), pct(99)))
 if raw['histogram'] != info['histogram'] or raw['percentiles'] != info['percentiles']:
     errs.append('raw --dims --offset 62 differs from the den reader')
-if raw['core'] != {'type': 'u8', 'windowed': False}: errs.append('raw core %s' % raw['core'])
+# unwindowed u8 reaches the core as stored: its values span the data's own range of 0..255
+if raw['core'] != {'type': 'u8', 'windowed': False, 'min': data[0], 'max': data[-1], 'full_scale': 255}:
+    errs.append('raw core %s' % raw['core'])
 for e in errs: print('test-readers: FAIL: qvr info --json:', e)
 sys.exit(1 if errs else 0)
 EOF
