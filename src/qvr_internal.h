@@ -23,6 +23,13 @@
 #define QVR__INLINE static inline
 #endif
 
+/* Voxel k of a u8 or u16 volume (u8 a constant at every call in the sample loops: one copy per
+ * type). */
+QVR__INLINE int32_t qvr__voxel_at(const void *voxels, size_t k, bool u8)
+{
+    return u8 ? ((const uint8_t *)voxels)[k] : ((const uint16_t *)voxels)[k];
+}
+
 #define QVR__MAGIC 0x51565231u  /* "QVR1" */
 #define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */

@@ -84,12 +84,6 @@ QVR__INLINE int32_t qvr__lerp11(int32_t a, int32_t b, int32_t f, bool u8)
     return a + (u8 ? ((b - a) * f) >> QVR__FRAC_BITS : (int32_t)(qvr__smul64(b - a, f) >> QVR__FRAC_BITS));
 }
 
-/* Voxel k of a u8 or u16 volume. */
-QVR__INLINE int32_t qvr__voxel_at(const void *voxels, size_t k, bool u8)
-{
-    return u8 ? ((const uint8_t *)voxels)[k] : ((const uint16_t *)voxels)[k];
-}
-
 /* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
  * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. The
  * eight voxels are read from two rows of two planes (q = i + dz). */

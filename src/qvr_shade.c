@@ -50,15 +50,6 @@ size_t qvr__light_grid_bytes(const qvr_volume *vol, const qvr_render_config *cfg
            cfg->light_count * sizeof(uint16_t);
 }
 
-/* Voxel k, u8 or u16. */
-static inline int32_t qvr__vox(const qvr_volume *v, size_t k)
-{
-#if QVR_ENABLE_U16
-    if (v->type != QVR_VOXEL_U8) return ((const uint16_t *)v->voxels)[k];
-#endif
-    return ((const uint8_t *)v->voxels)[k];
-}
-
 static inline int32_t qvr__clampi(int32_t x, int32_t lo, int32_t hi) { return x < lo ? lo : x > hi ? hi : x; }
 
 /* The voxel-gradient differences D at the voxel L points at, in a local array of voxel values
@@ -88,12 +79,6 @@ static void qvr__voxel_diff(const int32_t *L, int sy, int sz, qvr_gradient op, i
     }
 }
 
-/* Voxel k of a typed volume (u8 a constant at every call: one copy per type). */
-static inline int32_t qvr__vox_t(const void *vox, size_t k, bool u8)
-{
-    return u8 ? ((const uint8_t *)vox)[k] : ((const uint16_t *)vox)[k];
-}
-
 /* The differences D (times 2^11, corner q = x + 2y + 4z) at the 8 corners of the cell whose
  * first voxel is base, read from the volume itself: the cell and its neighbours lie inside
  * it. The same sums as qvr__voxel_diff on a gathered copy, without the copy. */
@@ -107,7 +92,7 @@ QVR__INLINE void qvr__corner_diffs(const void *vox, size_t base, size_t sy, size
             const size_t s = st[a];
             int32_t d;
             if (op == QVR_GRADIENT_CENTRAL) {
-                d = qvr__vox_t(vox, p + s, u8) - qvr__vox_t(vox, p - s, u8);
+                d = qvr__voxel_at(vox, p + s, u8) - qvr__voxel_at(vox, p - s, u8);
             } else {
                 const size_t u = st[(a + 1) % 3], w = st[(a + 2) % 3];
                 d = 0;
@@ -115,7 +100,7 @@ QVR__INLINE void qvr__corner_diffs(const void *vox, size_t base, size_t sy, size
                     for (int k = -1; k <= 1; k++) {
                         const int32_t wt = (j == 0 ? 2 : 1) * (k == 0 ? 2 : 1);
                         const size_t o = p + (size_t)((ptrdiff_t)j * (ptrdiff_t)u + (ptrdiff_t)k * (ptrdiff_t)w);
-                        d += wt * (qvr__vox_t(vox, o + s, u8) - qvr__vox_t(vox, o - s, u8));
+                        d += wt * (qvr__voxel_at(vox, o + s, u8) - qvr__voxel_at(vox, o - s, u8));
                     }
             }
             C[q][a] = (int64_t)d * QVR__FRAC_ONE;
@@ -144,13 +129,14 @@ static void qvr__gather(const qvr_context *ctx, int32_t x0, int32_t y0, int32_t 
     const qvr_volume *v = &ctx->vol;
     const int32_t nx = (int32_t)v->nx, ny = (int32_t)v->ny, nz = (int32_t)v->nz;
     const size_t sy = v->nx, sz = (size_t)v->nx * v->ny;
+    const bool u8 = !QVR_ENABLE_U16 || v->type == QVR_VOXEL_U8;
     int32_t xs[4];
     for (int i = 0; i < w; i++) xs[i] = qvr__clampi(x0 + i, 0, nx - 1);
     for (int k = 0; k < w; k++) {
         const size_t zo = sz * (size_t)qvr__clampi(z0 + k, 0, nz - 1);
         for (int j = 0; j < w; j++) {
             const size_t yo = zo + sy * (size_t)qvr__clampi(y0 + j, 0, ny - 1);
-            for (int i = 0; i < w; i++) *out++ = qvr__vox(v, yo + (size_t)xs[i]);
+            for (int i = 0; i < w; i++) *out++ = qvr__voxel_at(v->voxels, yo + (size_t)xs[i], u8);
         }
     }
 }
