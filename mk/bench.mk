@@ -12,14 +12,19 @@
 #                     against the same reference, in the plots and their own table; and shading
 #                     (issue 12: qvr-shade-fly/-pre next to VTK ShadeOn, vtk-fp-shade, and
 #                     VolPack's lookup shading, volpack-shade, against the shaded reference), in
-#                     the plots and their own table;
+#                     the plots and their own table; and Sabella's quantities (issue 13: qvr render
+#                     --method sabella --map mdi, the records' render, qvr remap --time of the same
+#                     frame, the re-map's time over the render's; build/bench/sabella.csv and its
+#                     own table; the re-mapped image must equal the render's byte for byte);
 #                     BENCH_README=- leaves README.md alone (the tables stay in build/bench/);
-#                     BENCH_PARTS="base shade scaling" and BENCH_SCENES="..." pick parts and
-#                     scenes for development (tools/bench/run_bench.sh).
+#                     BENCH_PARTS="base shade sabella scaling" and BENCH_SCENES="..." pick parts
+#                     and scenes for development (tools/bench/run_bench.sh).
 #   make bench-smoke  a tiny version (ml41 and blobs at 64x64, one frame, no timing assertions)
 #                     with the peer-alignment test, the two-thread = one-thread image check and
 #                     one splatting row with the hsplat(lod_error 0) = flat splat check, and the
-#                     shaded rows (three qvr settings, both peers); part of `make test`.
+#                     shaded rows (three qvr settings, both peers), and the Sabella rows (ml41 and
+#                     blobs at 64x64, with the re-map = render check); part of `make test`.
+# Both run the qvr program too (Sabella's rows: qvr render and qvr remap).
 # qvr-bench links with -pthread (its threads=N settings).
 # Packages: .ci/install-bench.sh. Code and details: tools/bench/.
 
@@ -48,10 +53,10 @@ $(BENCH_DIR)/volconv: tools/bench/volconv.c | $(BENCH_DIR)
 
 bench-tools: $(BENCH_TOOLS)
 
-bench: $(BENCH_TOOLS)
+bench: $(BENCH_TOOLS) $(BUILD)/qvr
 	tools/bench/run_bench.sh full $(BUILD)
 
-bench-smoke: $(BENCH_TOOLS)
+bench-smoke: $(BENCH_TOOLS) $(BUILD)/qvr
 	tools/bench/run_bench.sh smoke $(BUILD)
 
 TEST_TARGETS += bench-smoke

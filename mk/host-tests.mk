@@ -12,7 +12,13 @@
 #                        outputs named twice, devices/FIFOs/symlinks as outputs, qvr stream's
 #                        exit statuses, TF messages, flat volumes;
 #                        tests/host/test_options.c: cli_volume_usage is what the table generates;
-#                        what cli_make_scene hands the core for the splatting and shading options
+#                        what cli_make_scene hands the core for the splatting, shading and
+#                        Sabella mapping options, and the mapping animations' frames;
+#                        tests/host/test-host-sabella.sh: Sabella's quantities and colour
+#                        mapping (issue 13): qvr render --map equals --save-quantities + qvr
+#                        remap byte for byte (MDI, MCI, ranges, curves, formats, threads 1/2),
+#                        qvr reference --save-quantities, qvr remap --info/--time/help, every
+#                        refusal of the new options, qvr stream --animate hue|sat|val
 #   make SAN=1 test-host the same on the ASan+UBSan build (build-san/qvr)
 
 .PHONY: test-host
@@ -25,6 +31,7 @@ test-host: $(BUILD)/qvr $(BUILD)/tests/host/test_options
 	@$(BUILD)/tests/host/test_options
 	@bash tests/host/test-host-cli.sh $(BUILD)/qvr $(BUILD)/tests/host/cli
 	@bash tests/host/test-host-defects.sh $(BUILD)/qvr $(BUILD)/tests/host/defects
+	@bash tests/host/test-host-sabella.sh $(BUILD)/qvr $(BUILD)/tests/host/sabella
 
 TEST_TARGETS += test-host
 

@@ -88,8 +88,9 @@ TFREE_cortex-m := -ffreestanding -fno-builtin
 TFREE_riscv    := -ffreestanding -fno-builtin
 
 # ---- feature configurations (the build matrix) ----------------------------------------------
-PORT_FEATURES := U16 CELL MIP SABELLA B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT SHADE TF2D
-lc = $(shell echo $(1) | tr A-Z a-z)
+PORT_FEATURES := U16 CELL MIP SABELLA SABELLA_MAP B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT SHADE TF2D
+# Configuration names are the feature's in lower case, underscores as dashes (no-sabella-map).
+lc = $(shell echo $(1) | tr A-Z_ a-z-)
 MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
 CFGDEF_default :=
 CFGDEF_minimal := $(foreach f,$(PORT_FEATURES),-DQVR_ENABLE_$(f)=0)
@@ -100,6 +101,9 @@ CFGDEF_no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
 # 2D TFs need shading's gradients (src/qvr_config.h): no-shade leaves out both; no-tf2d keeps
 # shading and scattering.
 CFGDEF_no-shade := -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0
+# Sabella's quantities and colour mapping need the method (src/qvr_config.h): no-sabella leaves out
+# both; no-sabella-map keeps the method's grey image.
+CFGDEF_no-sabella := -DQVR_ENABLE_SABELLA=0 -DQVR_ENABLE_SABELLA_MAP=0
 # Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
 # emission-absorption, front to back, orthographic, u8: the minimal set).
 # os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
@@ -114,8 +118,13 @@ CFGDEF_no-shade := -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0
 # scattering (QVR_ENABLE_SHADE: its flash is os-shade - os-raycast), os-tf2d that plus the 2D TFs
 # (QVR_ENABLE_TF2D: its flash is os-tf2d - os-shade). Their RAM (precomputed normals, the light
 # grid, the 2D TF's tables) is in qvr_mem_required (the "mem shade-*" lines).
+# Sabella's quantities (issue 13): os-sabella is the ray caster alone plus the Sabella method's grey
+# image (QVR_ENABLE_SABELLA: its flash is os-sabella - os-raycast), os-sabella-map that plus the
+# per-ray quantities M, D, C, S, I, the QVR_PIXEL_SABELLA_Q format, the HSV mapping and
+# qvr_sabella_remap (QVR_ENABLE_SABELLA_MAP: its flash is os-sabella-map - os-sabella). Their RAM
+# (a mapped strip, a strip of records, a whole frame of records) is in the "mem sabella-*" lines.
 SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine os-splat os-hsplat os-no-splat \
-                os-shade os-tf2d
+                os-shade os-tf2d os-sabella os-sabella-map
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
 CFGDEF_os-raycast-prebuilt := $(CFGDEF_minimal) -DQVR_ENABLE_BLOCK_BUILD=0
@@ -126,6 +135,8 @@ CFGDEF_os-hsplat := $(filter-out -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0,$(CF
 CFGDEF_os-no-splat := -DQVR_ENABLE_SPLAT=0 -DQVR_ENABLE_HSPLAT=0
 CFGDEF_os-shade := $(filter-out -DQVR_ENABLE_SHADE=0,$(CFGDEF_minimal))
 CFGDEF_os-tf2d := $(filter-out -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0,$(CFGDEF_minimal))
+CFGDEF_os-sabella := $(filter-out -DQVR_ENABLE_SABELLA=0,$(CFGDEF_minimal))
+CFGDEF_os-sabella-map := $(filter-out -DQVR_ENABLE_SABELLA=0 -DQVR_ENABLE_SABELLA_MAP=0,$(CFGDEF_minimal))
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
 CFGOPT_os-raycast-prebuilt := -Os
@@ -136,6 +147,8 @@ CFGOPT_os-hsplat := -Os
 CFGOPT_os-no-splat := -Os
 CFGOPT_os-shade := -Os
 CFGOPT_os-tf2d := -Os
+CFGOPT_os-sabella := -Os
+CFGOPT_os-sabella-map := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
@@ -144,11 +157,20 @@ ALL_CONFIGS := $(MATRIX_CONFIGS) $(SIZE_CONFIGS) tf16-8
 # frames do not depend on the optimisation level either.
 TARGET_RUNS = $(foreach v,$(VOLSETS),default:$(v)) tf16-8:ml41u16 os-full:brain64
 TOPT_DEFAULT := -O2
-# The micro:bit builds everything at -Os: its 256 KiB of flash hold the brain64 image (172 KB of
+# The micro:bit builds everything at -Os: its 256 KiB of flash hold the brain64 image (160 KiB of
 # voxels) with the whole core only at -Os (with splatting the -O2 core is about 94 KB and the image
 # overflows the flash by 16.6 KB; at -Os it leaves 24 KB). Its frames are still compared with the
 # x86-64 -O2 build's, so the optimisation-level check covers it too.
 TOPT_cortex-m0 := -Os
+# ... and with the whole core except Sabella's quantities and mapping: with them (20 KB at -Os,
+# most of it the eight specialised quantity loops) the brain64 image overflows the flash by 23 KB.
+# So its builds (every configuration but the two that measure the switch: TRIM_CONFIGS) leave
+# QVR_ENABLE_SABELLA_MAP out, and tests/targets/run.sh lists those scenes as compiled out on this
+# board (TRIMMED_TARGETS); os-sabella and os-sabella-map (the ray caster with Sabella: small
+# enough) measure the switch on the M0.
+TFEAT_cortex-m0 := -DQVR_ENABLE_SABELLA_MAP=0
+TRIMMED_TARGETS := cortex-m0
+TRIM_CONFIGS = $(filter-out os-sabella os-sabella-map,$(ALL_CONFIGS))
 # Target builds are quiet (there are hundreds of them); V=1 shows the commands.
 PORT_Q := $(if $(filter 1,$(V)),,@)
 
@@ -158,7 +180,7 @@ PORT_CORE_SRCS := $(CORE_SRCS)
 # -DTARGET_SCENES_VOLUME): each image carries only its own volume's scenes, a third of the table
 # (the micro:bit's flash holds the brain64 volume, the core and the test image at -Os).
 PORT_APP_SRCS := tests/targets/target_test.c
-PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h $(wildcard src/*.h)
+PORT_APP_HDRS := tests/targets/scenes.h port/port.h port/common/semihost.h port/common/stack_paint.h $(wildcard src/*.h)
 VOLSETS := ml41 ml41u16 brain64
 # Warnings of the target builds (mk/core.mk's set without -Wconversion, whose findings the host
 # build already reports once).
@@ -194,10 +216,11 @@ $(TGT_VOL)/ml41u16.c: $(TGT_VOL)/ml41.raw $(PORT_EXPORT_SRCS) | $(BUILD)/qvr
 	$(BUILD)/qvr export-c $< --dims 41,41,41 --to-u16 --name test_volume --label ml41u16 -o $@ >/dev/null
 $(TGT_VOL)/brainsmall.den: tests/targets/fetch_brainsmall.sh | $(TGT_VOL)
 	tests/targets/fetch_brainsmall.sh $@
-# brainsmall.den 128x128x84 averaged 2x2x2 (box filter, rounded half up) -> 64x64x42, spacing 2
-# (172 KB: fits the micro:bit's 256 KiB flash).
+# brainsmall.den 128x128x84 without its two faintest slices at each end (z 2..81: mean values 2-3
+# of 255, scanner noise), averaged 2x2x2 (box filter, rounded half up) -> 64x64x40, spacing 2
+# (160 KiB: the micro:bit's 256 KiB flash holds it with the test image and the core).
 $(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(PORT_EXPORT_SRCS) | $(BUILD)/qvr
-	$(BUILD)/qvr export-c $< --dims 128,128,84 --offset 62 --resample 64,64,42 --filter box \
+	$(BUILD)/qvr export-c $< --dims 128,128,84 --offset 62 --crop 0,0,2,128,128,82 --resample 64,64,40 --filter box \
 	  --name test_volume --label brain64 --max-bytes 262144 -o $@ >/dev/null
 
 .SECONDARY: $(TGT_VOL)/ml41.raw $(TGT_VOL)/brainsmall.den $(foreach v,$(VOLSETS),$(TGT_VOL)/$(v).c)
@@ -205,7 +228,7 @@ $(TGT_VOL)/brain64.c: $(TGT_VOL)/brainsmall.den $(PORT_EXPORT_SRCS) | $(BUILD)/q
 # ---- per (target, config) rules ---------------------------------------------------------------
 # $(1) target, $(2) config. Objects: $(TGT)/$(1)/$(2)/obj/<source path>.o
 define PORT_TARGET_RULES
-TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_$(1)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2))
+TCFLAGS_$(1)_$(2) := $(TARCH_$(1)) $$(or $(CFGOPT_$(2)),$(TOPT_$(1)),$(TOPT_DEFAULT)) -g -ffunction-sections -fdata-sections $(TDEFS_$(1)) $(CFGDEF_$(2)) $(if $(filter $(2),$(TRIM_CONFIGS)),$(TFEAT_$(1)))
 TCORE_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$$(PORT_CORE_SRCS))
 TPORT_OBJS_$(1)_$(2) := $$(patsubst %,$(TGT)/$(1)/$(2)/obj/%.o,$$(basename $$(PORT_SRCS_$(TKIND_$(1)))))
 TAPP_OBJS_$(1)_$(2) := $$(patsubst %.c,$(TGT)/$(1)/$(2)/obj/%.o,$(PORT_APP_SRCS))
@@ -258,7 +281,7 @@ port_run_env = $(foreach t,$(PORT_TARGETS),TRUN_$(subst -,_,$(t))='$(TRUN_$(t))'
 # ---- make test-targets ----------------------------------------------------------------------
 TARGET_RUN_IMAGES := $(foreach t,$(PORT_TARGETS),$(foreach r,$(TARGET_RUNS),$(TGT)/$(t)/$(firstword $(subst :, ,$(r)))/qvr_test_$(lastword $(subst :, ,$(r))).elf))
 test-targets: $(TARGET_RUN_IMAGES) $(TGT_TOOLS)/framecmp $(TGT)/port_template.o
-	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/run.sh $(TGT) "$(TARGET_RUNS)" $(TGT_TOOLS)/framecmp "$(PORT_TARGETS)"
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) TRIMMED_TARGETS="$(TRIMMED_TARGETS)" sh tests/targets/run.sh $(TGT) "$(TARGET_RUNS)" $(TGT_TOOLS)/framecmp "$(PORT_TARGETS)"
 # The copyable template port must keep compiling against port.h.
 $(TGT)/port_template.o: port/port_template.c port/port.h
 	@mkdir -p $(@D)
@@ -308,5 +331,5 @@ size: $(SIZE_LIBS) $(SIZE_IMAGES) $(TIMAGES_cortex-m4f_default) $(TIMAGES_x86-64
 
 # ---- make bench-targets ---------------------------------------------------------------------
 bench-targets: targets $(INSN_PLUGIN)
-	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) sh tests/targets/bench.sh $(TGT) $(INSN_PLUGIN) "$(PORT_TARGETS)" "$(VOLSETS)"
+	@env $(port_run_env) PORT_TIMEOUT=$(PORT_TIMEOUT) TRIMMED_TARGETS="$(TRIMMED_TARGETS)" sh tests/targets/bench.sh $(TGT) $(INSN_PLUGIN) "$(PORT_TARGETS)" "$(VOLSETS)"
 	@sh tests/targets/readme_section.sh port/README.md bench $(TGT)/bench-targets.md && echo "bench-targets: port/README.md updated"

@@ -47,6 +47,14 @@ uint32_t port_cycles_hz(void);
  */
 void *port_work_memory(size_t *size);
 
+/**
+ * How deep the stack has gone so far, in bytes, with the stack's size in *limit; both 0 where the
+ * port does not measure it. Bare-metal ports paint their stack at reset and find the deepest word
+ * written: a peak equal to *limit means the stack reached its end, so it may have run on into the
+ * working memory below it (port_work_memory's block ends where the stack begins).
+ */
+size_t port_stack_peak(size_t *limit);
+
 /** Writes a NUL-terminated string to the console (no newline added). */
 void port_console_write(const char *s);
 

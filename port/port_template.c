@@ -62,6 +62,14 @@ void *port_work_memory(size_t *size)
     return work;
 }
 
+size_t port_stack_peak(size_t *limit)
+{
+    /* TODO: paint the stack at reset and measure it (port/common/stack_paint.h, as
+     * port/cortex-m/startup.c does), or report that it is not measured: */
+    *limit = 0;
+    return 0;
+}
+
 void port_console_write(const char *s)
 {
     /* TODO: send the characters to a UART (poll its "transmit empty" flag), an RTT buffer or

@@ -64,6 +64,30 @@
  *    (the unscattered part keeps the light unattenuated; a = 1 is pure single scattering with
  *    volumetric shadows). The core reads T_l from a light-attenuation grid (qvr_light_volume():
  *    one shadow ray per grid point every 2^cfg.light_grid_log2 voxels, interpolated trilinearly).
+ *  - Sabella's per-ray quantities (cfg.sabella_map or the QVR_PIXEL_SABELLA_Q format,
+ *    QVR_ENABLE_SABELLA_MAP; method QVR_METHOD_SABELLA, ray casting). Along a ray, t is the
+ *    distance from the ray's entry into the domain (front end, whatever the compositing order)
+ *    and rho the density of the Sabella model above. Each scheme's own discretisation of rho
+ *    gives the quantities: the uniform scheme its midpoint samples (weight = the sample's step,
+ *    the last one shorter), pre-integration and the cell scheme rho linear between their points
+ *    (segment ends). Then
+ *      M = the largest rho (a sample, or a segment end), D = its t (ties: the nearest),
+ *      S = int rho ds (mass, unit distances), C = int t rho ds / S (0 when S = 0),
+ *      I = B of the model above (tau I = 1 - T).
+ *    Early termination (cfg.ert, front to back) ends I's accumulation only: M, D, S and C still
+ *    cover the whole ray unless cfg.sabella_stop_all, which stops the whole ray (they then
+ *    describe only its part before the stop). Transparent blocks are those with rho = 0, so
+ *    leaping never changes a quantity. A pixel's record is qvr_sabella_q.
+ *  - Sabella's colour mapping (cfg.sabella_map MDI: (M, D, I) -> (H, S, V); MCI: (M, C, I)).
+ *    Per channel (qvr_sabella_channel): x the channel's input (hue: M; saturation: D or C as a
+ *    fraction of 2R; value: tau I), u = clamp((x - in_lo) / (in_hi - in_lo), 0, 1),
+ *    y = curve(u) (piecewise linear through the curve's points; identity without points),
+ *    out = out_lo + (out_hi - out_lo) y. Defaults (qvr_sabella_mapping_default): hue from 240
+ *    (blue) at M = 0 to 0 (red) at M = 1; saturation 1 at D = 0 down to 0 at D = 2R ("white
+ *    fog"); value tau I (0..1). HSV -> RGB (hue in degrees, h = H/60, i = floor(h) mod 6,
+ *    f = h - floor(h); p = V(1-S), q = V(1-Sf), t = V(1-S(1-f)); (V,t,p), (q,V,p), (p,V,t),
+ *    (p,q,V), (t,p,V), (V,p,q) for i = 0..5). The pixel is x = rgb + bg (1 - V) per channel
+ *    (capped at 1), then the format's conversion; RGBA16 keeps rgb with alpha V.
  *  - 2D TF (cfg.tf2d, QVR_ENABLE_TF2D; qvr_set_tf2d instead of qvr_set_tf): opacity and colour
  *    are bilinear in (value, |g|) between the table's nodes (qvr_tf2d), constant beyond the last
  *    node of each axis; |g| is the world gradient magnitude above (same operator and normals).
@@ -234,9 +258,55 @@ typedef enum {
     QVR_PIXEL_GRAY8 = 0,  /**< 1 byte: round(255 * Y), Y = BT.601 luma of the composited colour */
     QVR_PIXEL_RGB565 = 1, /**< uint16_t, native endian: R5 G6 B5, round(31r) round(63g) round(31b) */
     QVR_PIXEL_RGB888 = 2, /**< 3 bytes R, G, B: round(255 x) */
-    QVR_PIXEL_RGBA16 = 3  /**< 4 x uint16_t native endian, premultiplied volume colour and alpha
+    QVR_PIXEL_RGBA16 = 3, /**< 4 x uint16_t native endian, premultiplied volume colour and alpha
                                (no background), round(65535 x) */
+    QVR_PIXEL_SABELLA_Q = 4 /**< one qvr_sabella_q record (16 bytes) per pixel: Sabella's per-ray
+                               quantities, to be coloured later by qvr_sabella_remap
+                               (QVR_ENABLE_SABELLA_MAP, method QVR_METHOD_SABELLA only) */
 } qvr_pixel_format;
+
+/**
+ * Sabella's per-ray quantities of one pixel (qvr.h's conventions; QVR_PIXEL_SABELLA_Q), native
+ * endian. Every field is rounded to nearest and saturates at its largest value. A ray that
+ * misses the volume, or meets no density, is all zero.
+ */
+typedef struct {
+    uint16_t m;      /**< M: peak density rho, UQ0.16 (65535 = 1) */
+    uint16_t d;      /**< D: t of the peak, as a fraction of 2R (the longest chord), UQ0.16 */
+    uint16_t c;      /**< C: centroid int t rho / int rho, fraction of 2R, UQ0.16 */
+    uint16_t flags;  /**< QVR_SABELLA_Q_DENSITY, QVR_SABELLA_Q_STOPPED */
+    uint32_t s;      /**< S: mass int rho ds, unit distances, UQ16.16 */
+    uint32_t a;      /**< tau I = 1 - T, UQ0.32 (so I = a 2^-32 / tau, unit distances) */
+} qvr_sabella_q;
+#define QVR_SABELLA_Q_DENSITY 1u /**< the ray met rho > 0 */
+#define QVR_SABELLA_Q_STOPPED 2u /**< early termination ended I (front to back) */
+
+/** Sabella's colour mappings (qvr.h's conventions). */
+typedef enum {
+    QVR_SABELLA_MAP_NONE = 0, /**< grey min(E B, 1) (the method's plain output) */
+    QVR_SABELLA_MAP_MDI = 1,  /**< (M, D, I) -> (H, S, V) */
+    QVR_SABELLA_MAP_MCI = 2   /**< (M, C, I) -> (H, S, V) */
+} qvr_sabella_map;
+
+#define QVR_SABELLA_CURVE_POINTS 8u
+#define QVR_SABELLA_HUE_MAX ((qvr_q16)(360 * 65536))
+/**
+ * One channel of the mapping, all Q16.16. in_lo < in_hi, each in [0, 1] (value: tau I, may
+ * reach 64); out_lo, out_hi in [0, 360] degrees (hue) or [0, 1] (saturation, value);
+ * curve_points 0 (linear) or 2..QVR_SABELLA_CURVE_POINTS, x ascending from exactly 0 to exactly
+ * 1, y in [0, 1].
+ */
+typedef struct {
+    qvr_q16 in_lo, in_hi;
+    qvr_q16 out_lo, out_hi;
+    uint32_t curve_points;
+    qvr_q16 curve_x[QVR_SABELLA_CURVE_POINTS];
+    qvr_q16 curve_y[QVR_SABELLA_CURVE_POINTS];
+} qvr_sabella_channel;
+
+typedef struct {
+    qvr_sabella_channel hue, sat, val;
+} qvr_sabella_mapping;
 
 /** Render configuration. Defaults: qvr_config_default(). */
 typedef struct {
@@ -311,6 +381,19 @@ typedef struct {
                                      (a shadow ray per voxel; 1..3: 8^L times fewer, coarser
                                      shadows) */
     bool tf2d;                  /**< the TF is 2D (qvr_set_tf2d); not with pre-integration */
+    /* Sabella's quantities and colour mapping (QVR_ENABLE_SABELLA_MAP; method
+     * QVR_METHOD_SABELLA, no refinement; other methods need the defaults). A core with
+     * QVR_ENABLE_SABELLA but without the switch refuses a map, a mapping, sabella_stop_all and
+     * the SABELLA_Q format (QVR_ERR_PARAM); one without Sabella at all refuses the method and
+     * does not read these fields (as the splatting fields without QVR_ENABLE_SPLAT). Without
+     * the switch qvr_sabella_remap and qvr_sabella_mapping_check return QVR_ERR_PARAM. */
+    qvr_sabella_map sabella_map; /**< default QVR_SABELLA_MAP_NONE */
+    const qvr_sabella_mapping *sabella_mapping; /**< the map's ranges and curves (caller memory,
+                                     read at every frame; may be const flash); NULL = the
+                                     defaults; must be NULL without a map */
+    bool sabella_stop_all;      /**< early termination also ends M, D, S and C (default false:
+                                     they cover the whole ray); needs quantities (a map or the
+                                     SABELLA_Q format) */
 } qvr_render_config;
 
 /** Splatting kernel radius limits and defaults, Q16.16 voxel steps. */
@@ -489,6 +572,26 @@ uint32_t qvr_row_granule(const qvr_render_config *cfg);
 qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32_t row0,
                            uint32_t row1, void *worker_mem, size_t worker_mem_size,
                            qvr_sink_fn sink, void *user, qvr_stats *stats);
+
+/** The default mapping (qvr.h's conventions): hue 240 -> 0 over M in [0, 1], saturation
+ *  1 -> 0 over D or C in [0, 1] (of 2R), value 0 -> 1 over tau I in [0, 1], no curves. */
+qvr_sabella_mapping qvr_sabella_mapping_default(void);
+
+/** Checks a mapping: QVR_OK or QVR_ERR_PARAM (QVR_ERR_NULL for NULL). */
+qvr_status qvr_sabella_mapping_check(const qvr_sabella_mapping *m);
+
+/**
+ * Colours rows of Sabella quantities without a volume or a ray: rows [y0, y0 + rows) of a
+ * cfg->width wide image, q pointing at row y0's records (q_stride bytes between rows), into
+ * pixels of cfg->format (not QVR_PIXEL_SABELLA_Q) at dst (stride bytes between rows), with
+ * cfg->sabella_map (MDI or MCI), cfg->sabella_mapping, background and dither. The bytes equal
+ * those qvr_render writes with the same configuration for rays that gave these records.
+ * QVR_ERR_PARAM for a configuration qvr_init would refuse (or no map, or the SABELLA_Q format,
+ * or a core without QVR_ENABLE_SABELLA_MAP); QVR_ERR_NULL, QVR_ERR_IMAGE_SIZE (rows outside the
+ * image).
+ */
+qvr_status qvr_sabella_remap(const qvr_render_config *cfg, const qvr_sabella_q *q, size_t q_stride,
+                             uint32_t y0, uint32_t rows, void *dst, size_t stride);
 
 /** Bytes per pixel of a format (0 for an unknown one). */
 uint32_t qvr_pixel_bytes(qvr_pixel_format format);

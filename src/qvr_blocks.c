@@ -9,12 +9,6 @@
  */
 #include "qvr_internal.h"
 
-static uint32_t qvr__voxel(const qvr_volume *v, size_t idx)
-{
-    if (v->type == QVR_VOXEL_U8) return ((const uint8_t *)v->voxels)[idx];
-    return ((const uint16_t *)v->voxels)[idx];
-}
-
 #if QVR_ENABLE_BLOCK_BUILD
 /* Fills mm (2 entries per block, the layout documented at qvr_volume.block_minmax). */
 void qvr__blocks_build(const qvr_context *ctx, uint16_t *mm)
@@ -37,7 +31,7 @@ void qvr__blocks_build(const qvr_context *ctx, uint16_t *mm)
                     for (uint32_t y = lo[1]; y <= hi[1]; y++) {
                         size_t row = ((size_t)z * n[1] + y) * n[0];
                         for (uint32_t x = lo[0]; x <= hi[0]; x++) {
-                            uint32_t val = qvr__voxel(v, row + x);
+                            uint32_t val = qvr__voxel_at(v->voxels, row + x, v->type == QVR_VOXEL_U8);
                             if (val < vmin) vmin = val;
                             if (val > vmax) vmax = val;
                         }
@@ -91,7 +85,10 @@ void qvr__blocks_classify(qvr_context *ctx)
     const uint32_t entries = (1u << ctx->tf_log2) + 1u;
     uint32_t *pre = ctx->nonzero_prefix;
     pre[0] = 0;
-    for (uint32_t i = 0; i < entries; i++) pre[i + 1] = pre[i] + (ctx->tf_sigma[i] != 0);
+    /* Sabella's quantities: every entry with rho > 0 (tf_alpha, qvr_tf.c) counts too */
+    const bool rho = QVR_ENABLE_SABELLA_MAP && ctx->cfg.method == QVR_METHOD_SABELLA;
+    for (uint32_t i = 0; i < entries; i++)
+        pre[i + 1] = pre[i] + (ctx->tf_sigma[i] != 0 || (rho && ctx->tf_alpha[i] != 0));
     const uint32_t sh = ctx->value_shift;
     uint32_t box_lo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, box_hi[3] = {0, 0, 0};
     size_t b = 0;

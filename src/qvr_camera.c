@@ -321,6 +321,9 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
 #if QVR_ENABLE_SHADE
     ray->shade = fr->shading ? &fr->shade : NULL;
 #endif
+#if QVR_ENABLE_SABELLA_MAP
+    ray->two_r_q20 = 2 * fr->g_min_q20;
+#endif
     /* Re-centre on the closest approach to the centre, then clip to the domain. */
     int64_t tc = 0;
     for (int a = 0; a < 3; a++) tc += qvr_mul_shr_i64(fr->center[a] - O[a], ray->dir[a], 30);

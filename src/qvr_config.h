@@ -105,6 +105,15 @@
 #if QVR_ENABLE_TF2D && QVR_TF16_LOG2 < 8
 #error "QVR_ENABLE_TF2D needs QVR_TF16_LOG2 >= 8 (the 2D TF's 256 value intervals refine the 1D table's)"
 #endif
+#ifndef QVR_ENABLE_SABELLA_MAP
+#define QVR_ENABLE_SABELLA_MAP QVR_ENABLE_SABELLA /**< Sabella's per-ray quantities (M, D, C, S, I),
+                                       the QVR_PIXEL_SABELLA_Q format and the HSV colour mapping
+                                       (cfg.sabella_map, qvr_sabella_remap); needs
+                                       QVR_ENABLE_SABELLA, and follows it unless set */
+#endif
+#if QVR_ENABLE_SABELLA_MAP && !QVR_ENABLE_SABELLA
+#error "QVR_ENABLE_SABELLA_MAP needs QVR_ENABLE_SABELLA"
+#endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
 #endif

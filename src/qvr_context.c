@@ -36,6 +36,11 @@ qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
     c.shade = false;
     c.scatter = false;
     c.tf2d = false;
+#if QVR_ENABLE_SABELLA
+    c.sabella_map = QVR_SABELLA_MAP_NONE;
+    c.sabella_mapping = NULL;
+    c.sabella_stop_all = false;
+#endif
 #if QVR_ENABLE_SHADE
     c.gradient = QVR_GRADIENT_CENTRAL;
     c.normals = QVR_NORMALS_ON_THE_FLY;
@@ -74,6 +79,9 @@ uint32_t qvr_pixel_bytes(qvr_pixel_format f)
     case QVR_PIXEL_RGB565: return 2;
     case QVR_PIXEL_RGB888: return 3;
     case QVR_PIXEL_RGBA16: return 8;
+#if QVR_ENABLE_SABELLA
+    case QVR_PIXEL_SABELLA_Q: return (uint32_t)sizeof(qvr_sabella_q);
+#endif
     default: return 0;
     }
 }
@@ -195,6 +203,18 @@ qvr_status qvr__config_check(const qvr_render_config *c)
 #if QVR_ENABLE_SABELLA
     if (c->sabella_exposure != 0 &&
         (c->method != QVR_METHOD_SABELLA || c->sabella_exposure < 64 || c->sabella_exposure > (1 << 26)))
+        return QVR_ERR_PARAM;
+#endif
+#if QVR_ENABLE_SABELLA_MAP
+    {
+        const qvr_status q = qvr__sabella_config_check(c);
+        if (q != QVR_OK) return q;
+    }
+#elif QVR_ENABLE_SABELLA
+    /* Sabella without its quantities: refuse what asks for them (a core without Sabella at all
+     * refuses the method, and does not read these fields) */
+    if (c->sabella_map != QVR_SABELLA_MAP_NONE || c->sabella_mapping || c->sabella_stop_all ||
+        c->format == QVR_PIXEL_SABELLA_Q)
         return QVR_ERR_PARAM;
 #endif
 #if QVR_ENABLE_SHADE

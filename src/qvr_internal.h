@@ -128,6 +128,9 @@ typedef struct {
 #if QVR_ENABLE_SHADE
     const qvr__shade_frame *shade; /* shading and scattering of this ray, or NULL (shadow rays) */
 #endif
+#if QVR_ENABLE_SABELLA_MAP
+    int64_t two_r_q20;      /* 2R in smallest spacings, Q.20 (D and C as fractions of 2R) */
+#endif
 } qvr_ray;
 
 /* What a ray gives: premultiplied colour and transmittance, UQ1.31, and two flags for the
@@ -139,6 +142,24 @@ typedef struct {
     uint32_t T;
     uint32_t flags;
 } qvr_ray_result;
+
+#if QVR_ENABLE_SABELLA_MAP
+/* Sabella's quantities of one ray as its walk accumulates them (qvr_raycast.c); finished into a
+ * qvr_sabella_q by qvr__sabella_record (qvr_sabella.c). Densities are rho16 = rho F (F =
+ * QVR__RHO16_U8 or QVR__RHO16_U16, see qvr__rho16); weights W count the length a sample or
+ * segment stands for, in h/256 (uniform scheme and pre-integration: a full step is 256) or in
+ * 2^-16 index-space lengths (cell scheme). Every sum is an integer sum, so it does not depend on
+ * the order the walk visits the samples in. */
+typedef struct {
+    int32_t peak_f;            /* M: the largest value, Q.11 (-1 = none yet) */
+    int32_t peak_t;            /* D: its t from the ray's entry, Q16.14 index-space length */
+    uint64_t mass2;            /* 2 sum rho16 W: <= 2^17 * (sum W <= 2^31) = 2^48 */
+    uint64_t mom6_lo, mom6_hi; /* 6 sum t rho16 W (t Q16.14), 128 bits: each term < 2^63 */
+} qvr__quant;
+#define QVR__RHO16_U8 65280u   /* rho16 of rho = 1, u8: the value in UQ8.8 */
+#define QVR__RHO16_U16 65535u  /* rho16 of rho = 1, u16: the value itself */
+#define QVR__Q_STEP_W 256u     /* weight of one full uniform step */
+#endif
 
 /* Zeroes every counter of a qvr_stats (field by field: no memset in a freestanding core). */
 static inline void qvr__stats_zero(qvr_stats *st)
@@ -168,8 +189,63 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
 bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, uint32_t h,
                     qvr_ray *ray);
 
+#if !QVR_ENABLE_SABELLA_MAP
+#define QVR__SABELLA_MAPPED(cfg) false
+#endif
+
 /* qvr_raycast.c */
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st);
+#if QVR_ENABLE_SABELLA_MAP
+/* qvr__cast that also gives the ray's Sabella record (quantity mode: qvr__sabella_quantities). */
+void qvr__cast_quantities(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_sabella_q *q,
+                          qvr_stats *st);
+/* qvr_sabella.c */
+/* Whether cfg asks for Sabella's quantities (a map, or the SABELLA_Q format). */
+static inline bool qvr__sabella_quantities(const qvr_render_config *cfg)
+{
+    return cfg->method == QVR_METHOD_SABELLA &&
+           (cfg->sabella_map != QVR_SABELLA_MAP_NONE || cfg->format == QVR_PIXEL_SABELLA_Q);
+}
+/* A configuration whose Sabella output is the mapping (not the plain grey). */
+#define QVR__SABELLA_MAPPED(cfg) ((cfg)->sabella_map != QVR_SABELLA_MAP_NONE)
+/* Checks the quantity and mapping fields of a configuration (qvr__config_check). */
+qvr_status qvr__sabella_config_check(const qvr_render_config *cfg);
+/* Finishes a ray's accumulated quantities q into its record: k the ray's unit distances per
+ * index-space length, ds_step the unit distances of a full uniform step (uniform weights) or
+ * NULL (cell weights), two_r_q20 = 2R in smallest spacings (Q.20), T the ray's transmittance
+ * (UQ1.31), stopped: early termination ended I. */
+void qvr__sabella_record(const qvr_context *ctx, const qvr__quant *q, qvr__len k, const qvr__len *ds_step,
+                         int64_t two_r_q20, uint32_t T, bool stopped, qvr_sabella_q *out);
+/* One channel of a mapping, prepared once per frame (qvr__sabella_prepare): the input range and
+ * the curve's segments with their reciprocals, so that a pixel costs multiplications only.
+ * Positions and curve values UQ1.31 (2^31 = 1). */
+typedef struct {
+    uint64_t lo32, span32;     /* input range in the input's UQ.32 units: [lo, lo + span) */
+    uint64_t recip;            /* floor(2^62 / span32) */
+    int64_t out_lo, out_span;  /* Q16.16 */
+    uint32_t points;           /* curve points (0: identity) */
+    uint32_t x[QVR_SABELLA_CURVE_POINTS], y[QVR_SABELLA_CURVE_POINTS]; /* UQ1.31 */
+    uint64_t rdx[QVR_SABELLA_CURVE_POINTS]; /* floor(2^62 / (x[i+1] - x[i])) */
+} qvr__sabella_channel_prep;
+typedef struct {
+    qvr_sabella_map map;       /* MDI or MCI */
+    qvr__sabella_channel_prep ch[3]; /* hue, saturation, value */
+    qvr__divisor sixty;        /* degrees per hue sector */
+} qvr__sabella_prep;
+/* Prepares a checked mapping m (NULL = the defaults) for map. */
+void qvr__sabella_prepare(const qvr_sabella_mapping *m, qvr_sabella_map map, qvr__sabella_prep *p);
+/* One pixel of a mapped record (qvr.h's mapping): colour c = HSV -> RGB (UQ1.31) and value V
+ * (UQ1.31), for the pixel x = c + bg (1 - V). */
+void qvr__sabella_pixel(const qvr__sabella_prep *p, const qvr_sabella_q *q, uint32_t c[3], uint32_t *V);
+#endif
+#if QVR_ENABLE_SABELLA_MAP
+/* qvr_render.c: one pixel of premultiplied colour c and transmittance T (UQ1.31) in cfg's format
+ * (not QVR_PIXEL_SABELLA_Q) at dst, with the background bg31 (UQ1.31, qvr__background31) and
+ * the dither phase of pixel (px, py). */
+void qvr__pixel_out(const qvr_render_config *cfg, const uint32_t bg31[3], const uint32_t c[3], uint32_t T,
+                    uint32_t px, uint32_t py, uint8_t *dst);
+void qvr__background31(const qvr_render_config *cfg, uint32_t bg31[3]);
+#endif
 /* Unit distances per full uniform step, cfg.step / cfg.unit_distance, in UQ32.32. */
 uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg);
 

@@ -50,6 +50,13 @@ typedef struct {
     uint64_t grads;            /* gradients evaluated */
     int64_t prev_pos[3];       /* pre-integration, lit: the previous point (Q16.32) */
 #endif
+#if QVR_ENABLE_SABELLA_MAP
+    qvr__quant q;              /* Sabella's quantities (quantity mode) */
+    int32_t q_prev_t;          /* pre-integration: t of the previous point, Q16.14 */
+    uint32_t q_seg_w;          /* pre-integration: weight of the segment that ends at the next
+                                  point (the short last one first, back to front), as seg_ds */
+    bool i_done;               /* early termination ended I; the quantities go on */
+#endif
 } qvr__acc;
 
 /* What the walk of one ray shares. */
@@ -67,6 +74,12 @@ typedef struct {
     const qvr__shade_ray *sh;  /* the ray's shading and scattering, or NULL */
 #endif
     void *integrals;           /* pre-integration: the integrals at the previous point */
+#if QVR_ENABLE_SABELLA_MAP
+    bool quant;                /* Sabella's quantities are accumulated */
+    bool stop_all;             /* cfg.sabella_stop_all: early termination ends the whole ray */
+    int64_t q_origin[3];       /* the ray's entry point, Q16.32 (t = (pos - origin) . dir) */
+    int32_t q_dir[3];          /* the ray's direction (entry to exit), Q2.30 */
+#endif
 } qvr__walk;
 
 /* The walk's flags, folded to constants where a feature is not built, so the shared code drops
@@ -76,6 +89,11 @@ typedef struct {
 #define QVR__W_F2B(w) (!QVR_ENABLE_B2F || (w)->f2b)
 #define QVR__W_U8(w) (!QVR_ENABLE_U16 || (w)->u8)
 #define QVR__W_LIT(w) (QVR_ENABLE_SHADE && (w)->lit)
+#if QVR_ENABLE_SABELLA_MAP
+#define QVR__W_QUANT(w) ((w)->quant)
+#else
+#define QVR__W_QUANT(w) false
+#endif
 
 /* a + (b - a) f / 2048 (floor), f UQ0.11, for Q.11 values of u8 data (the product fits int32)
  * or of u16 data (an exact 64-bit product). */
@@ -428,14 +446,128 @@ static inline void qvr__midpoint(const int64_t a[3], const int64_t b[3], int64_t
 }
 #endif
 
+/* ---- Sabella's quantities (QVR_ENABLE_SABELLA_MAP) ---- */
+#if QVR_ENABLE_SABELLA_MAP
+/* rho16 of a value f (Q.11): u8 the value in UQ8.8 (rho = 1 at QVR__RHO16_U8), u16 the value
+ * (QVR__RHO16_U16), both rounded to nearest; at most 65535. */
+QVR__INLINE uint32_t qvr__rho16(int32_t f, bool u8)
+{
+    if (u8) return ((uint32_t)f + 4u) >> 3;
+    const uint32_t r = ((uint32_t)f + 1024u) >> QVR__FRAC_BITS;
+    return r > 65535u ? 65535u : r;
+}
+
+/* t of a walk position (Q16.32) from the ray's entry, Q16.14: the dot product of its offset
+ * (truncated to Q16.16, < 2^29) with the unit direction (Q2.30); < 2^61 summed, so no overflow.
+ * Clamped at 0 (a point at the entry may round below it). */
+QVR__INLINE int32_t qvr__q_t(const qvr__walk *w, const int64_t pos[3])
+{
+    int64_t t = 0;
+    for (int a = 0; a < 3; a++) t += ((pos[a] - w->q_origin[a]) >> 16) * (int64_t)w->q_dir[a];
+    t >>= 32;
+    return t < 0 ? 0 : (int32_t)t;
+}
+
+/* Adds an unsigned 64-bit term to the 128-bit moment. */
+static inline void qvr__q_moment_add(qvr__quant *q, uint64_t term)
+{
+    q->mom6_lo += term;
+    q->mom6_hi += q->mom6_lo < term;
+}
+
+/* A point of value f at t (Q16.14) as a candidate for the peak: front to back the first of equal
+ * values wins, back to front the last, so both orders keep the nearest. */
+QVR__INLINE void qvr__q_peak(qvr__quant *q, int32_t f, int32_t t, bool f2b)
+{
+    if (f > q->peak_f || (!f2b && f == q->peak_f)) {
+        q->peak_f = f;
+        q->peak_t = t;
+    }
+}
+
+/* A midpoint sample of value f at t (Q16.14) standing for the weight W (<= 2^8 * 4, a full step
+ * 256): M, D, and the midpoint rule's mass and moment. Term bounds: rho16 W <= 2^26, 6 t rho16
+ * W < 2^56. */
+QVR__INLINE void qvr__q_sample(qvr__acc *s, int32_t f, int32_t t, uint32_t W, bool u8, bool f2b)
+{
+    qvr__q_peak(&s->q, f, t, f2b);
+    const uint64_t rw = (uint64_t)qvr__rho16(f, u8) * W;
+    s->q.mass2 += 2u * rw;
+    qvr__q_moment_add(&s->q, 6u * (uint64_t)(uint32_t)t * rw);
+}
+
+/* A segment with rho linear from fa at ta to fb at tb (Q16.14), weight W (its length: <= 2^17):
+ * int rho = W (ra + rb) / 2 and int t rho = W (ta (2 ra + rb) + tb (ra + 2 rb)) / 6 exactly (the
+ * order of the ends does not matter). Term bound: 2^17 * 2 * 2^27 * 3 * 2^16 < 2^63. */
+QVR__INLINE void qvr__q_segment(qvr__acc *s, int32_t fa, int32_t ta, int32_t fb, int32_t tb, uint32_t W, bool u8)
+{
+    const uint64_t ra = qvr__rho16(fa, u8), rb = qvr__rho16(fb, u8);
+    s->q.mass2 += (uint64_t)W * (ra + rb);
+    const uint64_t inner = (uint64_t)(uint32_t)ta * (2u * ra + rb) + (uint64_t)(uint32_t)tb * (ra + 2u * rb);
+    qvr__q_moment_add(&s->q, inner * W);
+}
+
+/* The weight of the ray's short last interval, round(256 ds / ds_step) (ds <= ds_step, both
+ * unit distances with 32-bit mantissas: 2^-24 relative), at most QVR__Q_STEP_W. */
+static uint32_t qvr__q_tail_weight(qvr__len ds, qvr__len ds_step)
+{
+    if (ds.m == 0 || ds_step.m == 0) return 0;
+    const int32_t sh = 8 + ds_step.e - ds.e;
+    if (sh < -40) return 0;
+    const uint64_t num = sh >= 0 ? (sh > 31 ? (uint64_t)1 << 63 : (uint64_t)ds.m << sh) : (uint64_t)ds.m >> -sh;
+    const uint64_t W = qvr_udiv64(num + ds_step.m / 2u, ds_step.m);
+    return W > QVR__Q_STEP_W ? QVR__Q_STEP_W : (uint32_t)W;
+}
+
+/* After a composite in quantity mode: an early stop ends only I unless stop_all. */
+QVR__INLINE void qvr__q_after_composite(const qvr__walk *w, qvr__acc *s)
+{
+    if (s->stopped && !w->stop_all) {
+        s->stopped = false;
+        s->i_done = true;
+    }
+}
+#endif
+
 /* One point of the uniform walk at value f: a midpoint sample (composited with the step's
  * opacity table), or, with pre-integration, the end of the segment from the previous point;
  * MIP keeps the largest value. */
 QVR__INLINE void qvr__point(const qvr__walk *w, qvr__acc *s, int32_t f, const int64_t pos[3], bool u8,
-                            bool f2b, bool mip, bool preint, bool lit)
+                            bool f2b, bool mip, bool preint, bool lit, bool quant)
 {
     (void)pos;
     (void)lit;
+    (void)quant;
+#if QVR_ENABLE_SABELLA_MAP
+    if (quant) {
+        /* Sabella's quantities: every point counts; I until early termination ends it */
+        const int32_t t = qvr__q_t(w, pos);
+        if (!preint) {
+            qvr__q_sample(s, f, t, QVR__Q_STEP_W, u8, f2b);
+            if (!s->i_done) {
+                qvr__sample_full(w->ctx, s, f, u8, f2b);
+                qvr__q_after_composite(w, s);
+            }
+            return;
+        }
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+        qvr__q_peak(&s->q, f, t, f2b);
+        if (s->have_prev) {
+            qvr__q_segment(s, s->f_prev, s->q_prev_t, f, t, s->q_seg_w, u8);
+            if (!s->i_done) {
+                qvr__segment(w->ctx, s, s->f_prev, f, s->seg_ds, w->integrals, f2b);
+                qvr__q_after_composite(w, s);
+            }
+        }
+        s->q_prev_t = t;
+        s->q_seg_w = QVR__Q_STEP_W;
+        s->seg_ds = w->ds;
+        s->f_prev = f;
+        s->have_prev = true;
+#endif
+        return;
+    }
+#endif
     if (mip) {
         if (f > s->mip) s->mip = f;
     } else if (!preint) {
@@ -481,7 +613,7 @@ static QVR__NOINLINE int32_t qvr__value_any(const qvr__walk *w, const int64_t po
 static QVR__NOINLINE void qvr__point_clamped(const qvr__walk *w, qvr__acc *s, const int64_t pos[3])
 {
     qvr__point(w, s, qvr__value_any(w, pos), pos, QVR__W_U8(w), QVR__W_F2B(w), QVR__W_MIP(w), QVR__W_PREINT(w),
-               QVR__W_LIT(w));
+               QVR__W_LIT(w), QVR__W_QUANT(w));
 }
 
 /* The ray's short last interval [K h, t_len]: its midpoint sample with opacity
@@ -495,6 +627,34 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
         if (f > s->mip) s->mip = f;
         return;
     }
+#if QVR_ENABLE_SABELLA_MAP
+    if (QVR__W_QUANT(w)) {
+        /* the short last interval: weight W (h/256 units) instead of a full step's */
+        const int32_t t = qvr__q_t(w, pos);
+        const bool u8 = QVR__W_U8(w), f2b = QVR__W_F2B(w);
+        const uint32_t W = qvr__q_tail_weight(ds, w->ds);
+        if (!QVR__W_PREINT(w)) {
+            qvr__q_sample(s, f, t, W, u8, f2b);
+        } else {
+            qvr__q_peak(&s->q, f, t, f2b);
+            if (first) {
+                s->q_prev_t = t;
+                s->q_seg_w = W;
+            } else if (s->have_prev) {
+                qvr__q_segment(s, s->f_prev, s->q_prev_t, f, t, W, u8);
+            }
+        }
+        if (s->i_done) {
+            /* I has ended: keep only the segment state for the points still to come */
+            if (QVR__W_PREINT(w) && first) {
+                s->f_prev = f;
+                s->have_prev = true;
+                s->seg_ds = ds;
+            }
+            return;
+        }
+    }
+#endif
     if (QVR__W_PREINT(w)) {
         if (first) {
             s->f_prev = f;
@@ -515,6 +675,9 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
             }
 #endif
             qvr__segment(ctx, s, s->f_prev, f, ds, w->integrals, w->f2b);
+#if QVR_ENABLE_SABELLA_MAP
+            if (QVR__W_QUANT(w)) qvr__q_after_composite(w, s);
+#endif
         }
 #endif
         return;
@@ -531,6 +694,9 @@ static QVR__NOINLINE void qvr__tail(const qvr__walk *w, qvr__acc *s, const int64
     uint32_t c[3];
     for (int ch = 0; ch < 3; ch++) c[ch] = qvr__color_at(ctx, u, ch);
     qvr__composite(s, qvr__alpha(sigma, ds), c, QVR__W_F2B(w));
+#if QVR_ENABLE_SABELLA_MAP
+    if (QVR__W_QUANT(w)) qvr__q_after_composite(w, s);
+#endif
 }
 
 /* ---- the uniform walk ---- */
@@ -825,7 +991,7 @@ QVR__INLINE int64_t qvr__run_f2b(const qvr_context *ctx, qvr__acc *s, const void
  * flag; per transparent block (or cube of them): one leap.
  */
 QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr__samples *S, int64_t j,
-                                    int64_t i1, bool u8, bool f2b, bool mip, bool preint, bool lit)
+                                    int64_t i1, bool u8, bool f2b, bool mip, bool preint, bool lit, bool quant)
 {
     const qvr_context *ctx = w->ctx;
     const bool leap = ctx->cfg.leap;
@@ -854,12 +1020,15 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
                 /* the segments into and out of a transparent stretch may add light: keep its
                  * first point, and its last one as the start of the next segment */
                 samples++;
-                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit);
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit, quant);
                 if (k_exit - 1 > j) {
                     int64_t q[3];
                     qvr__pos_at(S, k_exit - 1, q);
                     samples++;
                     s.f_prev = qvr__value_interior(vox, sy, sz, q, u8);
+#if QVR_ENABLE_SABELLA_MAP
+                    if (quant) s.q_prev_t = qvr__q_t(w, q);
+#endif
 #if QVR_ENABLE_SHADE
                     if (lit)
                         for (int a = 0; a < 3; a++) s.prev_pos[a] = q[a];
@@ -875,7 +1044,7 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
             }
             for (int a = 0; a < 3; a++) pos[a] += qvr__mul_count_i64(kn - j, S->inc[a]);
             j = kn;
-        } else if (f2b && !mip && !preint && !lit) {
+        } else if (f2b && !mip && !preint && !lit && !quant) {
             const int64_t done = qvr__run_f2b(ctx, &s, vox, sy, sz, pos, S->inc, kn - j, u8);
             samples += (uint64_t)done;
             j += done;
@@ -883,7 +1052,7 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
         } else {
             const int64_t i0 = j;
             for (; j < kn; j++) {
-                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit);
+                qvr__point(w, &s, qvr__value_interior(vox, sy, sz, pos, u8), pos, u8, f2b, mip, preint, lit, quant);
                 pos[0] += S->inc[0];
                 pos[1] += S->inc[1];
                 pos[2] += S->inc[2];
@@ -899,12 +1068,13 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
     w->st->blocks_leapt += leapt;
 }
 
-#define QVR__INTERIOR_L(NAME, U8, F2B, MIP, PREINT, LIT)                                      \
+#define QVR__INTERIOR_LQ(NAME, U8, F2B, MIP, PREINT, LIT, QUANT)                              \
     static QVR__NOINLINE QVR__HOT void NAME(const qvr__walk *w, qvr__acc *s, const qvr__samples *S,    \
                                    int64_t j, int64_t i1)                                    \
     {                                                                                        \
-        qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT, LIT);                       \
+        qvr__walk_interior(w, s, S, j, i1, U8, F2B, MIP, PREINT, LIT, QUANT);                \
     }
+#define QVR__INTERIOR_L(NAME, U8, F2B, MIP, PREINT, LIT) QVR__INTERIOR_LQ(NAME, U8, F2B, MIP, PREINT, LIT, false)
 #define QVR__INTERIOR(NAME, U8, F2B, MIP, PREINT) QVR__INTERIOR_L(NAME, U8, F2B, MIP, PREINT, false)
 /* One set of specialised interior loops per voxel type T (u8, u16); NAME_b2f / NAME_preint_b2f
  * are the back-to-front twins. */
@@ -946,17 +1116,43 @@ QVR__INLINE void qvr__walk_interior(const qvr__walk *w, qvr__acc *sp, const qvr_
 #else
 #define QVR__INTERIORS_LIT(T, U8)
 #endif
+/* The quantity twins (Sabella's M, D, C, S beside I): the generic per-point path too. */
+#if QVR_ENABLE_SABELLA_MAP
+#if QVR_ENABLE_B2F
+#define QVR__INTERIOR_Q_B2F(NAME, U8, PREINT) QVR__INTERIOR_LQ(NAME, U8, false, false, PREINT, false, true)
+#else
+#define QVR__INTERIOR_Q_B2F(NAME, U8, PREINT)
+#endif
+#if QVR_ENABLE_PREINT && QVR_ENABLE_CELL
+#define QVR__INTERIOR_Q_PREINT(F2B_NAME, B2F_NAME, U8)                                        \
+    QVR__INTERIOR_LQ(F2B_NAME, U8, true, false, true, false, true)                            \
+    QVR__INTERIOR_Q_B2F(B2F_NAME, U8, true)
+#else
+#define QVR__INTERIOR_Q_PREINT(F2B_NAME, B2F_NAME, U8)
+#endif
+#define QVR__INTERIORS_Q(T, U8)                                                               \
+    QVR__INTERIOR_LQ(qvr__interior_##T##_q_f2b, U8, true, false, false, false, true)          \
+    QVR__INTERIOR_Q_B2F(qvr__interior_##T##_q_b2f, U8, false)                                 \
+    QVR__INTERIOR_Q_PREINT(qvr__interior_##T##_q_preint_f2b, qvr__interior_##T##_q_preint_b2f, U8)
+#else
+#define QVR__INTERIORS_Q(T, U8)
+#endif
 #define QVR__INTERIORS(T, U8)                                                                 \
     QVR__INTERIOR(qvr__interior_##T##_f2b, U8, true, false, false)                            \
     QVR__INTERIOR_B2F(qvr__interior_##T##_b2f, U8, false)                                     \
     QVR__INTERIOR_MIP(qvr__interior_##T##_mip, U8)                                            \
     QVR__INTERIOR_PREINT(qvr__interior_##T##_preint_f2b, qvr__interior_##T##_preint_b2f, U8)  \
-    QVR__INTERIORS_LIT(T, U8)
+    QVR__INTERIORS_LIT(T, U8)                                                                 \
+    QVR__INTERIORS_Q(T, U8)
 QVR__INTERIORS(u8, true)
 #if QVR_ENABLE_U16
 QVR__INTERIORS(u16, false)
 #endif
 #undef QVR__INTERIORS
+#undef QVR__INTERIORS_Q
+#undef QVR__INTERIOR_Q_PREINT
+#undef QVR__INTERIOR_Q_B2F
+#undef QVR__INTERIOR_LQ
 #undef QVR__INTERIORS_LIT
 #undef QVR__INTERIOR_LIT_PREINT
 #undef QVR__INTERIOR_LIT_B2F
@@ -973,6 +1169,9 @@ typedef struct {
     qvr__interior_fn f2b, b2f, mip, preint_f2b, preint_b2f;
 #if QVR_ENABLE_SHADE
     qvr__interior_fn lit_f2b, lit_b2f, lit_preint_f2b, lit_preint_b2f;
+#endif
+#if QVR_ENABLE_SABELLA_MAP
+    qvr__interior_fn q_f2b, q_b2f, q_preint_f2b, q_preint_b2f;
 #endif
 } qvr__interior_set;
 
@@ -1004,21 +1203,37 @@ typedef struct {
 #else
 #define QVR__LIT_SET(T)
 #endif
+#if QVR_ENABLE_SABELLA_MAP
+#define QVR__Q_SET(T)                                                                         \
+    , qvr__interior_##T##_q_f2b, QVR__IF_B2F(qvr__interior_##T##_q_b2f),                      \
+        QVR__IF_PREINT(qvr__interior_##T##_q_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_##T##_q_preint_b2f)
+#else
+#define QVR__Q_SET(T)
+#endif
 static const qvr__interior_set qvr__interiors[] = {
     {qvr__interior_u8_f2b, QVR__IF_B2F(qvr__interior_u8_b2f), QVR__IF_MIP(qvr__interior_u8_mip),
-     QVR__IF_PREINT(qvr__interior_u8_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u8_preint_b2f) QVR__LIT_SET(u8)},
+     QVR__IF_PREINT(qvr__interior_u8_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u8_preint_b2f) QVR__LIT_SET(u8)
+         QVR__Q_SET(u8)},
 #if QVR_ENABLE_U16
     {qvr__interior_u16_f2b, QVR__IF_B2F(qvr__interior_u16_b2f), QVR__IF_MIP(qvr__interior_u16_mip),
-     QVR__IF_PREINT(qvr__interior_u16_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u16_preint_b2f) QVR__LIT_SET(u16)},
+     QVR__IF_PREINT(qvr__interior_u16_preint_f2b), QVR__IF_PREINT_B2F(qvr__interior_u16_preint_b2f) QVR__LIT_SET(u16)
+         QVR__Q_SET(u16)},
 #endif
 };
 #undef QVR__LIT_SET
+#undef QVR__Q_SET
 
 /* The specialised interior loop for this walk (qvr__config_check refuses what is not built). */
 static qvr__interior_fn qvr__interior_for(const qvr__walk *w)
 {
     const qvr__interior_set *set = &qvr__interiors[QVR__W_U8(w) ? 0 : 1];
     if (QVR__W_MIP(w)) return set->mip;
+#if QVR_ENABLE_SABELLA_MAP
+    if (QVR__W_QUANT(w)) {
+        if (QVR__W_PREINT(w)) return QVR__W_F2B(w) ? set->q_preint_f2b : set->q_preint_b2f;
+        return QVR__W_F2B(w) ? set->q_f2b : set->q_b2f;
+    }
+#endif
 #if QVR_ENABLE_SHADE
     if (QVR__W_LIT(w)) {
         if (QVR__W_PREINT(w)) return QVR__W_F2B(w) ? set->lit_preint_f2b : set->lit_preint_b2f;
@@ -1118,6 +1333,21 @@ static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[
             else qvr__lit_segment(w, s, f0, f1, mid, ds, &integrals, w->f2b);
         }
 #endif
+#if QVR_ENABLE_SABELLA_MAP
+        else if (QVR__W_QUANT(w)) {
+            /* t from the ray's entry (back to front walks from the exit), Q16.16 -> Q16.14 */
+            int32_t ta = w->f2b ? seg.t0 : t_len - seg.t0, tb = w->f2b ? seg.t1 : t_len - seg.t1;
+            ta = (ta < 0 ? 0 : ta) >> 2;
+            tb = (tb < 0 ? 0 : tb) >> 2;
+            qvr__q_peak(&s->q, f0, ta, w->f2b);
+            qvr__q_peak(&s->q, f1, tb, w->f2b);
+            qvr__q_segment(s, f0, ta, f1, tb, (uint32_t)(seg.t1 - seg.t0), QVR__W_U8(w));
+            if (!s->i_done) {
+                qvr__segment(ctx, s, f0, f1, ds, &integrals, w->f2b);
+                qvr__q_after_composite(w, s);
+            }
+        }
+#endif
         else {
             qvr__segment(ctx, s, f0, f1, ds, &integrals, w->f2b);
         }
@@ -1128,8 +1358,10 @@ static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[
 }
 #endif
 
-void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
+/* One ray; q (quantity mode only, else NULL) receives its Sabella record. */
+static void qvr__cast_ray(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, void *q, qvr_stats *st)
 {
+    (void)q;
     qvr__walk w;
     w.ctx = ctx;
     w.st = st;
@@ -1174,6 +1406,20 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     s.mip = -1;
     s.stopped = false;
     s.hit = false;
+#if QVR_ENABLE_SABELLA_MAP
+    w.quant = q != NULL;
+    w.stop_all = ctx->cfg.sabella_stop_all;
+    for (int a = 0; a < 3; a++) {
+        w.q_origin[a] = (int64_t)ray->p_in[a] << 16;
+        w.q_dir[a] = ray->dir[a];
+    }
+    s.q.peak_f = -1;
+    s.q.peak_t = 0;
+    s.q.mass2 = s.q.mom6_lo = s.q.mom6_hi = 0;
+    s.q_prev_t = 0;
+    s.q_seg_w = QVR__Q_STEP_W;
+    s.i_done = false;
+#endif
 #if QVR_ENABLE_SHADE
     s.grads = 0;
     s.prev_pos[0] = s.prev_pos[1] = s.prev_pos[2] = 0;
@@ -1199,6 +1445,14 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
 #endif
     }
     if (!w.f2b) s.T = QVR_UQ31_ONE - s.A;
+#if QVR_ENABLE_SABELLA_MAP
+    if (w.quant) {
+        const bool cell = ctx->cfg.integration == QVR_INTEGRATE_CELL;
+        qvr__sabella_record(ctx, &s.q, ray->k, cell ? NULL : &w.ds, ray->two_r_q20, s.T, s.stopped || s.i_done,
+                            (qvr_sabella_q *)q);
+        if (s.i_done) s.stopped = true;   /* counted and flagged as an early stop of I */
+    }
+#endif
     if (s.stopped) st->rays_terminated_early++;
 #if QVR_ENABLE_SHADE
     st->gradients += s.grads;
@@ -1223,6 +1477,19 @@ void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, 
     out->c[1] = s.c[1];
     out->c[2] = s.c[2];
 }
+
+void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st)
+{
+    qvr__cast_ray(ctx, ray, out, NULL, st);
+}
+
+#if QVR_ENABLE_SABELLA_MAP
+void qvr__cast_quantities(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_sabella_q *q,
+                          qvr_stats *st)
+{
+    qvr__cast_ray(ctx, ray, out, q, st);
+}
+#endif
 
 uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg)
 {

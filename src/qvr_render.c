@@ -47,15 +47,26 @@ typedef struct {
     size_t stride;
     qvr_sink_fn sink;           /* object-order methods: where finished strips go */
     void *user;
+#if QVR_ENABLE_SABELLA_MAP
+    bool quant;                 /* Sabella's quantities: rays give records */
+    qvr__sabella_prep *map;     /* the frame's prepared mapping (in worker memory, after the
+                                   strip: 560 bytes that small boards' stacks need not hold) */
+#endif
 } qvr__frame_job;
 
-static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, uint32_t px,
-                             uint32_t py, uint8_t *dst)
+/* A pixel of premultiplied colour c and transmittance T (UQ1.31) in cfg's format at dst (not
+ * QVR_PIXEL_SABELLA_Q), bg31 the background (UQ1.31): x = min(1, c + bg T) per channel, or the
+ * colour and alpha 1 - T for RGBA16; rounded to nearest (RGB565 dithered by (px, py)). Sabella's
+ * plain output first becomes grey B. The one pixel conversion of the renderer, also of
+ * qvr_sabella_remap (a mapped configuration takes c and T as they come). */
+static void qvr__write_pixel(const qvr_render_config *cfg, const uint32_t bg31[3], const qvr_ray_result *r,
+                             uint32_t px, uint32_t py, uint8_t *dst)
 {
-    const qvr_render_config *cfg = &J->ctx->cfg;
+    /* (the local copy of the background lets GCC keep it in registers: 48 bytes less on Cortex-M4) */
+    const uint32_t bg[3] = {bg31[0], bg31[1], bg31[2]};
     uint32_t c[3] = {r->c[0], r->c[1], r->c[2]};
     const uint32_t T = r->T, A = QVR_UQ31_ONE - T;
-    if (QVR_ENABLE_SABELLA && cfg->method == QVR_METHOD_SABELLA) {
+    if (QVR_ENABLE_SABELLA && cfg->method == QVR_METHOD_SABELLA && !QVR__SABELLA_MAPPED(cfg)) {
         /* B = (1 - T) / tau, grey, times the exposure E (Q16.16, 0 = 1), capped at 1 */
         const uint32_t E = cfg->sabella_exposure ? (uint32_t)cfg->sabella_exposure : 65536u;
         uint64_t b = qvr_muldiv_u64(A, E, (uint32_t)cfg->sabella_tau);
@@ -70,7 +81,7 @@ static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, u
     }
     uint32_t x[3];
     for (int ch = 0; ch < 3; ch++) {
-        uint32_t v = c[ch] + qvr__mul_uq31(J->bg31[ch], T);
+        uint32_t v = c[ch] + qvr__mul_uq31(bg[ch], T);
         x[ch] = v > QVR_UQ31_ONE ? QVR_UQ31_ONE : v;
     }
     switch (cfg->format) {
@@ -99,11 +110,53 @@ static void qvr__write_pixel(const qvr__frame_job *J, const qvr_ray_result *r, u
     (void)py;
 }
 
+#if QVR_ENABLE_SABELLA_MAP
+void qvr__pixel_out(const qvr_render_config *cfg, const uint32_t bg31[3], const uint32_t c[3], uint32_t T,
+                    uint32_t px, uint32_t py, uint8_t *dst)
+{
+    const qvr_ray_result r = {{c[0], c[1], c[2]}, T, 0};
+    qvr__write_pixel(cfg, bg31, &r, px, py, dst);
+}
+
+void qvr__background31(const qvr_render_config *cfg, uint32_t bg31[3])
+{
+    for (int ch = 0; ch < 3; ch++) bg31[ch] = (uint32_t)(((uint64_t)cfg->background[ch] << 31) / 65535u);
+}
+#endif
+
+/* The record argument of the pixel writers exists only where records do (so that a core without
+ * them is the same code as before they came). */
+#if QVR_ENABLE_SABELLA_MAP
+#define QVR__Q_PARAM , const qvr_sabella_q *q
+#define QVR__Q_ARG(q) , q
+#else
+#define QVR__Q_PARAM
+#define QVR__Q_ARG(q)
+#endif
+
 /* Pixel (px, py) of the frame into the pixel buffer, if it is an image pixel of this call. */
-static inline void qvr__put(const qvr__frame_job *J, const qvr_ray_result *r, uint32_t px, uint32_t py)
+static inline void qvr__put(const qvr__frame_job *J, const qvr_ray_result *r QVR__Q_PARAM, uint32_t px,
+                            uint32_t py)
 {
     if (px >= J->ctx->cfg.width || py < J->row0 || py >= J->row1) return;
-    qvr__write_pixel(J, r, px, py, J->pix + (size_t)(py - J->pix_y0) * J->stride + (size_t)px * J->bpp);
+    uint8_t *dst = J->pix + (size_t)(py - J->pix_y0) * J->stride + (size_t)px * J->bpp;
+#if QVR_ENABLE_SABELLA_MAP
+    if (J->quant) {
+        /* a record, or its mapped colour with T = 1 - V */
+        if (J->ctx->cfg.format == QVR_PIXEL_SABELLA_Q) {
+            *(qvr_sabella_q *)(void *)dst = *q;
+            return;
+        }
+        qvr_ray_result m;
+        uint32_t V;
+        qvr__sabella_pixel(J->map, q, m.c, &V);
+        m.T = QVR_UQ31_ONE - V;
+        m.flags = 0;
+        qvr__write_pixel(&J->ctx->cfg, J->bg31, &m, px, py, dst);
+        return;
+    }
+#endif
+    qvr__write_pixel(&J->ctx->cfg, J->bg31, r, px, py, dst);
 }
 
 static inline bool qvr__in_box(const qvr_frame *fr, int64_t px, int64_t py)
@@ -126,6 +179,26 @@ static void qvr__trace(const qvr__frame_job *J, uint32_t px, uint32_t py, qvr_ra
     if (qvr__ray_setup(J->fr, px, py, J->ctx->cfg.width, J->ctx->cfg.height, &ray))
         qvr__cast(J->ctx, &ray, r, J->st);
 }
+
+#if QVR_ENABLE_SABELLA_MAP
+/* qvr__trace in quantity mode: also the ray's record (all zero where no ray is cast). */
+static void qvr__trace_quantities(const qvr__frame_job *J, uint32_t px, uint32_t py, qvr_ray_result *r,
+                                  qvr_sabella_q *q)
+{
+    r->c[0] = r->c[1] = r->c[2] = 0;
+    r->T = QVR_UQ31_ONE;
+    r->flags = 0;
+    q->m = q->d = q->c = q->flags = 0;
+    q->s = q->a = 0;
+    if (!qvr__in_box(J->fr, px, py)) {
+        if (px < J->ctx->cfg.width && py < J->ctx->cfg.height) J->st->pixels_skipped++;
+        return;
+    }
+    qvr_ray ray;
+    if (qvr__ray_setup(J->fr, px, py, J->ctx->cfg.width, J->ctx->cfg.height, &ray))
+        qvr__cast_quantities(J->ctx, &ray, r, q, J->st);
+}
+#endif
 
 #if QVR_ENABLE_REFINE
 /* A ray result of the refinement grid; flags also carries QVR__GRID_CAST once it is known. */
@@ -196,7 +269,7 @@ static void qvr__fill(const qvr__refiner *R, const qvr_ray_result *const q[4], u
             const uint32_t px = R->gx0 + i0 + dx;
             if (px >= R->J->ctx->cfg.width) break;
             if (dx == 0 && dy == 0) {
-                qvr__put(R->J, q[0], px, py);
+                qvr__put(R->J, q[0] QVR__Q_ARG(NULL), px, py);
                 continue;
             }
             /* weights below 2^12 and channels below 2^32: exact 32x32->64 products */
@@ -217,7 +290,7 @@ static void qvr__fill(const qvr__refiner *R, const qvr_ray_result *const q[4], u
             }
             r.flags = 0;
             R->J->st->pixels_interpolated++;
-            qvr__put(R->J, &r, px, py);
+            qvr__put(R->J, &r QVR__Q_ARG(NULL), px, py);
         }
     }
 }
@@ -232,7 +305,7 @@ static void qvr__refine_square(const qvr__refiner *R, uint32_t i0, uint32_t j0, 
     const qvr_ray_result *q[4] = {qvr__grid_cast(R, i0, j0), qvr__grid_cast(R, i0 + s, j0),
                                   qvr__grid_cast(R, i0, j0 + s), qvr__grid_cast(R, i0 + s, j0 + s)};
     if (l == 0) {
-        qvr__put(R->J, q[0], R->gx0 + i0, R->gy0 + j0);
+        qvr__put(R->J, q[0] QVR__Q_ARG(NULL), R->gx0 + i0, R->gy0 + j0);
         return;
     }
     if (qvr__similar(R, q, i0, j0, s)) {
@@ -292,7 +365,7 @@ static qvr_status qvr__splat_row(void *job, uint32_t py, const uint32_t *rgbt)
     qvr__frame_job *J = (qvr__frame_job *)job;
     for (uint32_t px = 0; px < J->ctx->cfg.width; px++) {
         const qvr_ray_result r = {{rgbt[4 * px], rgbt[4 * px + 1], rgbt[4 * px + 2]}, rgbt[4 * px + 3], 0};
-        qvr__put(J, &r, px, py);
+        qvr__put(J, &r QVR__Q_ARG(NULL), px, py);
     }
     if (py + 1 - J->pix_y0 == J->ctx->cfg.strip_rows || py + 1 == J->row1) {
         qvr_status s = qvr__emit(J, J->sink, J->user, py + 1 - J->pix_y0);
@@ -319,6 +392,10 @@ size_t qvr__worker_bytes(const qvr_render_config *c)
 #if QVR_ENABLE_SPLAT
     if (c->method == QVR_METHOD_SPLAT || c->method == QVR_METHOD_HSPLAT)
         return ((row * rows + 7u) & ~(size_t)7u) + qvr__splat_worker_bytes(c);
+#endif
+#if QVR_ENABLE_SABELLA_MAP
+    if (qvr__sabella_quantities(c) && c->format != QVR_PIXEL_SABELLA_Q)
+        return ((row * rows + 7u) & ~(size_t)7u) + sizeof(qvr__sabella_prep);
 #endif
     return row * rows;
 }
@@ -363,6 +440,14 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
         J.bg31[ch] = (uint32_t)(((uint64_t)cfg->background[ch] << 31) / 65535u);
     J.bpp = qvr_pixel_bytes(cfg->format);
     J.stride = (size_t)cfg->width * J.bpp;
+#if QVR_ENABLE_SABELLA_MAP
+    J.quant = qvr__sabella_quantities(cfg);
+    J.map = NULL;
+    if (J.quant && cfg->format != QVR_PIXEL_SABELLA_Q) {
+        J.map = (qvr__sabella_prep *)(void *)(mem + ((J.stride * cfg->strip_rows + 7u) & ~(size_t)7u));
+        qvr__sabella_prepare(cfg->sabella_mapping, cfg->sabella_map, J.map);
+    }
+#endif
     J.row0 = row0;
     J.row1 = row1;
     J.pix = mem;
@@ -409,8 +494,16 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
     for (uint32_t py = row0; py < row1; py++) {
         for (uint32_t px = 0; px < cfg->width; px++) {
             qvr_ray_result r;
+#if QVR_ENABLE_SABELLA_MAP
+            if (J.quant) {
+                qvr_sabella_q q;
+                qvr__trace_quantities(&J, px, py, &r, &q);
+                qvr__put(&J, &r QVR__Q_ARG(&q), px, py);
+                continue;
+            }
+#endif
             qvr__trace(&J, px, py, &r);
-            qvr__put(&J, &r, px, py);
+            qvr__put(&J, &r QVR__Q_ARG(NULL), px, py);
         }
         if (py + 1 - J.pix_y0 == strip || py + 1 == row1) {
             s = qvr__emit(&J, sink, user, py + 1 - J.pix_y0);

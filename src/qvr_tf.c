@@ -83,6 +83,12 @@ static void qvr__build_sabella(qvr_context *ctx, uint32_t entries)
         ctx->tf_sigma[i] = sigma;
         ctx->tf_color[3 * i] = ctx->tf_color[3 * i + 1] = ctx->tf_color[3 * i + 2] = 0;
         ctx->tf_alpha[i] = 0;
+#if QVR_ENABLE_SABELLA_MAP
+        /* quantity mode: tf_alpha flags the entries with rho > 0 (the block classification's
+         * "not transparent": M, C and S count densities whose rho^gamma tau is below sigma's
+         * resolution too) */
+        if (qvr__sabella_quantities(&ctx->cfg)) ctx->tf_alpha[i] = i > 0;
+#endif
     }
 }
 

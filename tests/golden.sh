@@ -35,6 +35,11 @@ scenes=(
   "ml41-shade-ramp|--demo ml41 --tf vtk-ramp --shade --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
   "blobs-scatter-world|--demo blobs --tf vtk-ramp --scatter --light 60,40,world --azimuth 120 --elevation 15 --view-height 48 --size 40x40 --format rgb888"
   "ml41-iso-shade-sobel-pre|--demo ml41 --tf vtk-ramp --iso 100,160 --iso-width 2 --shade --gradient sobel --normals precomputed --azimuth -40 --elevation 25 --size 40x40 --format rgb888"
+  # Sabella's quantities (issue 13): (M, D, I) -> HSV with the default mapping, uniform steps;
+  # (M, C, I) with custom ranges and curves through the cell scheme back to front
+  # (the raw16 file is the RGBA16 mapping: rgb, alpha V).
+  "ml41-sabella-mdi|--demo ml41 --method sabella --map mdi --tau 0.25 --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
+  "blobs-sabella-mci-curves-cell-b2f|--demo blobs --method sabella --map mci --tau 2 --gamma 1.5 --integrate cell --order b2f --view-height 48 --azimuth 60 --elevation 15 --hue-range 0.1,0.9 --hue 270,30 --sat-range 0.2,0.6 --val-curve 0,0,0.3,0.6,1,1 --size 40x40 --format rgb888"
 )
 
 fail=0

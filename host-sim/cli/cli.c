@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "io/demo_volumes.h"
+#include "io/pixels.h"
 #include "render/render_pool.h"
 #include "io/tf.h"
 #include "tf/tf2d.h"
@@ -207,7 +208,9 @@ static int sabella_defaults(const cli_options *o, scene_desc *s, char *err, size
         if (c->sabella_tau < 66)
             c->sabella_tau = 66;
     }
-    if (!o->have_exposure) {
+    if (o->sabella_map != QVR_SABELLA_MAP_NONE) {
+        c->sabella_exposure = 0; /* the map's value range replaces the grey's exposure (qvr.h) */
+    } else if (!o->have_exposure) {
         c->sabella_exposure = c->sabella_tau;
     } else {
         if (q16_opt("--exposure", o->exposure, &c->sabella_exposure, err, errlen) != 0)
@@ -217,6 +220,58 @@ static int sabella_defaults(const cli_options *o, scene_desc *s, char *err, size
         if (c->sabella_exposure < 64 || c->sabella_exposure > (qvr_q16)1 << 26)
             BAD("--exposure %g: quantises outside [1/1024, 1024]", o->exposure);
     }
+    return 0;
+}
+
+int cli_make_mapping(const cli_options *o, qvr_q16 tau_q16, qvr_sabella_mapping *m, char *err,
+                     size_t errlen)
+{
+    static const char *const range_opt[3] = {"--hue-range", "--sat-range", "--val-range"};
+    static const char *const out_opt[3] = {"--hue", "--sat", "--val"};
+    static const char *const curve_opt[3] = {"--hue-curve", "--sat-curve", "--val-curve"};
+    *m = qvr_sabella_mapping_default();
+    qvr_sabella_channel *ch[3] = {&m->hue, &m->sat, &m->val};
+    const double tau = (double)tau_q16 / 65536.0;
+    for (int c = 0; c < 3; c++) {
+        qvr_sabella_channel *k = ch[c];
+        if (o->have_map_range[c]) {
+            /* the value channel's input is the core's tau I (qvr.h), I in unit distances */
+            const double scale = c == CLI_MAP_VAL ? tau : 1.0;
+            const double lo = o->map_range[c][0] * scale, hi = o->map_range[c][1] * scale;
+            if (c == CLI_MAP_VAL && hi > 64.0)
+                BAD("--val-range %g,%g: tau I1 = %g with tau = %g; the core's value input tau I "
+                    "is at most 64 (I1 at most %g)", o->map_range[c][0], o->map_range[c][1], hi,
+                    tau, 64.0 / tau);
+            if (q16_opt(range_opt[c], lo, &k->in_lo, err, errlen) != 0 ||
+                q16_opt(range_opt[c], hi, &k->in_hi, err, errlen) != 0)
+                return -1;
+            if (k->in_lo >= k->in_hi)
+                BAD("%s %g,%g: quantises to an empty range (Q16.16 %d, %d%s); widen it",
+                    range_opt[c], o->map_range[c][0], o->map_range[c][1], k->in_lo, k->in_hi,
+                    c == CLI_MAP_VAL ? ", of tau I" : "");
+        }
+        if (o->have_map_out[c] && (q16_opt(out_opt[c], o->map_out[c][0], &k->out_lo, err,
+                                           errlen) != 0 ||
+                                   q16_opt(out_opt[c], o->map_out[c][1], &k->out_hi, err,
+                                           errlen) != 0))
+            return -1;
+        if (o->map_curve_n[c] > 0) {
+            k->curve_points = (uint32_t)o->map_curve_n[c];
+            for (uint32_t j = 0; j < k->curve_points; j++) {
+                if (q16_opt(curve_opt[c], o->map_curve[c][2 * j], &k->curve_x[j], err, errlen) ||
+                    q16_opt(curve_opt[c], o->map_curve[c][2 * j + 1], &k->curve_y[j], err,
+                            errlen))
+                    return -1;
+                if (j > 0 && k->curve_x[j] <= k->curve_x[j - 1])
+                    BAD("%s: x %g and %g quantise to the same Q16.16 value %d; the x must rise",
+                        curve_opt[c], o->map_curve[c][2 * j - 2], o->map_curve[c][2 * j],
+                        k->curve_x[j]);
+            }
+        }
+    }
+    const qvr_status st = qvr_sabella_mapping_check(m);
+    if (st != QVR_OK)
+        BAD("the core refused the colour mapping: %s", qvr_status_str(st));
     return 0;
 }
 
@@ -412,6 +467,14 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
             c->background[k] = (uint16_t)floor(o->background[k] * 65535.0 + 0.5);
     if (c->method == QVR_METHOD_SABELLA && sabella_defaults(o, s, err, errlen) != 0)
         goto fail;
+    /* cli_check let the mapping options through only for --method sabella */
+    c->sabella_map = o->sabella_map;
+    c->sabella_stop_all = o->stop_early;
+    if (c->sabella_map != QVR_SABELLA_MAP_NONE) {
+        if (cli_make_mapping(o, c->sabella_tau, &s->sabella_mapping, err, errlen) != 0)
+            goto fail;
+        c->sabella_mapping = &s->sabella_mapping;
+    }
     if (shading_config(o, c, err, errlen) != 0)
         goto fail;
     if (c->tf2d && make_tf2d(o, s, err, errlen) != 0)
@@ -474,3 +537,49 @@ fail:
     return -1;
 }
 
+
+static void abort_extra(out_pending *extra)
+{
+    if (extra)
+        out_abort(extra);
+}
+
+int cli_write_outputs(const cli_options *o, const void *pixels, const uint16_t *rgba16,
+                      out_pending *extra, char *err, size_t errlen)
+{
+    const size_t npix = (size_t)o->width * o->height;
+    out_pending png = {0}, raw = {0};
+    if (o->out_png) {
+        uint8_t *rows = malloc(npix * 3);
+        if (!rows) {
+            abort_extra(extra);
+            BAD("out of memory for the PNG rows");
+        }
+        int channels = pixels_to_png8(pixels, npix, o->format, rows);
+        int rc = out_png_prepare(&png, o->out_png, rows, o->width, o->height, channels, err,
+                                 errlen);
+        free(rows);
+        if (rc != 0) {
+            abort_extra(extra);
+            return -1;
+        }
+    }
+    if (o->out_raw16) {
+        uint8_t *le = malloc(npix * 8);
+        if (!le) {
+            out_abort(&png);
+            abort_extra(extra);
+            BAD("out of memory for the raw16 image");
+        }
+        pixels_rgba16_to_le(rgba16, npix, le);
+        int rc = out_bytes_prepare(&raw, o->out_raw16, le, npix * 8, err, errlen);
+        free(le);
+        if (rc != 0) {
+            out_abort(&png);
+            abort_extra(extra);
+            return -1;
+        }
+    }
+    out_pending *all[3] = {&png, &raw, extra};
+    return out_commit_all(all, extra ? 3 : 2, err, errlen);
+}

@@ -22,6 +22,7 @@
 #include <stdint.h>
 
 #include "render/scene.h"
+#include "io/png_out.h"
 #include "io/volume_io.h"
 #include "cli/options.h"
 #include "video/animate.h"
@@ -102,6 +103,20 @@ typedef struct {
     bool have_refine, have_refine_levels;
     double refine;                /* --refine TOL: 8-bit LSB, 0..255; default 0 = off */
     uint32_t refine_levels;       /* --refine-levels L: 1..QVR_MAX_REFINE_LEVELS, default 3 */
+    /* Sabella's quantities and colour mapping (--method sabella; cli_make_mapping quantises
+     * them; qvr remap takes the mapping options too) */
+    qvr_sabella_map sabella_map;  /* --map mdi|mci: default none (qvr remap: mdi) */
+    double map_range[3][2];       /* --hue-range, --sat-range, --val-range (val: unit distances) */
+    double map_out[3][2];         /* --hue (degrees), --sat, --val */
+    bool have_map_range[3], have_map_out[3];
+    double map_curve[3][2 * QVR_SABELLA_CURVE_POINTS]; /* --hue-curve ...: x,y pairs */
+    size_t map_curve_n[3];        /* points given (0: linear) */
+    bool stop_early;              /* --quantities-stop-early: cfg.sabella_stop_all */
+    const char *save_quantities;  /* --save-quantities Q.qvrq (qvr render, reference) */
+    const char *quantities_in;    /* qvr remap's Q.qvrq */
+    uint32_t remap_time;          /* qvr remap --time N: re-map N times, print the mean */
+    bool have_remap_time;
+    bool remap_info;              /* qvr remap --info: the header as JSON */
     /* splatting (--method splat, hsplat) */
     qvr_splat_kernel splat_kernel; /* --kernel: default gauss */
     bool have_kernel_radius, have_splat_rows, have_lod_error, have_lod_pixels;
@@ -152,8 +167,33 @@ int cli_parse(cli_options *o, int argc, char **argv, int first, char *err, size_
  *  (outputs, and an output that is an input). */
 int cli_check(const cli_options *o, char *err, size_t errlen);
 
+/** The mapping channels, as the rows of cli_options' map_* arrays. */
+enum { CLI_MAP_HUE = 0, CLI_MAP_SAT = 1, CLI_MAP_VAL = 2 };
+
+/**
+ * The qvr_sabella_mapping of the mapping options: qvr_sabella_mapping_default's ranges for the
+ * options not given; every decimal rounded half up to Q16.16 once; --val-range's I (unit
+ * distances) becomes the core's tau I with tau_q16 (the scene's, or a quantity file's, tau).
+ * Refuses (one line naming the option) a range that quantises empty, a value range above
+ * tau I = 64, a curve whose x do not rise strictly after quantisation; then
+ * qvr_sabella_mapping_check must accept it.
+ */
+int cli_make_mapping(const cli_options *o, qvr_q16 tau_q16, qvr_sabella_mapping *m, char *err,
+                     size_t errlen);
+
 /** Loads the volume and TF and builds the scene. On failure the scene holds nothing. */
 int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen);
 
+/**
+ * Writes the image outputs atomically (png_out.h): -o from pixels in o->format (gray8, rgb565,
+ * rgb888) and --raw16 from native RGBA16 pixels, each only if named, o->width x o->height;
+ * extra (may be NULL): one more output already prepared (the quantity file), committed with
+ * them as one (out_commit_all) and aborted on any failure.
+ */
+int cli_write_outputs(const cli_options *o, const void *pixels, const uint16_t *rgba16,
+                      out_pending *extra, char *err, size_t errlen);
+
+/** The name of the first option given other than except (NULL: none). */
+const char *cli_first_given_except(const cli_options *o, const char *except);
 
 #endif

@@ -6,6 +6,8 @@
  *   qvr convert IN OUT [volume options] [...]          cli/cmd_convert.c
  *   qvr export-c IN --name NAME [...]                  cli/cmd_export_c.c
  *   qvr tf list|show|import|show2d ...                 cli/cmd_tf.c
+ *   qvr remap Q.qvrq [mapping options] -o OUT.png      cli/cmd_remap.c (its options are rows
+ *                                                      of the option table, cli/options.c)
  *
  * Each *_main gets argv[0] = the program, argv[1] = the command and returns the exit status
  * (0; 2 for bad options or input, with one line on stderr and no output written). Each
@@ -46,9 +48,11 @@ int info_main(int argc, char **argv);
 int convert_main(int argc, char **argv);
 int export_c_main(int argc, char **argv);
 int tf_main(int argc, char **argv);
+int remap_main(int argc, char **argv);
 extern const char info_usage[];
 extern const char convert_usage[];
 extern const char export_c_usage[];
 extern const char tf_usage[];
+extern const char remap_usage[]; /* the text before the table's option list */
 
 #endif

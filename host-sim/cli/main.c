@@ -1,6 +1,6 @@
 /*
  * main.c - the host program `qvr`: render (fixed-point core), reference (double precision),
- * compare, stream, info, convert, export-c, tf (cli/cmd_tf.c), and help (`qvr help [CMD]`,
+ * compare, stream, info, convert, export-c, remap (cli/cmd_remap.c), tf (cli/cmd_tf.c), and help (`qvr help [CMD]`,
  * `qvr CMD --help|-h`; the option lists come from the option table, cli/options.c).
  *
  * Exit status: 0 success; 2 a bad option, unreadable or inconsistent input, or a failed render
@@ -18,7 +18,9 @@
 #include "ref/compare.h"
 #include "io/pixels.h"
 #include "io/png_out.h"
+#include "io/qvrq.h"
 #include "ref/reference.h"
+#include "ref/sabella_ref.h"
 #include "render/scene.h"
 #include "video/stream.h"
 
@@ -39,6 +41,9 @@ static const char commands_text[] =
     "  qvr info FILE [volume options] [--json]\n"
     "  qvr convert IN OUT [volume options] [...]\n"
     "  qvr export-c IN --name NAME [...]\n"
+    "  qvr remap Q.qvrq [--map mdi|mci] [mapping options] -o OUT.png [--raw16 OUT.rgba]\n"
+    "                colours a quantity file of --method sabella --save-quantities again,\n"
+    "                without the volume and without casting a ray (qvr help remap)\n"
     "  qvr tf list | show NAME | import FILE -o TF | show2d FILE | auto [options] -o TF\n"
     "                the TF preset database, ParaView and 3D Slicer presets, 2D TF files, and\n"
     "                TFs suggested from the volume's boundaries (qvr help tf)\n"
@@ -71,6 +76,12 @@ static int help(FILE *f, const char *cmd)
         fputs(tf_usage, f);
         return 0;
     }
+    if (bit == CLI_CMD_REMAP) {
+        fputs(remap_usage, f);
+        cli_print_options_help(f, bit);
+        fputs(status_text, f);
+        return 0;
+    }
     if (!strcmp(cmd, "compare")) {
         fputs("qvr compare A.rgba B.rgba --size WxH [--json]\n"
               "  max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0), per channel\n"
@@ -79,7 +90,7 @@ static int help(FILE *f, const char *cmd)
     }
     if (!bit) {
         fprintf(stderr, "qvr help: unknown command %s (commands: render, reference, compare, "
-                "stream, info, convert, export-c, tf)\n", cmd);
+                "stream, info, convert, export-c, remap, tf)\n", cmd);
         return 2;
     }
     if (bit == CLI_CMD_STREAM)
@@ -198,43 +209,23 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, const sc
     printf("setup ms %.3f\n", run->setup_ms);
 }
 
-/*
- * Writes the outputs atomically: the PNG from pixels in format (gray8, rgb565, rgb888) and the
- * raw16 file from native RGBA16 pixels; either may be absent.
- */
+/* Writes the outputs atomically (cli_write_outputs); extra: the quantity file, or NULL. */
 static int write_outputs(const char *cmd, const cli_options *o, const void *pixels,
-                         const uint16_t *rgba16)
+                         const uint16_t *rgba16, out_pending *extra)
 {
     char err[512];
-    const size_t npix = (size_t)o->width * o->height;
-    out_pending png = {0}, raw = {0};
-    if (o->out_png) {
-        uint8_t *rows = malloc(npix * 3);
-        if (!rows)
-            return fail(cmd, "out of memory for the PNG rows");
-        int channels = pixels_to_png8(pixels, npix, o->format, rows);
-        int rc = out_png_prepare(&png, o->out_png, rows, o->width, o->height, channels, err,
-                                 sizeof err);
-        free(rows);
-        if (rc != 0)
-            return fail(cmd, err);
-    }
-    if (o->out_raw16) {
-        uint8_t *le = malloc(npix * 8);
-        if (!le) {
-            out_abort(&png);
-            return fail(cmd, "out of memory for the raw16 image");
-        }
-        pixels_rgba16_to_le(rgba16, npix, le);
-        int rc = out_bytes_prepare(&raw, o->out_raw16, le, npix * 8, err, sizeof err);
-        free(le);
-        if (rc != 0) {
-            out_abort(&png);
-            return fail(cmd, err);
-        }
-    }
-    out_pending *all[2] = {&png, &raw};
-    if (out_commit_all(all, 2, err, sizeof err) != 0)
+    if (cli_write_outputs(o, pixels, rgba16, extra, err, sizeof err) != 0)
+        return fail(cmd, err);
+    return 0;
+}
+
+/* Prepares --save-quantities' file of records q (header from the scene, for origin). */
+static int prepare_quantities(const char *cmd, const cli_options *o, const scene_desc *s,
+                              const qvr_sabella_q *q, uint32_t origin, out_pending *p)
+{
+    char err[512];
+    const qvrq_header h = qvrq_header_of(&s->vol, &s->cfg, origin);
+    if (qvrq_prepare(p, o->save_quantities, &h, q, err, sizeof err) != 0)
         return fail(cmd, err);
     return 0;
 }
@@ -246,9 +237,88 @@ static int parse_render_options(const char *cmd, cli_options *o, int argc, char 
     o->command = cli_command_bit(cmd);
     if (cli_parse(o, argc, argv, 2, err, sizeof err) != 0)
         return fail(cmd, err);
-    if (!o->out_png && !o->out_raw16 && !o->stats && !o->stats_json)
-        return fail(cmd, "nothing to do: give -o OUT.png, --raw16 OUT.rgba or --stats");
+    if (!o->out_png && !o->out_raw16 && !o->stats && !o->stats_json && !o->save_quantities)
+        return fail(cmd, "nothing to do: give -o OUT.png, --raw16 OUT.rgba, --stats or "
+                    "--save-quantities");
     return 0;
+}
+
+/* Renders the scene's quantities or its image in format (dither off for RGBA16) into out. */
+static qvr_status render_as(const scene_desc *s, qvr_pixel_format format, void *out,
+                            qvr_stats *stats, scene_run *run)
+{
+    scene_desc f = *s;
+    f.cfg.format = format;
+    if (format == QVR_PIXEL_SABELLA_Q) {
+        /* the records hold no colour: the mapping, background and dither are the re-map's */
+        f.cfg.sabella_map = QVR_SABELLA_MAP_NONE;
+        f.cfg.sabella_mapping = NULL;
+        f.cfg.dither = false;
+    }
+    if (format == QVR_PIXEL_RGBA16)
+        f.cfg.dither = false;
+    return scene_render_run(&f, out, stats, run);
+}
+
+/* Colours rows [0, height) of the records q with s's mapping into pixels of format (dither off
+ * for RGBA16). */
+static qvr_status remap_as(const scene_desc *s, qvr_pixel_format format, const qvr_sabella_q *q,
+                           void *out)
+{
+    qvr_render_config c = s->cfg;
+    c.format = format;
+    if (format == QVR_PIXEL_RGBA16)
+        c.dither = false;
+    return qvr_sabella_remap(&c, q, (size_t)c.width * sizeof *q, 0, c.height, out,
+                             (size_t)c.width * qvr_pixel_bytes(format));
+}
+
+/*
+ * qvr render --save-quantities Q.qvrq: the rays are cast once (--repeat times, timed) into
+ * the quantity records through the render pool; with --map, -o and --raw16 are those records
+ * coloured by qvr_sabella_remap (the bytes a render with the map writes); without it they are
+ * the plain grey image, rendered again (the grey is not a mapping of the records).
+ */
+static int render_quantities(const char *cmd, const cli_options *o, const scene_desc *s)
+{
+    char err[512];
+    const size_t npix = (size_t)o->width * o->height;
+    const bool map = s->cfg.sabella_map != QVR_SABELLA_MAP_NONE;
+    qvr_sabella_q *q = malloc(npix * sizeof *q);
+    void *pixels = o->out_png ? malloc(npix * qvr_pixel_bytes(s->cfg.format)) : NULL;
+    uint16_t *rgba16 = o->out_raw16 ? malloc(npix * 8) : NULL;
+    qvr_stats stats = {0};
+    scene_run run = {o->threads, o->repeat, 0.0, 0.0, 0.0, 0};
+    out_pending qf = {0};
+    int rc = 0;
+    if (!q || (o->out_png && !pixels) || (o->out_raw16 && !rgba16)) {
+        rc = fail(cmd, "out of memory for the quantities and the image");
+        goto done;
+    }
+    qvr_status st = render_as(s, QVR_PIXEL_SABELLA_Q, q, &stats, &run);
+    if (st == QVR_OK && pixels)
+        st = map ? remap_as(s, s->cfg.format, q, pixels)
+                 : render_as(s, s->cfg.format, pixels, NULL, NULL);
+    if (st == QVR_OK && rgba16)
+        st = map ? remap_as(s, QVR_PIXEL_RGBA16, q, rgba16)
+                 : render_as(s, QVR_PIXEL_RGBA16, rgba16, NULL, NULL);
+    if (st != QVR_OK) {
+        snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(st));
+        rc = fail(cmd, err);
+        goto done;
+    }
+    if (prepare_quantities(cmd, o, s, q, QVRQ_ORIGIN_CORE, &qf) != 0) {
+        rc = 2;
+        goto done;
+    }
+    rc = write_outputs(cmd, o, pixels, rgba16, &qf);
+    if (rc == 0 && (o->stats || o->stats_json))
+        print_core_stats(&stats, &run, s, o->stats_json);
+done:
+    free(q);
+    free(pixels);
+    free(rgba16);
+    return rc;
 }
 
 static int cmd_render(int argc, char **argv)
@@ -261,6 +331,11 @@ static int cmd_render(int argc, char **argv)
     scene_desc s;
     if (cli_make_scene(&o, &s, err, sizeof err) != 0)
         return fail(cmd, err);
+    if (o.save_quantities) {
+        int qrc = render_quantities(cmd, &o, &s);
+        scene_free(&s);
+        return qrc;
+    }
     const size_t npix = (size_t)o.width * o.height;
     void *pixels = NULL;
     uint16_t *rgba16 = NULL;
@@ -307,7 +382,7 @@ static int cmd_render(int argc, char **argv)
             run = run16;
         }
     }
-    rc = write_outputs(cmd, &o, pixels, rgba16);
+    rc = write_outputs(cmd, &o, pixels, rgba16, NULL);
     if (rc == 0 && (o.stats || o.stats_json))
         print_core_stats(&stats, &run, &s, o.stats_json);
 done:
@@ -349,15 +424,57 @@ static int cmd_reference(int argc, char **argv)
     }
     ref_options ropt = {.tolerance = o.have_tolerance ? o.tolerance : 1e-5,
                         .tf2d = s.cfg.tf2d ? &s.tf2d : NULL};
-    qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
+    const bool map = s.cfg.sabella_map != QVR_SABELLA_MAP_NONE;
+    out_pending qf = {0};
+    qvr_status st = QVR_OK;
+    if (map || o.save_quantities) {
+        /* Sabella's quantities in double, rounded to the record (--tolerance bounds their
+         * integrals, default the quantity reference's own 1e-6); with --map the image is the
+         * double mapping of those records */
+        ref_sabella_q *rq = malloc(npix * sizeof *rq);
+        qvr_sabella_q *rec = malloc(npix * sizeof *rec);
+        if (rq && rec)
+            st = ref_sabella_quantities(&s.vol, &s.cam, &s.cfg,
+                                        o.have_tolerance ? o.tolerance : 0.0, rq);
+        const double tau = (double)s.cfg.sabella_tau / 65536.0;
+        for (size_t k = 0; rq && rec && st == QVR_OK && k < npix; k++) {
+            ref_sabella_to_record(&rq[k], tau, &rec[k]);
+            if (map) {
+                double v;
+                ref_sabella_map(s.cfg.sabella_mapping, s.cfg.sabella_map, &rec[k], &rgba[4 * k],
+                                &v);
+                rgba[4 * k + 3] = v; /* the pixel is rgb + bg (1 - V): V is the alpha */
+            }
+        }
+        int qrc = 0;
+        if (!rq || !rec) {
+            qrc = fail(cmd, "out of memory for the quantities");
+        } else if (st != QVR_OK) {
+            snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));
+            qrc = fail(cmd, err);
+        } else if (o.save_quantities) {
+            qrc = prepare_quantities(cmd, &o, &s, rec, QVRQ_ORIGIN_REFERENCE, &qf);
+        }
+        free(rq);
+        free(rec);
+        if (qrc != 0) {
+            rc = qrc;
+            goto done;
+        }
+    }
+    if (!map && (o.out_png || o.out_raw16 || o.stats || o.stats_json))
+        st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, rgba, &ropt);
     if (st != QVR_OK) {
+        out_abort(&qf);
         snprintf(err, sizeof err, "the scene is invalid: %s", qvr_status_str(st));
         rc = fail(cmd, err);
         goto done;
     }
-    pixels_from_double(rgba, npix, s.cfg.background, o.format, pixels);
-    pixels_from_double(rgba, npix, s.cfg.background, QVR_PIXEL_RGBA16, rgba16);
-    rc = write_outputs(cmd, &o, pixels, rgba16);
+    if (o.out_png || o.out_raw16) { /* else rgba holds nothing: --save-quantities alone */
+        pixels_from_double(rgba, npix, s.cfg.background, o.format, pixels);
+        pixels_from_double(rgba, npix, s.cfg.background, QVR_PIXEL_RGBA16, rgba16);
+    }
+    rc = write_outputs(cmd, &o, pixels, rgba16, o.save_quantities ? &qf : NULL);
     if (rc == 0 && o.stats_json)
         printf("{\"evaluations\":%llu}\n", ropt.evaluations);
     else if (rc == 0 && o.stats)
@@ -390,7 +507,7 @@ int main(int argc, char **argv)
     } commands[] = {
         {"render", cmd_render},   {"reference", cmd_reference}, {"compare", compare_main},
         {"stream", stream_main},  {"info", info_main},          {"convert", convert_main},
-        {"export-c", export_c_main},  {"tf", tf_main},
+        {"export-c", export_c_main},  {"remap", remap_main},      {"tf", tf_main},
     };
     for (size_t k = 0; k < sizeof commands / sizeof *commands; k++)
         if (!strcmp(c, commands[k].name)) {
@@ -400,6 +517,6 @@ int main(int argc, char **argv)
             return commands[k].run(argc, argv);
         }
     fprintf(stderr, "qvr: unknown command %s (commands: render, reference, compare, stream, "
-            "info, convert, export-c, tf, help)\n", c);
+            "info, convert, export-c, remap, tf, help)\n", c);
     return 2;
 }

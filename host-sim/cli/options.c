@@ -29,7 +29,8 @@ _Static_assert(sizeof(qvr_method) == sizeof(int) && sizeof(qvr_integration) == s
                    sizeof(qvr_projection) == sizeof(int) && sizeof(vio_raw_type) == sizeof(int) &&
                    sizeof(anim_kind) == sizeof(int) && sizeof(yuv_pix) == sizeof(int) &&
                    sizeof(v4l2o_io) == sizeof(int) && sizeof(qvr_splat_kernel) == sizeof(int) &&
-                   sizeof(qvr_gradient) == sizeof(int) && sizeof(qvr_normals) == sizeof(int),
+                   sizeof(qvr_gradient) == sizeof(int) && sizeof(qvr_normals) == sizeof(int) &&
+                   sizeof(qvr_sabella_map) == sizeof(int),
                "the option table stores enumerations as int");
 
 typedef enum {
@@ -46,6 +47,8 @@ typedef enum {
     K_LIGHT, /* AZ,EL[,world] into a cli_light (AZ in [lo, hi], EL in [-90, 90]) */
     K_VALUES, /* 1..n comma-separated decimals, each in [lo, hi], strictly increasing, into
                  double[n]; the count into the size_t at .have */
+    K_CURVE, /* x,y,x,y,...: 2..n/2 points, x strictly increasing from exactly 0 to exactly 1,
+                y in [0, 1], into double[n]; the point count into the size_t at .have */
 } opt_kind;
 
 /* What else an option needs to have an effect (checked after parsing). */
@@ -67,6 +70,11 @@ typedef enum {
     NEED_SCATTER,     /* --albedo, --light-grid */
     NEED_ISO,         /* --iso-width, --gmag-max */
     NEED_TF1D,        /* --tf: not with --tf2d, whose table gives colour and opacity */
+    NEED_MAP,         /* the mapping options: --map (qvr remap maps MDI by default) */
+    NEED_NO_MAP,      /* --exposure: the value range of --map replaces it */
+    NEED_PER_RAY,     /* --refine: not with --map or --save-quantities (every pixel's
+                         quantities come from its own ray) */
+    NEED_QUANTITIES,  /* --quantities-stop-early: --map or --save-quantities, front to back */
 } opt_need;
 
 enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SABELLA,
@@ -79,16 +87,18 @@ enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SAB
 enum { I_UNI = 1u << QVR_INTEGRATE_UNIFORM, I_CELL = 1u << QVR_INTEGRATE_CELL,
        I_PRE = 1u << QVR_INTEGRATE_PREINT };
 enum { G_NONE, G_VOLUME, G_PROJECTION, G_STATS, G_WINDOW, G_SINK, G_TF2D };
-enum { S_VOLUME, S_TF, S_RENDER, S_SHADE, S_CAMERA, S_OUTPUT, S_STREAM, S_COUNT };
+enum { S_VOLUME, S_TF, S_RENDER, S_SHADE, S_MAP, S_CAMERA, S_OUTPUT, S_STREAM, S_COUNT };
 
 static const char *const section_title[S_COUNT] = {
     "Volume", "Transfer function", "Rendering",
     "Shading and scattering (--method raycast; the model: src/qvr.h)",
+    "Sabella's quantities and colour mapping (--method sabella; the model: src/qvr.h)",
     "Camera (orbit around the origin, up = +Z)", "Output", "Streaming (qvr stream)"};
 
 #define R_ CLI_CMD_RENDER
 #define F_ CLI_CMD_REFERENCE
 #define S_ CLI_CMD_STREAM
+#define Q_ CLI_CMD_REMAP
 #define VOLCMDS (CLI_CMD_INFO | CLI_CMD_CONVERT | CLI_CMD_EXPORT_C)
 #define NOHAVE SIZE_MAX
 #define OFF(f) offsetof(cli_options, f)
@@ -134,8 +144,12 @@ static const char *const format_names[] = {"rgb888", "rgb565", "gray8", NULL};
 static const int format_values[] = {QVR_PIXEL_RGB888, QVR_PIXEL_RGB565, QVR_PIXEL_GRAY8};
 static const char *const type_names[] = {"u8", "u16le", "u16be", "i16le", "i16be", "f32le", NULL};
 static const int type_values[] = {VIO_U8, VIO_U16LE, VIO_U16BE, VIO_I16LE, VIO_I16BE, VIO_F32LE};
-static const char *const anim_names[] = {"orbit", "tf-sweep", "slice", "none", NULL};
-static const int anim_values[] = {ANIM_ORBIT, ANIM_TF_SWEEP, ANIM_SLICE, ANIM_NONE};
+static const char *const anim_names[] = {"orbit", "tf-sweep", "slice", "none", "hue", "sat",
+                                         "val", NULL};
+static const int anim_values[] = {ANIM_ORBIT, ANIM_TF_SWEEP, ANIM_SLICE, ANIM_NONE,
+                                  ANIM_MAP_HUE, ANIM_MAP_SAT, ANIM_MAP_VAL};
+static const char *const map_names[] = {"mdi", "mci", NULL};
+static const int map_values[] = {QVR_SABELLA_MAP_MDI, QVR_SABELLA_MAP_MCI};
 static const char *const pix_names[] = {"yuyv", "rgb24", "grey", "rgb565", NULL};
 static const int pix_values[] = {YUV_PIX_YUYV, YUV_PIX_RGB24, YUV_PIX_GREY, YUV_PIX_RGB565};
 static const char *const late_names[] = {"drop", "stretch", NULL};
@@ -251,17 +265,18 @@ static const opt_row rows[] = {
      .help = "Sabella extinction per unit distance"},
     {"--exposure", "E", K_DEC, S_RENDER, R_ | F_ | S_, OFF(exposure), OFF(have_exposure),
      .lo = 1.0 / 1024, .hi = 1024, .range_text = "[1/1024, 1024]", .methods = M_SAB,
+     .need = NEED_NO_MAP,
      .defval = "tau, which maps B's largest value 1/tau to white: the grey is then the ray's "
                "opacity 1 - T, never clamped",
      .help = "Sabella's scale of B before the clamp: the grey is min(E B, 1)"},
     {"--strip-rows", "N", K_UINT, S_RENDER, R_ | F_ | S_, OFF(strip_rows), OFF(have_strip_rows),
      .lo = 1, .hi = QVR_MAX_IMAGE_DIM, .defval = "the core's",
      .help = "rows per strip handed to the sink, at most the image height"},
-    {"--dither", NULL, K_FLAG, S_RENDER, R_ | S_, OFF(dither), NOHAVE, .need = NEED_RGB565,
+    {"--dither", NULL, K_FLAG, S_RENDER, R_ | S_ | Q_, OFF(dither), NOHAVE, .need = NEED_RGB565,
      .help = "ordered 4x4 dithering of rgb565 output",
      .elsewhere = "the reference renders without dithering"},
     {"--refine", "TOL", K_DEC, S_RENDER, R_ | S_, OFF(refine), OFF(have_refine), .lo = 0,
-     .hi = 255, .methods = M_RAYS, .defval = "0 = every ray cast",
+     .hi = 255, .methods = M_RAYS, .need = NEED_PER_RAY, .defval = "0 = every ray cast",
      .help = "adaptive image-space refinement: squares whose corner rays differ by at most TOL "
              "(8-bit LSB) are interpolated",
      .elsewhere = "the reference casts every ray"},
@@ -346,6 +361,73 @@ static const opt_row rows[] = {
      .defval = "0",
      .help = "the light-attenuation grid has a point every 2^L voxels (with --scatter; 0 casts a "
              "shadow ray from every voxel, 1..3 trade shadow detail for 8^L times fewer rays)"},
+    /* ---- Sabella's quantities and colour mapping ---- */
+    {"--map", "M", K_ENUM, S_MAP, R_ | F_ | S_ | Q_, OFF(sabella_map), NOHAVE, ENUM(map),
+     .methods = M_SAB, .defval = "none: the grey min(E B, 1); qvr remap: mdi",
+     .help = "colour each ray by Sabella's quantities: mdi maps (M, D, I) -> (H, S, V), mci "
+             "(M, C, I) -> (H, S, V): hue from the peak density M, saturation from the peak's "
+             "distance D or the density's centroid C (as fractions of 2R, the longest chord; "
+             "near is saturated, far is white fog), value from the intensity I"},
+    {"--hue-range", "M0,M1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_range[CLI_MAP_HUE]),
+     OFF(have_map_range[CLI_MAP_HUE]), .lo = 0, .hi = 1, .n = 2, .ascending = true,
+     .methods = M_SAB, .need = NEED_MAP, .defval = "0,1",
+     .help = "the peak densities M (rho, 0..1) mapped onto --hue; clamped outside"},
+    {"--hue", "H0,H1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_out[CLI_MAP_HUE]),
+     OFF(have_map_out[CLI_MAP_HUE]), .lo = 0, .hi = 360, .n = 2, .methods = M_SAB,
+     .need = NEED_MAP, .defval = "240,0: blue at M0 to red at M1",
+     .help = "the hues in degrees at M0 and M1 (in between linear, through --hue-curve)"},
+    {"--sat-range", "X0,X1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_range[CLI_MAP_SAT]),
+     OFF(have_map_range[CLI_MAP_SAT]), .lo = 0, .hi = 1, .n = 2, .ascending = true,
+     .methods = M_SAB, .need = NEED_MAP, .defval = "0,1",
+     .help = "the distances D (mdi) or C (mci), as fractions of 2R, mapped onto --sat"},
+    {"--sat", "S0,S1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_out[CLI_MAP_SAT]),
+     OFF(have_map_out[CLI_MAP_SAT]), .lo = 0, .hi = 1, .n = 2, .methods = M_SAB,
+     .need = NEED_MAP, .defval = "1,0: saturated near, white fog far",
+     .help = "the saturations at X0 and X1"},
+    {"--val-range", "I0,I1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_range[CLI_MAP_VAL]),
+     OFF(have_map_range[CLI_MAP_VAL]), .lo = 0, .hi = 65536, .n = 2, .ascending = true,
+     .range_text = "[0, 65536], tau I1 at most 64", .methods = M_SAB, .need = NEED_MAP,
+     .defval = "0,1/tau: I from 0 to its largest value (1 - T)/tau",
+     .help = "the intensities I (Sabella's B, in unit distances) mapped onto --val"},
+    {"--val", "V0,V1", K_LIST, S_MAP, R_ | F_ | S_ | Q_, OFF(map_out[CLI_MAP_VAL]),
+     OFF(have_map_out[CLI_MAP_VAL]), .lo = 0, .hi = 1, .n = 2, .methods = M_SAB,
+     .need = NEED_MAP, .defval = "0,1",
+     .help = "the values (brightness) at I0 and I1; the pixel is the HSV colour plus "
+             "--background times 1 - V"},
+    {"--hue-curve", "x,y,...", K_CURVE, S_MAP, R_ | F_ | S_ | Q_, OFF(map_curve[CLI_MAP_HUE]),
+     OFF(map_curve_n[CLI_MAP_HUE]), .lo = 0, .hi = 1, .n = 2 * QVR_SABELLA_CURVE_POINTS,
+     .methods = M_SAB, .need = NEED_MAP, .defval = "linear",
+     .help = "the hue channel's curve y(u) of the position u in --hue-range, piecewise "
+             "linear through the points"},
+    {"--sat-curve", "x,y,...", K_CURVE, S_MAP, R_ | F_ | S_ | Q_, OFF(map_curve[CLI_MAP_SAT]),
+     OFF(map_curve_n[CLI_MAP_SAT]), .lo = 0, .hi = 1, .n = 2 * QVR_SABELLA_CURVE_POINTS,
+     .methods = M_SAB, .need = NEED_MAP, .defval = "linear",
+     .help = "the saturation channel's curve, as --hue-curve"},
+    {"--val-curve", "x,y,...", K_CURVE, S_MAP, R_ | F_ | S_ | Q_, OFF(map_curve[CLI_MAP_VAL]),
+     OFF(map_curve_n[CLI_MAP_VAL]), .lo = 0, .hi = 1, .n = 2 * QVR_SABELLA_CURVE_POINTS,
+     .methods = M_SAB, .need = NEED_MAP, .defval = "linear",
+     .help = "the value channel's curve, as --hue-curve"},
+    {"--quantities-stop-early", NULL, K_FLAG, S_MAP, R_ | S_, OFF(stop_early), NOHAVE,
+     .methods = M_SAB, .need = NEED_QUANTITIES,
+     .help = "early termination (--ert) ends M, D, S and C too, not only I: faster, but they "
+             "then describe only the ray's part before the stop (with --map or "
+             "--save-quantities)",
+     .elsewhere = "the reference integrates every ray whole"},
+    {"--save-quantities", "Q.qvrq", K_STR, S_MAP, R_ | F_, OFF(save_quantities), NOHAVE,
+     .methods = M_SAB,
+     .help = "write every pixel's quantities (M, D, C, S, I: 16 bytes, format in "
+             "host-sim/io/qvrq.h) for qvr remap; qvr render casts the rays once and colours "
+             "-o and --raw16 from the same quantities (qvr reference: its exact quantities, "
+             "integrated to --tolerance, default 1e-6 there, and rounded to the record; with "
+             "--map its image is their mapping in double)",
+     .elsewhere = "it takes a file to colour, not a volume"},
+    {"--time", "N", K_UINT, S_MAP, Q_, OFF(remap_time), OFF(have_remap_time), .lo = 1,
+     .hi = 100000, .defval = "no timing",
+     .help = "re-map the file N times and print the mean time of one re-map in ms",
+     .elsewhere = "qvr render --repeat N --stats times a render"},
+    {"--info", NULL, K_FLAG, S_MAP, Q_, OFF(remap_info), NOHAVE,
+     .help = "print the file's header as one JSON object instead of colouring it",
+     .elsewhere = "qvr info describes volumes"},
     /* ---- camera ---- */
     {"--ortho", NULL, K_SET, S_CAMERA, R_ | F_ | S_, OFF(projection), NOHAVE,
      .n = QVR_ORTHOGRAPHIC, .group = G_PROJECTION, .help = "orthographic camera (the default)"},
@@ -367,16 +449,16 @@ static const opt_row rows[] = {
     /* ---- output ---- */
     {"--size", "WxH", K_SIZE, S_OUTPUT, R_ | F_ | S_, OFF(width), NOHAVE, .lo = 1,
      .hi = QVR_MAX_IMAGE_DIM, .defval = "256x256", .help = "image size"},
-    {"--format", "F", K_ENUM, S_OUTPUT, R_ | F_, OFF(format), NOHAVE, ENUM(format),
+    {"--format", "F", K_ENUM, S_OUTPUT, R_ | F_ | Q_, OFF(format), NOHAVE, ENUM(format),
      .need = NEED_IMAGE, .defval = "rgb888",
      .help = "the PNG's pixels: rgb565 is expanded to 8 bits by bit replication, gray8 is an "
              "8-bit grey PNG", .elsewhere = "--pix chooses the pixel format"},
-    {"--background", "R,G,B", K_LIST, S_OUTPUT, R_ | F_ | S_, OFF(background),
+    {"--background", "R,G,B", K_LIST, S_OUTPUT, R_ | F_ | S_ | Q_, OFF(background),
      OFF(have_background), .lo = 0, .hi = 1, .n = 3, .need = NEED_IMAGE, .defval = "0,0,0",
      .help = "background colour"},
-    {"-o", "OUT.png", K_STR, S_OUTPUT, R_ | F_, OFF(out_png), NOHAVE,
+    {"-o", "OUT.png", K_STR, S_OUTPUT, R_ | F_ | Q_, OFF(out_png), NOHAVE,
      .help = "the image (- for standard output)", .elsewhere = "it writes --device or --dump-dir"},
-    {"--raw16", "OUT.rgba", K_STR, S_OUTPUT, R_ | F_, OFF(out_raw16), NOHAVE,
+    {"--raw16", "OUT.rgba", K_STR, S_OUTPUT, R_ | F_ | Q_, OFF(out_raw16), NOHAVE,
      .help = "premultiplied RGBA without background, 16-bit little-endian per channel, rows "
              "top-down", .elsewhere = "it writes --device or --dump-dir"},
     {"--stats", NULL, K_FLAG, S_OUTPUT, R_ | F_, OFF(stats), NOHAVE, .group = G_STATS,
@@ -427,8 +509,8 @@ static const opt_row rows[] = {
 #define NROWS (sizeof rows / sizeof rows[0])
 _Static_assert(NROWS <= CLI_MAX_OPTIONS, "CLI_MAX_OPTIONS is too small for the option table");
 
-static const char *const command_names[] = {"render", "reference", "stream",
-                                            "info",   "convert",   "export-c"};
+static const char *const command_names[] = {"render",  "reference", "stream", "info",
+                                            "convert", "export-c",  "remap"};
 
 unsigned cli_command_bit(const char *name)
 {
@@ -498,6 +580,9 @@ static void range_phrase(const opt_row *r, char *buf, size_t len)
     case K_VALUES:
         snprintf(buf, len, "%s", r->range_text);
         return;
+    case K_CURVE:
+        snprintf(buf, len, "2..%d points x,y: x increasing from 0 to 1, y in [0, 1]", r->n / 2);
+        return;
     case K_DEC:
     case K_LIST: {
         char one[96];
@@ -539,7 +624,8 @@ static void expected_phrase(const opt_row *r, char *buf, size_t len)
     case K_DIMS: snprintf(buf, len, "three integers X,Y,Z, %s", range); break;
     case K_ENUM: snprintf(buf, len, "%s", range); break;
     case K_LIGHT: snprintf(buf, len, "AZ,EL or AZ,EL,world (%s)", range); break;
-    case K_VALUES: snprintf(buf, len, "%s", range); break;
+    case K_VALUES:
+    case K_CURVE: snprintf(buf, len, "%s", range); break;
     default: snprintf(buf, len, "a value"); break;
     }
 }
@@ -737,6 +823,37 @@ static int store_value(const opt_row *r, cli_options *o, const char *val, char *
         *(size_t *)(base + r->have) = (size_t)n;
         break;
     }
+    case K_CURVE: {
+        char buf[512];
+        double v[2 * QVR_SABELLA_CURVE_POINTS];
+        int n = 0;
+        if (strlen(val) >= sizeof buf)
+            BAD("%s: %zu characters; expected %s", r->name, strlen(val), expect);
+        strcpy(buf, val);
+        for (char *p = buf, *c;; p = c + 1) {
+            c = strchr(p, ',');
+            if (c)
+                *c = '\0';
+            if (n == r->n)
+                BAD("%s %s: more than %d points; expected %s", r->name, val, r->n / 2, expect);
+            if (parse_double(p, &v[n]) != 0 || !in_range(r, v[n]))
+                BAD("%s %s: expected %s; %s is not in [0, 1]", r->name, val, expect, p);
+            n++;
+            if (!c)
+                break;
+        }
+        if (n % 2 || n < 4)
+            BAD("%s %s: %d number%s; expected %s", r->name, val, n, n == 1 ? "" : "s", expect);
+        if (v[0] != 0.0 || v[n - 2] != 1.0)
+            BAD("%s %s: the first x must be 0 and the last 1; expected %s", r->name, val,
+                expect);
+        for (int k = 2; k < n; k += 2)
+            if (!(v[k] > v[k - 2]))
+                BAD("%s %s: x %g follows %g; expected %s", r->name, val, v[k], v[k - 2], expect);
+        memcpy(base + r->off, v, (size_t)n * sizeof(double));
+        *(size_t *)(base + r->have) = (size_t)(n / 2);
+        break;
+    }
     }
     return 0;
 }
@@ -803,7 +920,7 @@ int cli_parse_option(cli_options *o, int argc, char **argv, int *i, char *err, s
     if (store_value(r, o, val, err, errlen) != 0)
         return -1;
     o->given[k] = 1;
-    if (r->have != NOHAVE && r->kind != K_VALUES) /* K_VALUES: .have is its count */
+    if (r->have != NOHAVE && r->kind != K_VALUES && r->kind != K_CURVE) /* their .have: a count */
         *(bool *)((char *)o + r->have) = true;
     return 1;
 }
@@ -812,6 +929,14 @@ bool cli_given(const cli_options *o, const char *name)
 {
     const opt_row *r = find_row(name);
     return r && o->given[r - rows];
+}
+
+const char *cli_first_given_except(const cli_options *o, const char *except)
+{
+    for (size_t k = 0; k < NROWS; k++)
+        if (o->given[k] && strcmp(rows[k].name, except) != 0)
+            return rows[k].name;
+    return NULL;
 }
 
 /* "raycast, sabella" for the bits of mask in names[]. */
@@ -919,25 +1044,32 @@ static const char *tf_file(const cli_options *o)
 
 static int check_paths(const cli_options *o, char *err, size_t errlen)
 {
-    struct { const char *opt, *path; bool output; } f[6] = {
+    struct { const char *opt, *path; bool output; } f[] = {
         {"-o", o->out_png, true},
         {"--raw16", o->out_raw16, true},
+        {"--save-quantities", o->save_quantities, true},
         {"--volume", o->volume_path, false},
         {"--tf", tf_file(o), false},
         {"--dump-dir", o->stream.dump_dir, false},
         {"--tf2d", o->tf2d_path, false},
+        {"the quantity file", o->quantities_in, false},
     };
-    for (int a = 0; a < 6; a++)
-        for (int b = a + 1; b < 6; b++)
+    const int nf = (int)(sizeof f / sizeof *f);
+    for (int a = 0; a < nf; a++)
+        for (int b = a + 1; b < nf; b++)
             if (f[a].path && f[b].path && (f[a].output || f[b].output) &&
                 same_file(f[a].path, f[b].path))
                 BAD("%s %s and %s %s name the same file: an output must not overwrite another "
                     "output or an input", f[a].opt, f[a].path, f[b].opt, f[b].path);
+    if (o->save_quantities && !strcmp(o->save_quantities, "-") && (o->stats || o->stats_json))
+        BAD("--save-quantities - writes the file to standard output, where %s prints too: give "
+            "a file", o->stats ? "--stats" : "--stats-json");
+
     if (((o->out_png && !strcmp(o->out_png, "-")) || (o->out_raw16 && !strcmp(o->out_raw16, "-")))
-        && (o->stats || o->stats_json))
+        && (o->stats || o->stats_json || o->have_remap_time))
         BAD("%s - writes the image to standard output, where %s prints too: give a file",
             o->out_png && !strcmp(o->out_png, "-") ? "-o" : "--raw16",
-            o->stats ? "--stats" : "--stats-json");
+            o->stats ? "--stats" : o->stats_json ? "--stats-json" : "--time");
     return 0;
 }
 
@@ -951,7 +1083,7 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
             continue;
         const opt_row *r = &rows[k];
         if (!(r->cmds & cmd)) {
-            command_list(r->cmds & (R_ | F_ | S_), list, sizeof list);
+            command_list(r->cmds & (R_ | F_ | S_ | Q_), list, sizeof list);
             BAD("%s does not apply to qvr %s (%s; it applies to %s)", r->name, cname,
                 r->elsewhere ? r->elsewhere : "not one of its options", list);
         }
@@ -1016,7 +1148,8 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
                     r->name);
             break;
         case NEED_IMAGE:
-            if (cmd != CLI_CMD_STREAM && !o->out_png)
+            /* qvr remap --time re-maps into --format's pixels */
+            if (cmd != CLI_CMD_STREAM && !o->out_png && !(cmd == Q_ && o->have_remap_time))
                 BAD("%s applies to the -o image only (the --raw16 file is premultiplied RGBA16 "
                     "without background)", r->name);
             break;
@@ -1050,6 +1183,28 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
                 BAD("%s does not apply with --tf2d, whose table gives the colour and opacity "
                     "(--iso builds a 2D TF from --tf)", r->name);
             break;
+        case NEED_MAP:
+            if (cmd != Q_ && o->sabella_map == QVR_SABELLA_MAP_NONE)
+                BAD("%s applies only with --map mdi|mci (the colour mapping it shapes)", r->name);
+            break;
+        case NEED_NO_MAP:
+            if (o->sabella_map != QVR_SABELLA_MAP_NONE)
+                BAD("%s does not apply with --map, whose value range (--val-range) replaces it",
+                    r->name);
+            break;
+        case NEED_PER_RAY:
+            if (o->sabella_map != QVR_SABELLA_MAP_NONE || o->save_quantities)
+                BAD("%s does not apply with %s (every pixel's quantities come from its own ray)",
+                    r->name, o->sabella_map != QVR_SABELLA_MAP_NONE ? "--map" : "--save-quantities");
+            break;
+        case NEED_QUANTITIES:
+            if (o->sabella_map == QVR_SABELLA_MAP_NONE && !o->save_quantities)
+                BAD("%s applies only with --map or --save-quantities (the grey image has no M, D "
+                    "or C to stop)", r->name);
+            if (o->order == QVR_ORDER_BACK_TO_FRONT)
+                BAD("%s does not apply to --order b2f (back-to-front compositing cannot stop "
+                    "early)", r->name);
+            break;
         }
     }
     if (o->integration == QVR_INTEGRATE_PREINT && cmd == CLI_CMD_REFERENCE)
@@ -1061,6 +1216,14 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
     if (o->have_strip_rows && o->strip_rows > o->height)
         BAD("--strip-rows %u is taller than the image (%u rows; --strip-rows 1..height)",
             o->strip_rows, o->height);
+    if (cmd == S_ && anim_changes(o->stream.anim) == ANIM_CHANGES_MAPPING &&
+        o->sabella_map == QVR_SABELLA_MAP_NONE)
+        BAD("--animate %s animates the colour mapping: give --method sabella --map mdi|mci",
+            anim_name(o->stream.anim));
+    if (cmd == F_ && (o->stats || o->stats_json) && o->sabella_map != QVR_SABELLA_MAP_NONE)
+        BAD("%s does not apply to qvr reference with --map (it counts the field evaluations of "
+            "the image reference; the quantities' reference maps their records instead)",
+            o->stats ? "--stats" : "--stats-json");
     if (o->have_splat_rows && o->splat_rows > o->height)
         BAD("--splat-rows %u is taller than the image (%u rows; --splat-rows 1..height)",
             o->splat_rows, o->height);
@@ -1111,10 +1274,12 @@ static void put_words(help_out *h, const char *text)
         size_t n = (size_t)(e - p);
         if (!n)
             break;
+        /* a separating blank after a word, or after a head as wide as the indent */
+        const bool after_text = h->used > 0 && h->buf[h->used - 1] != ' ';
         if (h->col + 1 + n > 96 && h->col > 25) {
             put(h, "\n                         ", 26);
             h->col = 25;
-        } else if (h->col > 25) {
+        } else if (h->col >= 25 && after_text) {
             put(h, " ", 1);
             h->col++;
         }
@@ -1145,7 +1310,7 @@ static void row_help(const opt_row *r, help_out *h, unsigned shown_for)
         used += (size_t)snprintf(text + used, sizeof text - used, ": %s", range + 7);
     if (r->defval && used < sizeof text)
         used += (size_t)snprintf(text + used, sizeof text - used, " (default %s)", r->defval);
-    if (r->methods && used < sizeof text) {
+    if (r->methods && shown_for != Q_ && used < sizeof text) { /* remap has no method */
         char m[64];
         mask_names(r->methods, method_names, ", ", m, sizeof m);
         used += (size_t)snprintf(text + used, sizeof text - used, " [--method %s]", m);

@@ -4,7 +4,8 @@
  * field it sets, the commands it applies to, the methods / integrations / other settings it
  * needs, its help text). Parsing, validation, the refusal of options that do not apply, and
  * `qvr help [CMD]` are all generated from the rows, so a message and the help can never
- * disagree on a range.
+ * disagree on a range. qvr remap's options (the colour mapping and the image outputs) are rows
+ * too.
  *
  * Rules the table enforces for every command:
  *  - an option is given at most once (a repeat is refused with one line);
@@ -15,7 +16,9 @@
  *    without the model that uses it (--ambient, --diffuse, --specular, --shininess need --shade;
  *    --light, --light2 need --shade or --scatter; --gradient, --normals need --shade, --tf2d or
  *    --iso; --albedo, --light-grid need --scatter; --iso-width, --gmag-max need --iso; --tf is
- *    refused with --tf2d, whose table replaces it).
+ *    refused with --tf2d, whose table replaces it; the mapping options --hue-range ...
+ *    --val-curve need --map (qvr remap: mdi by default), --exposure is refused with --map,
+ *    --refine with --map or --save-quantities, --quantities-stop-early needs one of them).
  */
 #ifndef QVR_HOST_OPTIONS_H
 #define QVR_HOST_OPTIONS_H
@@ -32,12 +35,13 @@ enum {
     CLI_CMD_INFO = 1u << 3,
     CLI_CMD_CONVERT = 1u << 4,
     CLI_CMD_EXPORT_C = 1u << 5,
+    CLI_CMD_REMAP = 1u << 6,
 };
 
 /** Rows in the table (an upper bound, for the per-option "given" flags of cli_options). */
 #define CLI_MAX_OPTIONS 96
 
-/** The command bit of a command name ("render", ...), or 0 if it is none of the six. */
+/** The command bit of a command name ("render", ...), or 0 if it is none of the seven. */
 unsigned cli_command_bit(const char *name);
 
 /** The name of a command bit ("render", ...). */

@@ -727,65 +727,93 @@ static void process_segment(ref_ctx *c, ref_ray *r, double ta, double tb)
     }
 }
 
-static void walk(ref_ctx *c, ref_ray *r)
+void ref_walk_cells(const double u0[3], const double du[3], double t_len, const int n[3],
+                    bool (*segment)(void *user, double t0, double t1), void *user)
 {
     double tn[3];
     long k[3];
     int step[3];
     for (int a = 0; a < 3; a++) {
-        if (r->du[a] > 0.0) {
+        if (du[a] > 0.0) {
             step[a] = 1;
-            k[a] = (long)floor(r->u0[a]) + 1;
-        } else if (r->du[a] < 0.0) {
+            k[a] = (long)floor(u0[a]) + 1;
+        } else if (du[a] < 0.0) {
             step[a] = -1;
-            k[a] = (long)ceil(r->u0[a]) - 1;
+            k[a] = (long)ceil(u0[a]) - 1;
         } else {
             step[a] = 0;
             k[a] = 0;
         }
-        tn[a] = step[a] ? ((double)k[a] - r->u0[a]) / r->du[a] : INFINITY;
+        tn[a] = step[a] ? ((double)k[a] - u0[a]) / du[a] : INFINITY;
     }
     double t = 0.0;
-    long guard = (long)c->n[0] + c->n[1] + c->n[2] + 8;
-    while (t < r->t_len && !r->done && guard-- > 0) {
-        double tb = fmin(fmin(tn[0], tn[1]), fmin(tn[2], r->t_len));
-        if (tb > t) process_segment(c, r, t, tb);
+    long guard = (long)n[0] + n[1] + n[2] + 8;
+    while (t < t_len && guard-- > 0) {
+        double tb = fmin(fmin(tn[0], tn[1]), fmin(tn[2], t_len));
+        if (tb > t && !segment(user, t, tb)) return;
         for (int a = 0; a < 3; a++)
             while (step[a] && tn[a] <= tb) {
                 k[a] += step[a];
-                tn[a] = ((double)k[a] - r->u0[a]) / r->du[a];
+                tn[a] = ((double)k[a] - u0[a]) / du[a];
             }
         t = tb;
     }
 }
 
-/* Clips o + t d (world), t >= 0, to the domain; fills the ray. Returns 0 on a miss. */
-static int ray_setup(const ref_ctx *c, const double o[3], const double d[3], ref_ray *r)
+typedef struct {
+    ref_ctx *c;
+    ref_ray *r;
+} walk_job;
+
+static bool walk_segment(void *user, double t0, double t1)
 {
-    double t0 = 0.0, t1 = INFINITY, u0[3], du[3];
+    walk_job *j = user;
+    process_segment(j->c, j->r, t0, t1);
+    return !j->r->done;
+}
+
+static void walk(ref_ctx *c, ref_ray *r)
+{
+    walk_job j = {c, r};
+    if (!r->done) ref_walk_cells(r->u0, r->du, r->t_len, c->n, walk_segment, &j);
+}
+
+int ref_clip_ray(const int n[3], const double sp[3], const double o[3], const double d[3], double u0[3],
+                 double du[3], double *t_len)
+{
+    double t0 = 0.0, t1 = INFINITY, ua[3];
     for (int a = 0; a < 3; a++) {
-        double hi = c->n[a] - 1;
-        u0[a] = o[a] / c->sp[a] + 0.5 * hi;
-        du[a] = d[a] / c->sp[a];
+        double hi = n[a] - 1;
+        ua[a] = o[a] / sp[a] + 0.5 * hi;
+        du[a] = d[a] / sp[a];
         if (du[a] == 0.0) {
-            if (u0[a] < 0.0 || u0[a] > hi) return 0;
+            if (ua[a] < 0.0 || ua[a] > hi) return 0;
         } else {
-            double ta = (0.0 - u0[a]) / du[a], tb = (hi - u0[a]) / du[a];
+            double ta = (0.0 - ua[a]) / du[a], tb = (hi - ua[a]) / du[a];
             if (ta > tb) { double x = ta; ta = tb; tb = x; }
             if (ta > t0) t0 = ta;
             if (tb < t1) t1 = tb;
         }
     }
     if (!(t0 <= t1)) return 0;
+    /* re-base at the entry point to keep the index coordinates small */
+    for (int a = 0; a < 3; a++) u0[a] = (o[a] + t0 * d[a]) / sp[a] + 0.5 * (n[a] - 1);
+    *t_len = t1 - t0;
+    return 1;
+}
+
+/* Clips o + t d (world), t >= 0, to the domain; fills the ray. Returns 0 on a miss. */
+static int ray_setup(const ref_ctx *c, const double o[3], const double d[3], ref_ray *r)
+{
+    double u0[3], du[3], t_len;
+    if (!ref_clip_ray(c->n, c->sp, o, d, u0, du, &t_len)) return 0;
     double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     memset(r, 0, sizeof *r);
     for (int a = 0; a < 3; a++) {
-        /* re-base at the entry point to keep the index coordinates small */
-        double oa = o[a] + t0 * d[a];
-        r->u0[a] = oa / c->sp[a] + 0.5 * (c->n[a] - 1);
+        r->u0[a] = u0[a];
         r->du[a] = du[a];
     }
-    r->t_len = t1 - t0;
+    r->t_len = t_len;
     r->dist_per_t = len / c->unit_world;
     r->T = 1.0;
     r->evals_start = c->evals;

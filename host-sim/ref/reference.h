@@ -8,6 +8,7 @@
 #ifndef QVR_HOST_REFERENCE_H
 #define QVR_HOST_REFERENCE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -53,6 +54,19 @@ qvr_status ref_render(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n
 qvr_status ref_light_transmittance(const qvr_volume *vol, const qvr_tf_point *tf, size_t tf_n,
                                    const qvr_camera *cam, const qvr_render_config *cfg,
                                    const double *u, size_t n, double *T, ref_options *opts);
+
+/* Clips the world ray o + t d, t >= 0, to the box of the voxel centres of a grid of n voxels per
+ * axis with spacings sp: 0 on a miss; else 1 with the ray re-based at its entry in voxel-index
+ * space, u(t) = u0 + t du, t in [0, *t_len] (t in units of |d|). */
+int ref_clip_ray(const int n[3], const double sp[3], const double o[3], const double d[3], double u0[3],
+                 double du[3], double *t_len);
+
+/* The reference's exact cell walk: the ray u(t) = u0 + t du in voxel-index space over
+ * [0, t_len] through a grid of n voxels per axis, cut at every plane crossing; segment(user, t0,
+ * t1) is called for each piece of positive length in order and returns false to stop. Shared by
+ * every integrand of the reference (emission-absorption, Sabella, MIP, its quantities). */
+void ref_walk_cells(const double u0[3], const double du[3], double t_len, const int n[3],
+                    bool (*segment)(void *user, double t0, double t1), void *user);
 
 /* sin and cos of a Q16.16 angle in degrees, in double, with the angle reduced exactly (modulo
  * 360 and to [-45, 45] degrees), so multiples of 90 give exact 0 and +-1: the reference's camera,

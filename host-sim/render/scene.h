@@ -23,6 +23,9 @@ typedef struct {
     uint16_t *tf2d_storage;  /* malloc'd, owned by the scene (scene_free); NULL without cfg.tf2d */
     qvr_camera cam;
     qvr_render_config cfg;
+    qvr_sabella_mapping sabella_mapping; /* with cfg.sabella_map: cfg.sabella_mapping points at
+                                the mapping of the scene it was made for (a copy of the scene
+                                shares its original's: re-point it to change the mapping) */
     char name[64];           /* demo name or file base name, for messages and bench rows */
 } scene_desc;
 

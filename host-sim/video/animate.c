@@ -17,6 +17,12 @@ int anim_parse(const char *name, anim_kind *out)
         *out = ANIM_SLICE;
     else if (!strcmp(name, "none"))
         *out = ANIM_NONE;
+    else if (!strcmp(name, "hue"))
+        *out = ANIM_MAP_HUE;
+    else if (!strcmp(name, "sat"))
+        *out = ANIM_MAP_SAT;
+    else if (!strcmp(name, "val"))
+        *out = ANIM_MAP_VAL;
     else
         return -1;
     return 0;
@@ -28,6 +34,9 @@ const char *anim_name(anim_kind k)
     case ANIM_ORBIT: return "orbit";
     case ANIM_TF_SWEEP: return "tf-sweep";
     case ANIM_SLICE: return "slice";
+    case ANIM_MAP_HUE: return "hue";
+    case ANIM_MAP_SAT: return "sat";
+    case ANIM_MAP_VAL: return "val";
     case ANIM_NONE: break;
     }
     return "none";
@@ -36,9 +45,12 @@ const char *anim_name(anim_kind k)
 int anim_changes(anim_kind kind)
 {
     switch (kind) {
-    case ANIM_ORBIT: return 1;
-    case ANIM_TF_SWEEP: return 2;
-    case ANIM_SLICE: return 3;
+    case ANIM_ORBIT: return ANIM_CHANGES_CAMERA;
+    case ANIM_TF_SWEEP: return ANIM_CHANGES_TF;
+    case ANIM_SLICE: return ANIM_CHANGES_VOXELS;
+    case ANIM_MAP_HUE:
+    case ANIM_MAP_SAT:
+    case ANIM_MAP_VAL: return ANIM_CHANGES_MAPPING;
     case ANIM_NONE: break;
     }
     return 0;
@@ -123,6 +135,21 @@ int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t pe
                  QVR_MAX_TF_POINTS - 2, base->tf_n);
         return -1;
     }
+    if (anim_changes(kind) == ANIM_CHANGES_MAPPING && base->cfg.sabella_map == QVR_SABELLA_MAP_NONE) {
+        snprintf(err, errlen, "--animate %s animates the colour mapping: give --method sabella "
+                 "--map mdi|mci", anim_name(kind));
+        return -1;
+    }
+    if (kind == ANIM_MAP_HUE) {
+        const qvr_sabella_channel *h = &base->sabella_mapping.hue;
+        const qvr_q16 lo = h->out_lo < h->out_hi ? h->out_lo : h->out_hi;
+        const qvr_q16 hi = h->out_lo < h->out_hi ? h->out_hi : h->out_lo;
+        if (lo == 0 && hi == QVR_SABELLA_HUE_MAX) {
+            snprintf(err, errlen, "--animate hue turns the --hue pair around the colour wheel, "
+                     "but it spans all of 0..360 degrees: give a narrower --hue");
+            return -1;
+        }
+    }
     if (kind == ANIM_SLICE) {
         size_t bytes = (size_t)base->vol.nx * base->vol.ny * base->vol.nz *
                        (base->vol.type == QVR_VOXEL_U16 ? 2u : 1u);
@@ -134,6 +161,26 @@ int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t pe
         a->voxel_bytes = bytes;
     }
     return 0;
+}
+
+/* The top of a channel's input range moved towards its bottom by 15/16 of the range times
+ * t / P (0 <= t <= P): stays above in_lo (animate.h). */
+static void sweep_top(qvr_sabella_channel *c, int64_t t, int64_t P)
+{
+    const int64_t span = (int64_t)c->in_hi - c->in_lo;
+    c->in_hi = (qvr_q16)(c->in_hi - floor_div(15 * span * t, 16 * P));
+}
+
+/* The hue pair turned by the triangle wave of animate.h at phase p of P. */
+static void turn_hue(qvr_sabella_channel *c, int64_t p, int64_t P)
+{
+    const int64_t lo = c->out_lo < c->out_hi ? c->out_lo : c->out_hi;
+    const int64_t hi = c->out_lo < c->out_hi ? c->out_hi : c->out_lo;
+    const int64_t up = (int64_t)QVR_SABELLA_HUE_MAX - hi, length = 2 * (up + lo);
+    const int64_t s = floor_div(length * p, P);
+    const int64_t shift = s <= up ? s : s <= 2 * up + lo ? 2 * up - s : s - length;
+    c->out_lo = (qvr_q16)(c->out_lo + shift);
+    c->out_hi = (qvr_q16)(c->out_hi + shift);
 }
 
 void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *frame)
@@ -169,6 +216,18 @@ void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *f
         memset(dst, 0, a->voxel_bytes);
         memcpy(dst + z0 * layer, src + z0 * layer, t * layer);
         frame->vol.voxels = dst;
+        break;
+    }
+    case ANIM_MAP_HUE:
+    case ANIM_MAP_SAT:
+    case ANIM_MAP_VAL: {
+        const int64_t t = 2 * p <= P ? 2 * p : 2 * P - 2 * p;
+        qvr_sabella_mapping *m = &frame->sabella_mapping;
+        if (a->kind == ANIM_MAP_HUE)
+            turn_hue(&m->hue, p, P);
+        else
+            sweep_top(a->kind == ANIM_MAP_SAT ? &m->sat : &m->val, t, P);
+        frame->cfg.sabella_mapping = m;
         break;
     }
     case ANIM_NONE:

@@ -24,6 +24,21 @@
  *            opacity 0 (a user TF that makes 0 opaque shows the cut-away part as value 0).
  *            When P > nz - T + 1, consecutive frames can show the same slab.
  *  none      every frame is the scene as given.
+ *
+ * The mapping animations (--method sabella --map mdi|mci) change only the colour mapping, so
+ * qvr stream casts the rays once into a quantity buffer and re-maps it per frame
+ * (qvr_sabella_remap). Each is a triangle wave of period P that starts (p = 0) and ends at the
+ * mapping as given, with t(p) = min(2p, 2P - 2p) in [0, P]:
+ *  hue       the hue pair (H0, H1) of --hue turns around the colour wheel as far as it stays in
+ *            [0, 360]: with lo = min(H0, H1), U = 360 - max(H0, H1) (Q16.16 degrees) and
+ *            L = 2 (U + lo), the shift at s = floor(L p / P) is s up to U, then back down to
+ *            -lo, then up to 0 again; both hues move by it. A pair spanning all of 0..360 has
+ *            no room (refused).
+ *  sat       the top X1 of --sat-range moves towards X0 and back: X1'(p) = X1 -
+ *            floor(15 (X1 - X0) t(p) / (16 P)) (Q16.16), so at p = P/2 the fog is 16 times
+ *            nearer;
+ *  val       the top I1 of --val-range likewise, so the image brightens up to 16 times.
+ * X1' - X0 stays at least (X1 - X0)/16 > 0: every frame's mapping is valid.
  */
 #ifndef QVR_HOST_ANIMATE_H
 #define QVR_HOST_ANIMATE_H
@@ -33,9 +48,21 @@
 
 #include "render/scene.h"
 
-typedef enum { ANIM_NONE = 0, ANIM_ORBIT, ANIM_TF_SWEEP, ANIM_SLICE } anim_kind;
+typedef enum {
+    ANIM_NONE = 0,
+    ANIM_ORBIT,
+    ANIM_TF_SWEEP,
+    ANIM_SLICE,
+    ANIM_MAP_HUE,
+    ANIM_MAP_SAT,
+    ANIM_MAP_VAL
+} anim_kind;
 
-#define ANIM_NAMES "orbit, tf-sweep, slice, none"
+#define ANIM_NAMES "orbit, tf-sweep, slice, none, hue, sat, val"
+
+/** What anim_frame changes (anim_changes): the camera, the TF, the voxels, the mapping. */
+enum { ANIM_CHANGES_CAMERA = 1, ANIM_CHANGES_TF = 2, ANIM_CHANGES_VOXELS = 3,
+       ANIM_CHANGES_MAPPING = 4 };
 
 /** Parses an --animate name; 0, or -1 for an unknown one. */
 int anim_parse(const char *name, anim_kind *out);
@@ -50,18 +77,21 @@ typedef struct {
     size_t voxel_bytes;
 } anim_state;
 
-/** Prepares an animation of base with the given period (>= 1); 0, or -1 with one line in err. */
+/** Prepares an animation of base with the given period (>= 1); 0, or -1 with one line in err
+ *  (a mapping animation needs base->cfg.sabella_map). */
 int anim_init(anim_state *a, const scene_desc *base, anim_kind kind, uint32_t period, char *err,
               size_t errlen);
 
 /**
  * Writes frame k of the animation into *frame: a copy of *base with the animated fields changed.
  * frame->voxel_storage is NULL (the frame owns nothing; do not scene_free it); for slice,
- * frame->vol.voxels points into the state's slab copy, valid until the next call.
+ * frame->vol.voxels points into the state's slab copy, valid until the next call; for a mapping
+ * animation, frame->cfg.sabella_mapping points at frame->sabella_mapping (so the frame must
+ * not be copied before use without re-pointing it).
  */
 void anim_frame(anim_state *a, const scene_desc *base, uint64_t k, scene_desc *frame);
 
-/** What anim_frame changes for this kind: 1 the camera only, 2 the TF, 3 the voxels. */
+/** What anim_frame changes for this kind: 0 nothing, else an ANIM_CHANGES_*. */
 int anim_changes(anim_kind kind);
 
 /** Frees the state. */

@@ -52,6 +52,12 @@ typedef struct {
     size_t row_bytes;
     uint32_t height;
     bool ready;         /* ctx initialised with the current voxels and TF */
+    /* a mapping animation (ANIM_CHANGES_MAPPING): the context and the pool are for qcfg, the
+     * scene's configuration with the QVR_PIXEL_SABELLA_Q format; the rays are cast once into
+     * quantities, which every frame re-maps with its own mapping */
+    qvr_render_config qcfg;
+    qvr_sabella_q *quantities;
+    bool cast;          /* quantities hold the scene's rays */
 } renderer;
 
 /* Renders frame f; changes (anim_changes) says what differs from the previous frame, so the
@@ -75,6 +81,28 @@ static qvr_status render_frame(renderer *r, const scene_desc *f, int changes, qv
         return st;
     r->ready = true;
     return pool_render(r->pool, r->ctx, &f->cfg, &f->cam, r->image, stats);
+}
+
+/* A frame of a mapping animation: casts the rays into quantities the first time (*cast_ms: the
+ * cast's time, else untouched; the context was initialised with qcfg by stream_open, and a
+ * mapping animation changes neither the volume, the TF nor the camera), then colours them with
+ * the frame's mapping (*map_ms). */
+static qvr_status map_frame(renderer *r, const scene_desc *f, double *cast_ms, double *map_ms)
+{
+    qvr_status st = QVR_OK;
+    if (!r->cast) {
+        const int64_t t0 = now_ns();
+        st = pool_render(r->pool, r->ctx, &r->qcfg, &f->cam, r->quantities, NULL);
+        if (st != QVR_OK)
+            return st;
+        *cast_ms = (double)(now_ns() - t0) / 1e6;
+        r->cast = true;
+    }
+    const int64_t t1 = now_ns();
+    st = qvr_sabella_remap(&f->cfg, r->quantities, (size_t)f->cfg.width * sizeof *r->quantities,
+                           0, f->cfg.height, r->image, r->row_bytes);
+    *map_ms = (double)(now_ns() - t1) / 1e6;
+    return st;
 }
 
 /* Writes one frame file atomically (temporary name, then rename); written = frames so far,
@@ -122,6 +150,8 @@ struct stream_session {
     int64_t t0, t_end;
     uint64_t written, dropped, late, rendered_n, over_slot;
     double render_sum_ms, render_max_ms;
+    /* a mapping animation: the one cast and the re-maps */
+    double cast_ms, map_sum_ms, map_max_ms;
 };
 
 /* Fails stream_open with one line (exit status 2). */
@@ -210,7 +240,19 @@ int stream_open(stream_session **out, int argc, char **argv)
     renderer *rr = &ss->rr;
     rr->row_bytes = (size_t)w * qvr_pixel_bytes(ss->scene.cfg.format);
     rr->height = h;
-    rr->mem_size = qvr_mem_required(&ss->scene.vol, &ss->scene.cfg);
+    const bool mapping = ss->changes == ANIM_CHANGES_MAPPING;
+    /* the configuration the context and the pool render with */
+    rr->qcfg = ss->scene.cfg;
+    if (mapping) {
+        rr->qcfg.format = QVR_PIXEL_SABELLA_Q;
+        rr->qcfg.sabella_map = QVR_SABELLA_MAP_NONE;
+        rr->qcfg.sabella_mapping = NULL;
+        rr->qcfg.dither = false;
+        rr->quantities = calloc((size_t)w * h, sizeof *rr->quantities);
+        if (!rr->quantities)
+            return open_error("out of memory for the quantity buffer");
+    }
+    rr->mem_size = qvr_mem_required(&ss->scene.vol, &rr->qcfg);
     if (rr->mem_size == 0)
         return open_error("the core refused the scene (qvr_mem_required: an invalid volume or "
                           "configuration)");
@@ -221,14 +263,24 @@ int stream_open(stream_session **out, int argc, char **argv)
     if (!rr->ctx || !rr->mem || !rr->image || !ss->frame)
         return open_error("out of memory for the frame and the core's working memory");
     /* The first frame's scene must be one the core accepts: a refusal is bad input. */
-    qvr_status qs = qvr_init(rr->ctx, rr->mem, rr->mem_size, &ss->scene.vol, &ss->scene.cfg);
+    qvr_status qs = qvr_init(rr->ctx, rr->mem, rr->mem_size, &ss->scene.vol, &rr->qcfg);
     if (qs == QVR_OK)
         qs = scene_set_tf(rr->ctx, &ss->scene); /* a 2D TF the core refuses is bad input too */
     if (qs != QVR_OK) {
         snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(qs));
         return open_error(err);
     }
-    rr->pool = pool_create(&ss->scene.cfg, o->threads, err, sizeof err);
+    if (qs == QVR_OK && mapping) {
+        /* every frame's mapping is valid (animate.h) if the given one is: a re-map of one row
+         * of (zero) records refuses a configuration the core would, before anything is cast */
+        qs = qvr_sabella_remap(&ss->scene.cfg, rr->quantities, (size_t)w * sizeof *rr->quantities,
+                               0, 1, rr->image, rr->row_bytes);
+    }
+    if (qs != QVR_OK) {
+        snprintf(err, sizeof err, "the core refused the scene: %s", qvr_status_str(qs));
+        return open_error(err);
+    }
+    rr->pool = pool_create(&rr->qcfg, o->threads, err, sizeof err);
     if (!rr->pool)
         return open_error(err);
     if (so->device) {
@@ -272,7 +324,16 @@ int stream_loop(stream_session *ss)
         }
         scene_desc f;
         anim_frame(&ss->anim, &ss->scene, k, &f);
-        qvr_status st = render_frame(rr, &f, ss->written == 0 ? 3 : ss->changes, NULL);
+        qvr_status st;
+        if (ss->changes == ANIM_CHANGES_MAPPING) {
+            double map_ms = 0.0;
+            st = map_frame(rr, &f, &ss->cast_ms, &map_ms);
+            ss->map_sum_ms += map_ms;
+            if (map_ms > ss->map_max_ms)
+                ss->map_max_ms = map_ms;
+        } else {
+            st = render_frame(rr, &f, ss->written == 0 ? 3 : ss->changes, NULL);
+        }
         int64_t rendered = now_ns();
         double ms = (double)(rendered - start) / 1e6;
         ss->render_sum_ms += ms;
@@ -342,24 +403,32 @@ void stream_print_summary(const stream_session *ss)
                       : stop_signal == SIGTERM ? ", stopped by SIGTERM"
                                                : "";
     double mean = ss->rendered_n ? ss->render_sum_ms / (double)ss->rendered_n : 0.0;
+    /* a mapping animation: what a frame costs is its re-map; the rays were cast once */
+    char cost[256] = "";
+    if (ss->changes == ANIM_CHANGES_MAPPING) {
+        const double map_mean = ss->rendered_n ? ss->map_sum_ms / (double)ss->rendered_n : 0.0;
+        snprintf(cost, sizeof cost, "; rays cast once in %.2f ms, re-map mean %.3f ms, worst "
+                 "%.3f ms (%.2f %% of the cast)", ss->cast_ms, map_mean, ss->map_max_ms,
+                 ss->cast_ms > 0 ? 100.0 * map_mean / ss->cast_ms : 0.0);
+    }
     if (so->dump_dir) {
         printf("qvr stream: %llu frames (%s %ux%u, --animate %s, period %u) written to %s%s; "
                "render mean %.2f ms, worst %.2f ms, %llu slower than the %.2f ms slot of "
-               "--fps %g; threads %u\n",
+               "--fps %g%s; threads %u\n",
                (unsigned long long)ss->written, yuv_pix_name(so->pix), w, h, anim_name(so->anim),
                so->period, so->dump_dir, why, mean, ss->render_max_ms,
-               (unsigned long long)ss->over_slot, period_ns / 1e6, so->fps,
+               (unsigned long long)ss->over_slot, period_ns / 1e6, so->fps, cost,
                pool_threads(ss->rr.pool));
     } else {
         printf("qvr stream: %llu frames written to %s (%s %ux%u, %llu bytes each) in %.2f s "
                "(%.2f fps, target %.2f)%s; %llu dropped, %llu late%s; render mean %.2f ms, "
-               "worst %.2f ms; threads %u\n",
+               "worst %.2f ms%s; threads %u\n",
                (unsigned long long)ss->written, so->device, yuv_pix_name(so->pix), w, h,
                (unsigned long long)ss->dev.frame_bytes, el,
                el > 0 ? (double)ss->written / el : 0.0, so->fps, why,
                (unsigned long long)ss->dropped, (unsigned long long)ss->late,
                so->late_stretch ? " (--late stretch: schedule shifted)" : " (--late drop)", mean,
-               ss->render_max_ms, pool_threads(ss->rr.pool));
+               ss->render_max_ms, cost, pool_threads(ss->rr.pool));
     }
     fflush(stdout);
 }
@@ -372,6 +441,7 @@ void stream_close(stream_session *ss)
     pool_destroy(ss->rr.pool);
     free(ss->frame);
     free(ss->rr.image);
+    free(ss->rr.quantities);
     free(ss->rr.mem);
     free(ss->rr.ctx);
     if (ss->have_anim)

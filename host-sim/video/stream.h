@@ -3,7 +3,8 @@
  * v4l2loopback camera) at a steady rate, or, with --dump-dir, writes the same frames to files.
  *
  *   qvr stream (--device /dev/videoN | --dump-dir DIR) [render options as for qvr render]
- *              [--fps F] [--frames N] [--period P] [--animate orbit|tf-sweep|slice|none]
+ *              [--fps F] [--frames N] [--period P]
+ *              [--animate orbit|tf-sweep|slice|none|hue|sat|val]
  *              [--pix yuyv|rgb24|grey|rgb565] [--late drop|stretch] [--timeout MS]
  *              [--io auto|write|mmap] [--quiet] [--threads N] [--refine TOL [--refine-levels L]]
  *
@@ -13,7 +14,10 @@
  *                --dump-dir the default is one period).
  *  --period P    frames per animation cycle (default N if N > 0, else 120); frame k shows
  *                animation phase k mod P (animate.h defines each animation).
- *  --animate     default orbit.
+ *  --animate     default orbit. hue, sat and val (--method sabella --map mdi|mci) animate the
+ *                colour mapping only: the rays are cast once into a quantity buffer
+ *                (QVR_PIXEL_SABELLA_Q) and every frame re-maps it (qvr_sabella_remap); the
+ *                summary gives the one cast's time and the re-map's mean and worst per frame.
  *  --pix         default yuyv (what browsers and most applications accept); see yuv.h for how
  *                each is made from the core's output. --format is set by --pix.
  *  --late        what to do when rendering is slower than the rate: drop (default) skips the

@@ -7,6 +7,7 @@
 
 #include "port.h"
 #include "semihost.h"
+#include "stack_paint.h"
 
 extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[];
 extern unsigned char __work_start[], __work_end[];
@@ -51,6 +52,7 @@ void Reset_Handler(void)
         *d++ = *s++;
     for (uint32_t *d = _sbss; d < _ebss;)
         *d++ = 0;
+    port_stack_paint(__work_end);
 #if defined(__ARM_FP)
     /* Cortex-M4F: grant CP10/CP11 (the FPU) full access, so code built for the hard-float ABI may
      * use it. The core itself is integer-only; this only keeps the ABI honest. */
@@ -65,4 +67,9 @@ void *port_work_memory(size_t *size)
 {
     *size = (size_t)(__work_end - __work_start);
     return __work_start;
+}
+
+size_t port_stack_peak(size_t *limit)
+{
+    return port_stack_depth(__work_end, (const unsigned char *)_estack, limit);
 }

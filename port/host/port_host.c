@@ -40,6 +40,13 @@ void *port_work_memory(size_t *size)
     return work_memory;
 }
 
+/* The operating system's stack: not measured here. */
+size_t port_stack_peak(size_t *limit)
+{
+    *limit = 0;
+    return 0;
+}
+
 void port_console_write(const char *s) { fputs(s, stdout); }
 
 bool port_frame_begin(const char *name, uint32_t width, uint32_t height, uint32_t bytes_per_pixel)

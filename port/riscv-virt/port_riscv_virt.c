@@ -6,6 +6,7 @@
  */
 #include "port.h"
 #include "semihost.h"
+#include "stack_paint.h"
 
 #define UART_BASE 0x10000000u
 #define UART_THR (*(volatile uint8_t *)(UART_BASE + 0))
@@ -13,7 +14,7 @@
 #define UART_LSR_THRE 0x20u
 #define SIFIVE_TEST (*(volatile uint32_t *)0x00100000u)
 
-extern unsigned char __work_start[], __work_end[];
+extern unsigned char __work_start[], __work_end[], _estack[];
 void port_start(void);
 void port_trap(uint32_t mcause, uint32_t mepc);
 
@@ -76,6 +77,12 @@ void port_trap(uint32_t mcause, uint32_t mepc)
 
 void port_start(void)
 {
+    port_stack_paint(__work_end);
     port_init();
     port_exit(app_main());
+}
+
+size_t port_stack_peak(size_t *limit)
+{
+    return port_stack_depth(__work_end, _estack, limit);
 }

@@ -15,9 +15,17 @@
  *                           cli_make_scene hands the core (Q16.16 rounded half up, the lights,
  *                           the 2D table the scene owns, Sabella's volume-dependent defaults), a
  *                           lighting option without its model refused, the help's ranges and
- *                           defaults; exit 0 or 1
+ *                           defaults;
+ *                           4. Sabella's colour mapping (issue 13): what cli_make_scene hands
+ *                           the core for --map and the mapping options (the core's defaults,
+ *                           Q16.16 rounded half up once, --val-range times the quantised tau,
+ *                           curves, cfg.sabella_mapping pointing at the scene's mapping, no
+ *                           exposure with a map, --quantities-stop-early), and that every frame
+ *                           of --animate hue|sat|val is a mapping the core accepts, frame 0 and
+ *                           frame P the one given; exit 0 or 1
  *   test_options --print    prints the generated text (to update cli_volume_usage)
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +36,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "tf/tf2d.h"
+#include "video/animate.h"
 
 static int failures, checks;
 
@@ -520,6 +529,142 @@ static void test_shade_refusals(void)
              o.iso[0], o.iso[1], o.iso_width);
 }
 
+static qvr_q16 q16(double x) { return (qvr_q16)floor(x * 65536.0 + 0.5); }
+
+static bool same_channel(const qvr_sabella_channel *a, const qvr_sabella_channel *b)
+{
+    if (a->in_lo != b->in_lo || a->in_hi != b->in_hi || a->out_lo != b->out_lo ||
+        a->out_hi != b->out_hi || a->curve_points != b->curve_points)
+        return false;
+    for (uint32_t k = 0; k < a->curve_points && k < QVR_SABELLA_CURVE_POINTS; k++)
+        if (a->curve_x[k] != b->curve_x[k] || a->curve_y[k] != b->curve_y[k])
+            return false;
+    return true;
+}
+
+static bool same_mapping(const qvr_sabella_mapping *a, const qvr_sabella_mapping *b)
+{
+    return same_channel(&a->hue, &b->hue) && same_channel(&a->sat, &b->sat) &&
+           same_channel(&a->val, &b->val);
+}
+
+static void test_sabella_mapping_scene(void)
+{
+    const qvr_sabella_mapping def = qvr_sabella_mapping_default();
+    cli_options o;
+    scene_desc s;
+    if (scene_of("--demo blobs --size 16x12 --method sabella --map mdi", &o, &s) == 0) {
+        checks += 4;
+        if (s.cfg.sabella_map != QVR_SABELLA_MAP_MDI || s.cfg.sabella_mapping != &s.sabella_mapping)
+            fail("--map mdi: map %d, mapping %p (the scene's is %p)", (int)s.cfg.sabella_map,
+                 (const void *)s.cfg.sabella_mapping, (void *)&s.sabella_mapping);
+        if (!same_mapping(&s.sabella_mapping, &def))
+            fail("--map mdi alone: not qvr_sabella_mapping_default()");
+        if (s.cfg.sabella_exposure != 0)
+            fail("--map mdi: exposure %d, expected 0 (the value range replaces it)",
+                 s.cfg.sabella_exposure);
+        if (s.cfg.sabella_stop_all)
+            fail("--map mdi: sabella_stop_all without --quantities-stop-early");
+        scene_free(&s);
+    }
+    /* every decimal rounded half up to Q16.16 once; the value range is tau I with the tau the
+     * core gets (0.3 quantises to 19661/65536, so I1 = 10 becomes 196610, not 196608) */
+    if (scene_of("--demo blobs --size 16x12 --method sabella --tau 0.3 --map mci "
+                 "--hue-range 0.1,0.8 --hue 300,60.5 --sat-range 0.2,0.7 --sat 0.9,0.1 "
+                 "--val-range 0.5,10 --val 0.25,0.75 --val-curve 0,0,0.3,0.7,1,1 "
+                 "--quantities-stop-early", &o, &s) == 0) {
+        const qvr_sabella_mapping *m = &s.sabella_mapping;
+        const double tau = 19661.0 / 65536.0;
+        checks += 5;
+        if (s.cfg.sabella_tau != 19661 || s.cfg.sabella_map != QVR_SABELLA_MAP_MCI ||
+            !s.cfg.sabella_stop_all)
+            fail("--tau 0.3 --map mci --quantities-stop-early: tau %d map %d stop_all %d",
+                 s.cfg.sabella_tau, (int)s.cfg.sabella_map, (int)s.cfg.sabella_stop_all);
+        if (m->hue.in_lo != 6554 || m->hue.in_hi != 52429 || m->hue.out_lo != 300 * 65536 ||
+            m->hue.out_hi != q16(60.5) || m->hue.curve_points != 0)
+            fail("hue channel: %d %d %d %d (%u points)", m->hue.in_lo, m->hue.in_hi,
+                 m->hue.out_lo, m->hue.out_hi, m->hue.curve_points);
+        if (m->sat.in_lo != q16(0.2) || m->sat.in_hi != q16(0.7) || m->sat.out_lo != q16(0.9) ||
+            m->sat.out_hi != q16(0.1))
+            fail("sat channel: %d %d %d %d", m->sat.in_lo, m->sat.in_hi, m->sat.out_lo,
+                 m->sat.out_hi);
+        if (m->val.in_lo != q16(0.5 * tau) || m->val.in_hi != 196610 ||
+            m->val.out_lo != q16(0.25) || m->val.out_hi != q16(0.75))
+            fail("val channel: %d %d %d %d (expected in %d 196610)", m->val.in_lo,
+                 m->val.in_hi, m->val.out_lo, m->val.out_hi, q16(0.5 * tau));
+        if (m->val.curve_points != 3 || m->val.curve_x[0] != 0 || m->val.curve_x[1] != 19661 ||
+            m->val.curve_x[2] != 65536 || m->val.curve_y[1] != 45875 || m->val.curve_y[2] != 65536)
+            fail("--val-curve 0,0,0.3,0.7,1,1: %u points, x1 %d y1 %d", m->val.curve_points,
+                 m->val.curve_x[1], m->val.curve_y[1]);
+        scene_free(&s);
+    }
+    /* no map: nothing of the mapping reaches the core */
+    if (scene_of("--demo blobs --size 16x12 --method sabella --save-quantities /dev/null/x", &o,
+                 &s) == 0) {
+        checks++;
+        if (s.cfg.sabella_map != QVR_SABELLA_MAP_NONE || s.cfg.sabella_mapping ||
+            s.cfg.sabella_stop_all || s.cfg.sabella_exposure != s.cfg.sabella_tau)
+            fail("--save-quantities without --map: map %d mapping %p stop_all %d exposure %d",
+                 (int)s.cfg.sabella_map, (const void *)s.cfg.sabella_mapping,
+                 (int)s.cfg.sabella_stop_all, s.cfg.sabella_exposure);
+        scene_free(&s);
+    }
+    checks++;
+    if (cli_command_bit("remap") != CLI_CMD_REMAP || strcmp(cli_command_name(CLI_CMD_REMAP), "remap"))
+        fail("the remap command bit");
+}
+
+/* Every frame of a mapping animation is a mapping the core accepts, frames 0 and P are the
+ * one given, and the frame points cfg.sabella_mapping at its own copy. */
+static void test_sabella_animations(void)
+{
+    static const char *const scenes[] = {
+        "--map mdi",
+        "--map mci --hue 10,350 --sat-range 0.5,0.500016 --val-range 0,0.0001",
+        "--map mdi --hue 200,200 --hue-range 0.3,0.300016 --sat 0,1",
+        "--map mci --hue 0,359.99 --val-range 3,40 --tau 1.5",
+    };
+    static const anim_kind kinds[] = {ANIM_MAP_HUE, ANIM_MAP_SAT, ANIM_MAP_VAL};
+    static const uint32_t periods[] = {1, 2, 3, 4, 7, 120, 1000000};
+    for (size_t sc = 0; sc < sizeof scenes / sizeof *scenes; sc++) {
+        char words[300];
+        cli_options o;
+        scene_desc s;
+        snprintf(words, sizeof words, "--demo blobs --size 8x8 --method sabella %s", scenes[sc]);
+        if (scene_of(words, &o, &s) != 0)
+            continue;
+        for (size_t ki = 0; ki < 3; ki++)
+            for (size_t pi = 0; pi < sizeof periods / sizeof *periods; pi++) {
+                const uint32_t P = periods[pi];
+                anim_state a;
+                char err[256];
+                checks++;
+                if (anim_init(&a, &s, kinds[ki], P, err, sizeof err) != 0) {
+                    fail("%s --animate %s --period %u: %s", scenes[sc], anim_name(kinds[ki]), P,
+                         err);
+                    continue;
+                }
+                /* every phase for short periods, a spread of them for the long ones */
+                const uint64_t step = P > 1000 ? P / 997 : 1;
+                int bad = 0;
+                for (uint64_t k = 0; k <= P && bad < 3; k += (k + step > P && k < P) ? P - k : step) {
+                    scene_desc f;
+                    anim_frame(&a, &s, k, &f);
+                    if (f.cfg.sabella_mapping != &f.sabella_mapping ||
+                        qvr_sabella_mapping_check(f.cfg.sabella_mapping) != QVR_OK ||
+                        ((k == 0 || k == P) && !same_mapping(&f.sabella_mapping, &s.sabella_mapping))) {
+                        fail("%s --animate %s --period %u: frame %llu's mapping is invalid or "
+                             "not the given one", scenes[sc], anim_name(kinds[ki]), P,
+                             (unsigned long long)k);
+                        bad++;
+                    }
+                }
+                anim_free(&a);
+            }
+        scene_free(&s);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--print")) {
@@ -535,12 +680,15 @@ int main(int argc, char **argv)
     test_splat_help();
     test_shade_scene();
     test_shade_refusals();
+    test_sabella_mapping_scene();
+    test_sabella_animations();
     if (failures) {
         printf("test_options: FAIL (%d of %d checks)\n", failures, checks);
         return 1;
     }
     printf("test_options: passed (%d checks: cli_volume_usage matches the option table; the "
            "splatting options' parsing, quantisation, refusals and help; the shading, "
-           "scattering, 2D TF and Sabella options' scenes and refusals)\n", checks);
+           "scattering, 2D TF and Sabella options' scenes and refusals; Sabella's colour mapping "
+           "and its animations)\n", checks);
     return 0;
 }

@@ -8,11 +8,16 @@
 # calls of the libgcc helpers for 64-bit multiplication and division, the M0's costly ones.
 # Estimated frames per second assume one instruction per cycle at the clock stated below (an
 # optimistic bound: a Cortex-M0 load takes 2 cycles, a taken branch 3).
+# Sabella's quantities (issue 13): q-uni (a render of the records, QVR_PIXEL_SABELLA_Q), rgb888-mdi
+# (a render mapped to RGB888 strip by strip) and rgb888-mdi-remap (in bench mode one
+# qvr_sabella_remap of a kept frame of records: no ray, so per pixel instead of per sample) share
+# one geometry (64x48, tests/targets/scenes.c); a closing table gives the re-map's instructions as
+# a share of the mapped render's and of the records' render, per target and volume.
 # Results: stdout and TGT/bench-targets.md.
 set -u
 TGT=$1 PLUGIN=$2 TARGETS=$3 VOLSETS=$4
 : "${PORT_TIMEOUT:=60}"
-: "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip}"
+: "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip q-uni rgb888-mdi rgb888-mdi-remap}"
 ROOT=$(pwd)
 # TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
 case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
@@ -86,6 +91,15 @@ for t in $TARGETS; do
                 printf '%-10s %-20s skipped: qvr_mem_required() = %s bytes, the board has %s\n' "$t" "$s" "$4" "$5"
                 echo "| $t | $s | skipped: needs $4 bytes of RAM, the board has $5 | | | | | | |" >>"$md"
                 continue ;;
+            *" disabled "*)
+                # a feature a board's build leaves out for its flash (mk/ports.mk TRIMMED_TARGETS)
+                set -- $line
+                case " ${TRIMMED_TARGETS:-} " in
+                *" $t "*)
+                    printf '%-10s %-20s skipped: %s is compiled out of this board'"'"'s build (flash)\n' "$t" "$s" "$4"
+                    echo "| $t | $s | skipped: $4 compiled out of this board's build (flash) | | | | | | |" >>"$md"
+                    continue ;;
+                esac ;;
             esac
             if [ ! -s "$c1" ] || [ ! -s "$c2" ] || [ -z "$line" ]; then
                 echo "bench-targets: $t $s: no count ($(tail -n 1 "$OUT/$t-$s-2.log"))"
@@ -111,13 +125,19 @@ for t in $TARGETS; do
             done
             [ -z "$(helpers_of "$t")" ] && mul=- div=- other=" -"
             ips=$(awk -v p="$per" -v n="$samples" 'BEGIN { if (n > 0) printf "%.1f", p / n; else print "-" }')
+            # A re-map casts no ray: its instructions per pixel stand beside the renders'.
+            case $line in *" pixels="*)
+                px=$(echo "$line" | sed 's/.* pixels=\([0-9]*\).*/\1/')
+                ips="- ($(awk -v p="$per" -v n="$px" 'BEGIN { printf "%.1f", p / n }') per pixel)" ;;
+            esac
+            case $k in q-uni | rgb888-mdi | rgb888-mdi-remap) echo "$t $v $k $per" >>"$OUT/sabella.txt" ;; esac
             fps=$(awk -v p="$per" -v m="$mhz" 'BEGIN { if (m == "-" || p <= 0) print "-"; else printf "%.1f (%d MHz)", m * 1e6 / p, m }')
             printf '%-10s %-20s %10s insns/frame %7s samples %7s insns/sample  mul64 %s div64 %s fps %s other:%s\n' \
                 "$t" "$s" "$per" "$samples" "$ips" "$mul" "$div" "$fps" "${other:- none}"
             echo "| $t | $s | $per | $samples | $ips | $mul | $div |${other:- none} | $fps |" >>"$md"
             # Object-order scenes (splatting: BENCH_KINDS="... c64-splat-cone c160-splat-band1") take
             # no ray samples: their instructions per frame stand alone.
-            [ "$ips" != - ] && echo "$t $s $ips" >>"$OUT/per-sample.txt"
+            case $ips in -*) ;; *) echo "$t $s $ips" >>"$OUT/per-sample.txt" ;; esac
         done
     done
 done
@@ -138,6 +158,29 @@ if [ -s "$OUT/per-sample.txt" ]; then
               else printf "%s %s - -\n", s, m4[s] } }' "$OUT/per-sample.txt" | while read -r s a b r; do
         printf '  %-22s %8s %8s %6s\n' "$s" "$a" "$b" "$r"
         echo "| $s | $a | $b | $r |" >>"$md"
+    done
+fi
+
+# Sabella: a re-map of a kept frame of records against the renders of the same frame.
+if [ -s "$OUT/sabella.txt" ]; then
+    {
+        echo
+        echo "Sabella's quantities, 64x48 (instructions per frame): a render of the records (QVR_PIXEL_SABELLA_Q), a render mapped to RGB888 (MDI), and qvr_sabella_remap of the kept records (no ray cast; needs the frame's records, 64x48x16 = 48 KB, in RAM):"
+        echo
+        echo "| target | volume | records render | mapped render | re-map | re-map / mapped render | re-map / records render |"
+        echo "|---|---|---:|---:|---:|---:|---:|"
+    } >>"$md"
+    echo
+    echo "Sabella 64x48, instructions per frame: records render / mapped render / re-map (re-map as a share of the mapped render):"
+    awk '{ v[$1 " " $2 " " $3] = $4; if (!(($1 " " $2) in seen)) { seen[$1 " " $2] = 1; order[++n] = $1 " " $2 } }
+        END { for (i = 1; i <= n; i++) { k = order[i]; q = v[k " q-uni"]; m = v[k " rgb888-mdi"]; r = v[k " rgb888-mdi-remap"]
+                  rm = (r != "" && m > 0) ? sprintf("%.1f %%", 100 * r / m) : "-"
+                  rq = (r != "" && q > 0) ? sprintf("%.1f %%", 100 * r / q) : "-"
+                  printf "%s|%s|%s|%s|%s|%s\n", k, (q == "" ? "-" : q), (m == "" ? "-" : m), (r == "" ? "skipped (RAM)" : r), rm, rq } }' \
+        "$OUT/sabella.txt" | while IFS='|' read -r tv q m r rm rq; do
+        set -- $tv
+        printf '  %-10s %-8s %10s %10s %14s  %s\n' "$1" "$2" "$q" "$m" "$r" "$rm"
+        echo "| $1 | $2 | $q | $m | $r | $rm | $rq |" >>"$md"
     done
 fi
 

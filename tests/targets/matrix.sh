@@ -38,7 +38,12 @@ for c in $CONFIGS; do
                 else
                     bad="$bad; $name differs from the default configuration"
                 fi ;;
-            disabled) refused=$((refused + 1)) ;;
+            disabled)
+                # The image adds "(expected QVR_ERR_PARAM)" when the core did not refuse it.
+                case $rest in
+                *"(expected"*) bad="$bad; $name: compiled out but not refused: $rest" ;;
+                *) refused=$((refused + 1)) ;;
+                esac ;;
             *) bad="$bad; $name: $status $rest" ;;
             esac
         done <"$d/console.log"

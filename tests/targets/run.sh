@@ -41,7 +41,7 @@ for t in $TARGETS; do
     done
 done
 
-pass=0 fail=0 skip=0
+pass=0 fail=0 skip=0 trimmed=0
 report() { # STATUS TARGET SCENE TEXT
     printf '%-4s %-10s %-22s %s\n' "$1" "$2" "$3" "$4"
     if [ "$1" = PASS ]; then pass=$((pass + 1)); else fail=$((fail + 1)); fi
@@ -88,6 +88,15 @@ for r in $RUNS; do
                 skip=$((skip + 1))
                 continue
             fi
+            if [ "$6" = disabled ] && case " ${TRIMMED_TARGETS:-} " in *" $t "*) true ;; *) false ;; esac &&
+                case "$*" in *"(expected"*) false ;; *) true ;; esac; then
+                # A board whose flash cannot hold the whole core leaves a feature out of its test
+                # build (mk/ports.mk TRIMMED_TARGETS, TFEAT_*); the core refused the scene as it
+                # must without the feature.
+                printf '%-4s %-10s %-22s %s\n' SKIP "$t" "$s" "compiled out of this board's build (flash): $7, refused ($8)"
+                trimmed=$((trimmed + 1))
+                continue
+            fi
             if [ "$6" != ok ]; then
                 shift 5
                 report FAIL "$t" "$s" "$*"
@@ -118,5 +127,6 @@ for r in $RUNS; do
     done
 done
 [ "$skip" -gt 0 ] && echo "$skip skipped: scenes needing more working memory than the board has (listed above)"
+[ "$trimmed" -gt 0 ] && echo "$trimmed skipped: scenes of a feature left out of a board's build for its flash (listed above)"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -20,7 +20,8 @@
 #define GAUSS QVR_KERNEL_GAUSS
 #define CONE QVR_KERNEL_CONE
 /* The splatting fields of a ray-casting scene (the config's defaults), and no shading: */
-#define NO_SPLAT GAUSS, 0, 0, 0, SHADING_NONE
+#define NO_SPLAT GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_NONE
+#define SABQ QVR_PIXEL_SABELLA_Q
 
 /* The set for one volume: 64x64 GRAY8 and 160x120 RGB565, both integration schemes and MIP, plus
  * the other options once each (perspective, back to front, dithering, RGB888, RGBA16, Sabella).
@@ -39,7 +40,8 @@
     {vol "-rgba16", vol, 40, 40, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8, NO_SPLAT},        \
     {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0, NO_SPLAT}, \
     SPLAT_SCENES_FOR(vol, tfam, az, el),                                                         \
-    SHADE_SCENES_FOR(vol, tfam, az, el)
+    SHADE_SCENES_FOR(vol, tfam, az, el),                                                         \
+    SABELLA_SCENES_FOR(vol, tfam, az, el)
 
 /* Splatting (issue 11), the same volumes and TFs: the flat splatter with the Gaussian kernel,
  * orthographic, the whole frame in one band (RGBA16: every bit of the accumulated colour is
@@ -54,13 +56,13 @@
  * default) and UNI. */
 #define SPLAT_SCENES_FOR(vol, tfam, az, el)                                                      \
     {vol "-rgba16-splat-gauss", vol, 64, 64, RGBA16, SPLAT, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8,  \
-     GAUSS, 0, 0, 0, SHADING_NONE},                                                               \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_NONE},                                                 \
     {vol "-c64-splat-cone", vol, 64, 48, RGB565, SPLAT, UNI, F2B, PERSP, false, tfam, az + 135, el - 30, 0, 2, \
-     CONE, 0, 2, 0, SHADING_NONE},                                                                \
+     CONE, 0, 2, 0, SHADING_NONE, SABELLA_NONE},                                                  \
     {vol "-g64-hsplat-e4", vol, 64, 64, GRAY8, HSPLAT, UNI, F2B, PERSP, false, tfam, az + 60, el + 15, 0, 8, \
-     GAUSS, 0, 0, Q16(4), SHADING_NONE},                                                          \
+     GAUSS, 0, 0, Q16(4), SHADING_NONE, SABELLA_NONE},                                            \
     {vol "-c160-splat-band1", vol, 160, 120, RGB565, SPLAT, UNI, F2B, ORTHO, false, tfam, az - 40, el + 5, 0, 1, \
-     GAUSS, Q16(2.4), 1, 0, SHADING_NONE}
+     GAUSS, Q16(2.4), 1, 0, SHADING_NONE, SABELLA_NONE}
 
 /* Shading (issue 12), the same volumes and TFs, uniform steps (shading is ray casting only):
  * the headlight with central differences on the fly, RGBA16 (every bit of the shaded colour is
@@ -75,13 +77,52 @@
  * u16 TF tables) do not, and are skipped by the NEED > HAVE check (SKIP in run.sh). */
 #define SHADE_SCENES_FOR(vol, tfam, az, el)                                                      \
     {vol "-rgba16-shade", vol, 48, 48, RGBA16, EA, UNI, F2B, ORTHO, false, tfam, az, el, 0, 8,     \
-     GAUSS, 0, 0, 0, SHADING_CENTRAL_FLY},                                                        \
+     GAUSS, 0, 0, 0, SHADING_CENTRAL_FLY, SABELLA_NONE},                                          \
     {vol "-c64-shade-sobel-pre", vol, 64, 48, RGB565, EA, UNI, B2F, PERSP, false, tfam, az + 60, el + 15, 0, 4, \
-     GAUSS, 0, 0, 0, SHADING_SOBEL_PRE},                                                          \
+     GAUSS, 0, 0, 0, SHADING_SOBEL_PRE, SABELLA_NONE},                                            \
     {vol "-g64-scatter", vol, 64, 64, GRAY8, EA, UNI, F2B, ORTHO, false, tfam, az - 40, el + 5, 0, 8, \
-     GAUSS, 0, 0, 0, SHADING_SCATTER},                                                            \
+     GAUSS, 0, 0, 0, SHADING_SCATTER, SABELLA_NONE},                                              \
     {vol "-rgb888-tf2d", vol, 48, 40, RGB888, EA, UNI, F2B, ORTHO, false, tfam, az + 135, el - 30, 0, 3, \
-     GAUSS, 0, 0, 0, SHADING_TF2D}
+     GAUSS, 0, 0, 0, SHADING_TF2D, SABELLA_NONE}
+
+/* Sabella's quantities and colour mapping (issue 13), the same volumes (Sabella reads the voxel
+ * value, not the TF): the records themselves (QVR_PIXEL_SABELLA_Q, 16 bytes per pixel, every field
+ * compared) with the uniform scheme front to back and with the cell scheme back to front under
+ * perspective; the MDI mapping with the defaults (RGB888) and MCI with target_sabella_curves
+ * (RGB565, dithered); and the same two frames through qvr_sabella_remap: per strip (the sink
+ * re-maps each strip of records into one strip of pixels) and from a whole frame of records. A
+ * re-mapped scene's bytes must equal those of the mapped scene of the same name without "-remap"
+ * (target_test.c renders that frame too and compares the hashes on the board itself); the strip
+ * scene's strips are 2 rows, its twin's 4, so the bytes are also shown not to depend on them.
+ * q-uni, rgb888-mdi and rgb888-mdi-remap share a geometry (64x48, uniform, front to back, strips of
+ * 4 rows): make bench-targets counts a quantity render, a mapped render and a re-map of the same
+ * frame there (BENCH_KINDS). On the micro:bit (about 14 KB free) a strip of 4 rows of 64 records
+ * (4 KB) fits and so does every mapped scene; the strip re-map holds two strips of records (the
+ * context's and qvr_render_rows' worker memory), so its strips are 2 rows (2 x 2 KB); a whole
+ * frame of records (64x48x16 = 48 KB) does not fit, and that scene is skipped by the NEED > HAVE
+ * check (SKIP in run.sh), as is the cell scheme's (its pre-integration tables). */
+#define SABELLA_SCENES_FOR(vol, tfam, az, el)                                                    \
+    {vol "-q-uni", vol, 64, 48, SABQ, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 4,            \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_RECORDS},                                              \
+    {vol "-q-cell-b2f", vol, 40, 40, SABQ, SAB, CELL, B2F, PERSP, false, tfam, az + 60, el + 15, 0, 3, \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_RECORDS},                                              \
+    {vol "-rgb888-mdi", vol, 64, 48, RGB888, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 4,     \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MDI},                                                  \
+    {vol "-c64-mci", vol, 64, 48, RGB565, SAB, UNI, F2B, PERSP, true, tfam, az + 135, el - 30, Q16(0.5), 4, \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MCI_CURVES},                                           \
+    {vol "-c64-mci-remap", vol, 64, 48, RGB565, SAB, UNI, F2B, PERSP, true, tfam, az + 135, el - 30, Q16(0.5), 2, \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MCI_REMAP_STRIP},                                      \
+    {vol "-rgb888-mdi-remap", vol, 64, 48, RGB888, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 4, \
+     GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MDI_REMAP_FRAME}
+
+/* Hue 270 (violet) -> 20 (orange) over M in [0.05, 0.95], bent towards the dense end; saturation
+ * 1 -> 0.15 over C in [0.2, 0.8] of 2R with a shoulder; value 0.05 -> 1 over tau I in [0, 0.9],
+ * brightening the faint rays. */
+const qvr_sabella_mapping target_sabella_curves = {
+    {Q16(0.05), Q16(0.95), Q16(270), Q16(20), 3, {0, Q16(0.5), Q16(1)}, {0, Q16(0.7), Q16(1)}},
+    {Q16(0.2), Q16(0.8), Q16(1), Q16(0.15), 4, {0, Q16(0.3), Q16(0.6), Q16(1)}, {0, Q16(0.1), Q16(0.8), Q16(1)}},
+    {0, Q16(0.9), Q16(0.05), Q16(1), 3, {0, Q16(0.25), Q16(1)}, {0, Q16(0.5), Q16(1)}},
+};
 
 /* Only this image's volume (scenes.h): a third of the table in each firmware image. */
 #if !defined(TARGET_SCENES_ONLY) || defined(TARGET_SCENES_ml41) || defined(TARGET_SCENES_ml41u16) || \

@@ -31,6 +31,22 @@ typedef enum {
                             with other lighting (ka 0.2, kd 0.7, ks 0.5, shininess 24) */
 } target_shading;
 
+/* Sabella's per-ray quantities and colour mapping (issue 13; QVR_ENABLE_SABELLA_MAP; method
+ * QVR_METHOD_SABELLA). tests/targets/target_test.c turns each into the configuration below. */
+typedef enum {
+    SABELLA_NONE = 0,      /* no quantities: the Sabella method's grey image, or another method */
+    SABELLA_RECORDS,       /* the scene's format is QVR_PIXEL_SABELLA_Q: the frame is the records
+                              themselves (16 bytes per pixel, every field compared) */
+    SABELLA_MDI,           /* cfg.sabella_map MDI with the default mapping (sabella_mapping NULL) */
+    SABELLA_MCI_CURVES,    /* cfg.sabella_map MCI with target_sabella_curves (ranges and curves) */
+    SABELLA_MCI_REMAP_STRIP, /* SABELLA_MCI_CURVES, but rendered as QVR_PIXEL_SABELLA_Q strips that
+                              the sink re-maps one by one (qvr_sabella_remap) into one strip of
+                              pixels: a board with RAM for a strip of records, not a frame */
+    SABELLA_MDI_REMAP_FRAME  /* SABELLA_MDI, but the whole frame's records are kept in working
+                              memory (width x height x 16 bytes) and then re-mapped strip by strip:
+                              a re-colouring without casting a ray (bench mode: the re-map alone) */
+} target_sabella;
+
 /* Enumerations are stored as uint8_t and sizes as 16-bit fields: the table is part of every
  * firmware image, and the micro:bit's 256 KiB of flash also holds the brain64 volume. */
 typedef struct {
@@ -55,10 +71,17 @@ typedef struct {
     qvr_q16 lod_error;                  /* cfg.lod_error (HSPLAT), Q16.16 8-bit LSB; 0 = never */
     uint8_t shading;                    /* target_shading: SHADING_NONE for every scene but the
                                            shaded ones */
+    uint8_t sabella;                    /* target_sabella: SABELLA_NONE for every scene but those
+                                           of Sabella's quantities */
 } target_scene;
 
 extern const target_scene target_scenes[];
 extern const size_t target_scene_count;
+
+/* The custom mapping of the SABELLA_MCI_* scenes: every channel with its own input range, an
+ * output range (hue running from violet to orange, saturation not reaching 0, value from a floor)
+ * and a curve of 3 or 4 points. Const data: a board may keep its mapping in flash. */
+extern const qvr_sabella_mapping target_sabella_curves;
 
 /* Fills points (room for 8) with the TF family scaled to the voxel type; returns the count. */
 size_t target_scene_tf(target_tf tf, qvr_voxel_type type, qvr_tf_point *points);

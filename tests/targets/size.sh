@@ -8,7 +8,8 @@
 #  Then qvr_mem_required() for every golden scene configuration (32-bit: Cortex-M4F; 64-bit:
 #  x86-64), and the context size: the caller's RAM on top of the static RAM above; splatting's
 #  and shading's working memory for typical displays (the "mem" lines of the default images);
-#  the flash of splatting and of shading and 2D TFs (differences of the size configurations).
+#  the flash of splatting, of shading and 2D TFs and of Sabella's quantities and mapping
+#  (differences of the size configurations), and the RAM of Sabella's records ("mem sabella-*").
 # Output: stdout and TGT/size.md.
 set -u
 TGT=$1 TARGETS=$2 CONFIGS=$3 VOLSETS=$4
@@ -44,6 +45,8 @@ feature_name() {
     os-no-splat) echo "all features but splatting (SPLAT=0, HSPLAT=0)" ;;
     os-shade) echo "ray caster alone + shading, scattering (SHADE)" ;;
     os-tf2d) echo "ray caster alone + shading and 2D TFs (SHADE, TF2D)" ;;
+    os-sabella) echo "ray caster alone + Sabella's grey image (SABELLA)" ;;
+    os-sabella-map) echo "ray caster alone + Sabella's quantities and HSV mapping (SABELLA, SABELLA_MAP)" ;;
     *) echo "$1" ;;
     esac
 }
@@ -109,7 +112,7 @@ for t in $TARGETS; do
             verdict="$flash $ram"
         fi
         # Flash per configuration on the boards, for the splatting lines below.
-        case $t in cortex-m4f | cortex-m0) eval "flash_$(echo "$t-$c" | tr -- '-' '_')=$flash" ;; esac
+        case $t in cortex-m4f | cortex-m0) eval "flash_$(echo "$t-$c" | tr -- '-' '_')=$flash ram_$(echo "$t-$c" | tr -- '-' '_')=$ram" ;; esac
     done
 done
 
@@ -228,6 +231,46 @@ shade_line() { # TARGET
 }
 for t in cortex-m4f cortex-m0; do
     l=$(shade_line "$t")
+    [ -n "$l" ] || continue
+    echo
+    echo "$l"
+    printf '\n%s\n' "$l" >>"$md"
+done
+
+# Sabella's quantities for the same displays (the "mem sabella-*" lines, qvr_mem_required() on the
+# 32-bit Cortex-M4F, RGB565, strips of 8 rows): the method's grey image, a mapped render (the core
+# maps each strip as it is cast: no buffer of records), a render of the records themselves
+# (QVR_PIXEL_SABELLA_Q: a strip of 16 bytes per pixel), and the whole frame of records a re-map
+# without re-casting needs on top (width x height x 16 bytes, the caller's memory).
+{
+    echo
+    echo "Sabella's working memory for the same displays (qvr_mem_required() on 32-bit targets, bytes, strips of 8 rows; mdi = a render mapped to RGB565 strip by strip; records = a render into QVR_PIXEL_SABELLA_Q, 16 bytes per pixel in its strip buffer; frame of records = width x height x 16, what qvr_sabella_remap needs to re-colour a frame without casting a ray, held by the caller):"
+    echo
+    echo "| volume | image | sabella grey (rgb565) | sabella mdi (rgb565) | records (sabella_q strip) | frame of records |"
+    echo "|---|---|---:|---:|---:|---:|"
+} >>"$md"
+echo
+echo "Sabella's working memory (qvr_mem_required, 32-bit, strip 8): grey / mdi / records strip / frame of records:"
+for v in $VOLSETS; do
+    log=$tmp/cortex-m4f/$v/console.log
+    [ -f "$log" ] || continue
+    for z in $(awk '$1 == "mem" && $2 ~ /^sabella-/ { print $3 }' "$log" | sort -u -t x -k1,1n); do
+        qget() { awk -v m="$1" -v z="$z" '$1 == "mem" && $2 == m && $3 == z { sub(/bytes=/, "", $7); print $7; exit }' "$log"; }
+        grey=$(qget sabella-grey) mdi=$(qget sabella-mdi) rec=$(qget sabella-q)
+        frame=$((${z%x*} * ${z#*x} * 16))
+        printf '  %-8s %-8s %8s %8s %8s %8s\n' "$v" "$z" "${grey:-?}" "${mdi:-?}" "${rec:-?}" "$frame"
+        echo "| $v | $z | ${grey:-?} | ${mdi:-?} | ${rec:-?} | $frame |" >>"$md"
+    done
+done
+# Sabella's flash on the boards.
+sabella_line() { # TARGET
+    tv=$(echo "$1" | tr -- '-' '_')
+    eval "r=\${flash_${tv}_os_raycast:-} sb=\${flash_${tv}_os_sabella:-} sm=\${flash_${tv}_os_sabella_map:-} smr=\${ram_${tv}_os_sabella_map:-?}"
+    [ -n "$r" ] && [ -n "$sb" ] && [ -n "$sm" ] || return 0
+    echo "$1 Sabella at -Os: the method's grey image (SABELLA) $((sb - r)) bytes flash over the ray caster alone ($r -> $sb), the per-ray quantities, the SABELLA_Q records, the HSV mapping and qvr_sabella_remap (SABELLA_MAP) $((sm - sb)) more ($sm); static RAM $smr bytes"
+}
+for t in cortex-m4f cortex-m0; do
+    l=$(sabella_line "$t")
     [ -n "$l" ] || continue
     echo
     echo "$l"

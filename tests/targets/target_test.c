@@ -8,25 +8,34 @@
  * Console protocol (one line each, parsed by run.sh and bench.sh):
  *   image volume=NAME target=T endian=little|big bits=32|64 work=BYTES ctx=BYTES
  *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES strip=ROWS [band=ROWS splats=N]
- *                                  [gradients=N]
+ *                                  [gradients=N] [direct=HEX16]
  *   scene NAME W H BPP disabled FEATURE STATUS   (a feature compiled out; the expected refusal)
  *   scene NAME W H BPP nomem NEED HAVE            (the board's RAM is too small for the scene)
  *   scene NAME W H BPP error WHAT                 (any failure: this scene fails on this target)
  *   mem METHOD WxH FORMAT band=ROWS strip=ROWS bytes=BYTES   (qvr_mem_required of the splatting
- *                                   methods and of shading for typical displays, after the
- *                                   scenes; make size)
+ *                                   methods, of shading and of Sabella's quantities for typical
+ *                                   displays, after the scenes; make size)
+ *   stack peak=BYTES limit=BYTES   (the deepest stack use of the run, where the port measures it:
+ *                                   port_stack_peak; a peak at the limit is an error)
  *   done ok=N disabled=N nomem=N errors=N
  * band= is the splatting band height (rows per object-order pass; the frame's height for
  * splat_rows 0), given only for the splatting methods; gradients= (qvr_stats.gradients) only for
  * the shaded scenes. mem= is qvr_mem_required(); a 2D-TF scene's NEED in a nomem line adds its
- * table (target_scene_tf2d_bytes), which lives at the end of the same working memory.
- * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian, so it is the same
+ * table (target_scene_tf2d_bytes), and a re-mapped Sabella scene's its buffers (a strip of pixels,
+ * and for SABELLA_MDI_REMAP_FRAME the frame's records), which live at the end of the same working
+ * memory; a re-mapped scene's mem= is that of the records' render, and direct= the hash of the
+ * same frame rendered with the mapping (it must equal hash=, or the line says error).
+ * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian (and a Sabella
+ * record's fields, qvr_sabella_q: four 16-bit, two 32-bit, each little-endian), so it is the same
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
  *
  * With the argument string "bench SCENE REPEAT" it instead renders SCENE REPEAT times into a sink
  * that drops the strips and prints "bench SCENE repeat=R samples=N rays=N cells=N" (or
  * "bench SCENE nomem NEED HAVE" when the board's RAM is too small for it); the
- * instruction count of REPEAT=2 minus that of REPEAT=1 is the cost of one frame (bench.sh).
+ * instruction count of REPEAT=2 minus that of REPEAT=1 is the cost of one frame (bench.sh). A
+ * SABELLA_MDI_REMAP_FRAME scene renders its records once and re-maps them REPEAT times, so there
+ * the difference is one qvr_sabella_remap of the whole frame, which takes no sample: its line says
+ * samples=0 rays=0 cells=0 pixels=W*H (bench.sh then reports instructions per frame and per pixel).
  */
 #include <stdbool.h>
 #include <stddef.h>
@@ -77,10 +86,13 @@ static bool str_eq(const char *a, const char *b)
 
 /* ---- the frame sink: hash and forward to the port ---- */
 
+/* How the sink hashes a pixel's bytes: one by one, as 16-bit channels, or as Sabella records. */
+typedef enum { HASH_BYTES = 0, HASH_WORDS16 = 1, HASH_SABELLA_Q = 2 } hash_layout;
+
 typedef struct {
     uint64_t hash;
     uint32_t row_bytes;
-    bool wide;       /* 16-bit channels (RGB565, RGBA16): hash them little-endian */
+    uint8_t layout;  /* hash_layout: 16-bit channels and record fields are hashed little-endian */
     bool forward;    /* hand strips to the port (false in bench mode) */
     bool port_error;
     uint32_t next_row;
@@ -90,28 +102,51 @@ typedef struct {
 #define FNV_OFFSET 0xcbf29ce484222325ull
 #define FNV_PRIME 0x100000001b3ull
 
+/* FNV-1a over the low `bytes` bytes of v, least significant first (little-endian order). */
+static uint64_t hash_le(uint64_t hash, uint32_t v, unsigned bytes)
+{
+    for (unsigned i = 0; i < bytes; i++, v >>= 8)
+        hash = (hash ^ (v & 0xFFu)) * FNV_PRIME;
+    return hash;
+}
+
+static hash_layout layout_of(uint32_t format)
+{
+    if (format == QVR_PIXEL_SABELLA_Q)
+        return HASH_SABELLA_Q;
+    return format == QVR_PIXEL_RGB565 || format == QVR_PIXEL_RGBA16 ? HASH_WORDS16 : HASH_BYTES;
+}
+
 static bool sink(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride_bytes)
 {
     frame_state *fs = user;
     if (y0 != fs->next_row)
         fs->order_error = true; /* strips must arrive top first, without gaps */
     fs->next_row = y0 + rows;
-    if (!fs->forward)
-        return true;
-    const unsigned char *p = pixels;
+    const unsigned char *p = pixels; /* row_bytes is 0 in bench mode: nothing hashed */
     for (uint32_t r = 0; r < rows; r++) {
         const unsigned char *row = p + (size_t)r * stride_bytes;
-        if (fs->wide) {
-            const uint16_t *w = (const uint16_t *)(const void *)row;
-            for (uint32_t i = 0; i < fs->row_bytes / 2; i++) {
-                fs->hash = (fs->hash ^ (w[i] & 0xFFu)) * FNV_PRIME;
-                fs->hash = (fs->hash ^ (uint32_t)(w[i] >> 8)) * FNV_PRIME;
+        if (fs->layout == HASH_SABELLA_Q) { /* the core's rows of records are aligned for them */
+            const qvr_sabella_q *q = (const qvr_sabella_q *)(const void *)row;
+            for (uint32_t i = 0; i < fs->row_bytes / (uint32_t)sizeof *q; i++) {
+                fs->hash = hash_le(fs->hash, q[i].m, 2);
+                fs->hash = hash_le(fs->hash, q[i].d, 2);
+                fs->hash = hash_le(fs->hash, q[i].c, 2);
+                fs->hash = hash_le(fs->hash, q[i].flags, 2);
+                fs->hash = hash_le(fs->hash, q[i].s, 4);
+                fs->hash = hash_le(fs->hash, q[i].a, 4);
             }
+        } else if (fs->layout == HASH_WORDS16) {
+            const uint16_t *w = (const uint16_t *)(const void *)row;
+            for (uint32_t i = 0; i < fs->row_bytes / 2; i++)
+                fs->hash = hash_le(fs->hash, w[i], 2);
         } else {
             for (uint32_t i = 0; i < fs->row_bytes; i++)
                 fs->hash = (fs->hash ^ row[i]) * FNV_PRIME;
         }
     }
+    if (!fs->forward)
+        return true;
     if (!port_frame_strip(y0, rows, pixels, stride_bytes))
         fs->port_error = true;
     return true;
@@ -130,6 +165,8 @@ static const char *disabled_feature(const target_scene *s, const qvr_volume *vol
         return "mip";
     if (!QVR_ENABLE_SABELLA && s->method == QVR_METHOD_SABELLA)
         return "sabella";
+    if (!QVR_ENABLE_SABELLA_MAP && s->sabella != SABELLA_NONE)
+        return "sabella-map";
     if (!QVR_ENABLE_B2F && s->order == QVR_ORDER_BACK_TO_FRONT)
         return "b2f";
     if (!QVR_ENABLE_PERSPECTIVE && s->projection == QVR_PERSPECTIVE)
@@ -203,6 +240,20 @@ static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camer
         cfg->shininess = 24 * 65536;
         break;
     }
+    switch ((target_sabella)s->sabella) { /* scenes.h names each configuration */
+    case SABELLA_NONE:
+    case SABELLA_RECORDS: /* the format alone asks for the records */
+        break;
+    case SABELLA_MDI:
+    case SABELLA_MDI_REMAP_FRAME:
+        cfg->sabella_map = QVR_SABELLA_MAP_MDI;
+        break;
+    case SABELLA_MCI_CURVES:
+    case SABELLA_MCI_REMAP_STRIP:
+        cfg->sabella_map = QVR_SABELLA_MAP_MCI;
+        cfg->sabella_mapping = &target_sabella_curves;
+        break;
+    }
     cfg->background[0] = 4096; /* a dark blue-grey, so background handling is covered too */
     cfg->background[1] = 8192;
     cfg->background[2] = 16384;
@@ -216,6 +267,7 @@ typedef struct {
     qvr_context *ctx;
     void *mem;
     size_t mem_size;
+    size_t core_size; /* the part qvr_init gets, from mem on; a scene's own buffers lie behind it */
 } work_area;
 
 static bool work_layout(work_area *w)
@@ -228,6 +280,7 @@ static bool work_layout(work_area *w)
     w->ctx = (qvr_context *)(void *)base;
     w->mem = base + ctx_size;
     w->mem_size = size - ctx_size;
+    w->core_size = w->mem_size;
     return true;
 }
 
@@ -241,24 +294,110 @@ static bool work_layout(work_area *w)
 #define TARGET_TF2D_NEVER_FITS 0
 #endif
 
-/* Working memory a scene needs beyond qvr_mem_required(): a 2D-TF scene's table, kept at the
- * end of the work area (16-byte multiple, so the core's part stays aligned). */
-static size_t scene_extra_bytes(const target_scene *s)
+static size_t round16(size_t n)
 {
-    return s->shading == SHADING_TF2D ? (target_scene_tf2d_bytes() + 15u) & ~(size_t)15u : 0;
+    return (n + 15u) & ~(size_t)15u;
+}
+
+static bool scene_is_remap(const target_scene *s)
+{
+    return s->sabella == SABELLA_MCI_REMAP_STRIP || s->sabella == SABELLA_MDI_REMAP_FRAME;
+}
+
+/* A re-mapped Sabella scene renders its records: the scene's configuration in the
+ * QVR_PIXEL_SABELLA_Q format, without a map (qvr_sabella_remap applies it afterwards). */
+static qvr_render_config records_config(const qvr_render_config *cfg)
+{
+    qvr_render_config r = *cfg;
+    r.format = QVR_PIXEL_SABELLA_Q;
+    r.sabella_map = QVR_SABELLA_MAP_NONE;
+    r.sabella_mapping = NULL;
+    r.dither = false;
+    return r;
+}
+
+/* The configuration qvr_init gets for the scene (the records' one for a re-mapped scene). */
+static qvr_render_config render_config(const target_scene *s, const qvr_render_config *cfg)
+{
+    return scene_is_remap(s) ? records_config(cfg) : *cfg;
+}
+
+/* Working memory a scene needs beyond qvr_mem_required(), kept behind the core's part (scene_work;
+ * each part a 16-byte multiple, so everything stays aligned): a 2D-TF scene's table; a re-mapped
+ * scene's strip of output pixels and behind it, for SABELLA_MCI_REMAP_STRIP, the worker memory of
+ * qvr_render_rows (a strip of records, qvr_worker_mem_required), for SABELLA_MDI_REMAP_FRAME the
+ * frame's records (16 bytes per pixel). */
+static size_t remap_pixel_bytes(const target_scene *s, const qvr_render_config *cfg)
+{
+    return round16((size_t)s->width * qvr_pixel_bytes((qvr_pixel_format)s->format) * cfg->strip_rows);
+}
+static size_t remap_records_bytes(const target_scene *s, const qvr_render_config *cfg)
+{
+    if (s->sabella == SABELLA_MDI_REMAP_FRAME)
+        return round16((size_t)s->width * s->height * sizeof(qvr_sabella_q));
+#if QVR_ENABLE_SABELLA_MAP
+    const qvr_render_config r = records_config(cfg);
+    return s->sabella == SABELLA_MCI_REMAP_STRIP ? round16(qvr_worker_mem_required(&r)) : 0;
+#else
+    /* The core refuses every re-mapped scene; not calling qvr_worker_mem_required keeps it out of
+     * the images of the feature sets that do not otherwise use it (make size measures them). */
+    (void)cfg;
+    return 0;
+#endif
+}
+static size_t scene_extra_bytes(const target_scene *s, const qvr_render_config *cfg)
+{
+    if (s->shading == SHADING_TF2D)
+        return round16(target_scene_tf2d_bytes());
+    if (scene_is_remap(s))
+        return remap_pixel_bytes(s, cfg) + remap_records_bytes(s, cfg);
+    return 0;
+}
+
+/* qvr_mem_required() of the configuration qvr_init gets; for a re-mapped scene the larger of the
+ * records' render and the direct mapped render (target_test.c renders both to compare them). */
+static size_t scene_mem_required(const target_scene *s, const qvr_render_config *cfg, bool with_direct)
+{
+    const qvr_render_config r = render_config(s, cfg);
+    size_t need = qvr_mem_required(&test_volume, &r);
+    if (with_direct && scene_is_remap(s)) {
+        size_t direct = qvr_mem_required(&test_volume, cfg);
+        need = direct == 0 ? 0 : direct > need ? direct : need;
+    }
+    return need;
+}
+
+/* The work area for a scene whose qvr_mem_required() (the larger of its renders) is need: the
+ * core gets the front, the scene's own buffers (scene_extra_bytes) lie behind. A 2D TF's table sits
+ * at the very end; a re-mapped scene's buffers right behind the core's part, so that the RAM next
+ * to the stack is the part left unused: the micro:bit's work area ends where its 2 KiB stack
+ * begins, and the deepest renders run up to 2.2 KB past it (measured by painting the top of the
+ * work area), which overwrote buffers kept at the end. Returns the bytes the scene needs in all
+ * (the core's part rounded up to 16 bytes for a re-mapped scene). */
+static size_t scene_work(const target_scene *s, const qvr_render_config *cfg, size_t need, const work_area *w,
+                         work_area *out)
+{
+    const size_t extra = scene_extra_bytes(s, cfg);
+    *out = *w;
+    if (scene_is_remap(s)) {
+        out->core_size = round16(need);
+        return out->core_size + extra;
+    }
+    out->core_size = w->mem_size >= extra ? w->mem_size - extra : 0;
+    return need + extra;
 }
 
 /* qvr_init and the scene's TF (the 1D family, or the 2D TF built at the end of the work area),
  * then for scattering the light grid (qvr_light_volume, for this camera). *stage names the call
- * that failed. The caller checked that need + scene_extra_bytes() fits. */
+ * that failed. The caller checked that need + scene_extra_bytes() fits and set w->core_size
+ * (scene_work). cfg is the one qvr_init gets (render_config() for a re-mapped scene's records). */
 static qvr_status scene_prepare(const target_scene *s, const qvr_render_config *cfg, const qvr_camera *cam,
                                 const work_area *w, const char **stage)
 {
     const qvr_volume *vol = &test_volume;
-    const size_t extra = scene_extra_bytes(s);
     qvr_status st;
     *stage = "qvr_init";
-    if ((st = qvr_init(w->ctx, w->mem, w->mem_size - extra, vol, cfg)) != QVR_OK)
+    if ((st = qvr_init(w->ctx, w->mem, w->core_size, vol, cfg)) != QVR_OK)
         return st;
     if (s->shading == SHADING_TF2D) {
         /* A build without 2D TFs refused the configuration in qvr_init (the expected refusal of
@@ -267,13 +406,12 @@ static qvr_status scene_prepare(const target_scene *s, const qvr_render_config *
 #if QVR_ENABLE_TF2D
         if (TARGET_TF2D_NEVER_FITS)
             return QVR_ERR_MEM; /* unreachable: the board's RAM cannot hold the table */
-        uint16_t *table = (uint16_t *)(void *)((unsigned char *)w->mem + (w->mem_size - extra));
+        uint16_t *table = (uint16_t *)(void *)((unsigned char *)w->mem + w->core_size);
         qvr_tf2d tf2d;
         target_scene_tf2d((target_tf)s->tf, vol->type, table, &tf2d);
         *stage = "qvr_set_tf2d";
         st = qvr_set_tf2d(w->ctx, &tf2d);
 #else
-        (void)extra;
         return QVR_ERR_PARAM;
 #endif
     } else {
@@ -293,6 +431,157 @@ static qvr_status scene_prepare(const target_scene *s, const qvr_render_config *
     return st;
 }
 
+#if QVR_ENABLE_SABELLA_MAP
+/* A re-mapped Sabella scene's buffers behind the core's part (scene_work, scene_extra_bytes): a strip of
+ * the scene's pixels, then the records (qvr_render_rows' worker memory, or the whole frame). */
+typedef struct {
+    const qvr_render_config *map_cfg; /* the scene's configuration: format, map, mapping */
+    unsigned char *pixels;
+    size_t pixel_stride;
+    unsigned char *records;
+    size_t records_size;
+} remap_buffers;
+
+static remap_buffers remap_layout(const target_scene *s, const qvr_render_config *cfg, const work_area *w)
+{
+    const size_t pixel_bytes = remap_pixel_bytes(s, cfg);
+    unsigned char *tail = (unsigned char *)w->mem + w->core_size;
+    remap_buffers b = {cfg, tail, (size_t)s->width * qvr_pixel_bytes(cfg->format), tail + pixel_bytes,
+                       remap_records_bytes(s, cfg)};
+    return b;
+}
+
+/* The sink of a records' render: SABELLA_MCI_REMAP_STRIP notes where qvr_render_rows left the
+ * strip (in the worker memory, which stays the caller's after the call); SABELLA_MDI_REMAP_FRAME
+ * copies the rows into the frame of records. The re-map itself runs after the render call
+ * returns, so that qvr_sabella_remap's frame (656 bytes on the M0 at -Os) is not stacked on the
+ * ray caster's: a board's deepest stack stays that of a plain render. */
+typedef struct {
+    qvr_sabella_q *frame; /* the whole frame's records, or NULL */
+    uint32_t width;
+    const void *strip;    /* the last strip's records and row stride */
+    size_t strip_stride;
+} records_keeper;
+
+static bool records_sink(void *user, uint32_t y0, uint32_t rows, const void *records, size_t stride)
+{
+    records_keeper *k = user;
+    k->strip = records;
+    k->strip_stride = stride;
+    if (k->frame) {
+        const unsigned char *src = records;
+        for (uint32_t r = 0; r < rows; r++) {
+            const qvr_sabella_q *q = (const qvr_sabella_q *)(const void *)(src + (size_t)r * stride);
+            qvr_sabella_q *d = k->frame + (size_t)(y0 + r) * k->width;
+            for (uint32_t x = 0; x < k->width; x++)
+                d[x] = q[x];
+        }
+    }
+    return true;
+}
+
+static void stats_add(qvr_stats *sum, const qvr_stats *part)
+{
+    sum->samples += part->samples;
+    sum->rays_cast += part->rays_cast;
+    sum->cells_visited += part->cells_visited;
+}
+
+/* Re-maps rows [y0, y0 + rows) of records into the pixel strip and hands it to the frame sink. */
+static qvr_status remap_strip(const remap_buffers *b, const void *records, size_t stride, uint32_t y0, uint32_t rows,
+                              frame_state *fs)
+{
+    qvr_status st = qvr_sabella_remap(b->map_cfg, records, stride, y0, rows, b->pixels, b->pixel_stride);
+    if (st == QVR_OK)
+        (void)sink(fs, y0, rows, b->pixels, b->pixel_stride);
+    return st;
+}
+
+/* Re-maps the kept frame of records strip by strip (the scene's strip height): a re-colouring
+ * that casts no ray. */
+static qvr_status remap_frame(const remap_buffers *b, frame_state *fs)
+{
+    const qvr_render_config *c = b->map_cfg;
+    const qvr_sabella_q *frame = (const qvr_sabella_q *)(const void *)b->records;
+    qvr_status st = QVR_OK;
+    for (uint32_t y = 0; y < c->height && st == QVR_OK; y += c->strip_rows) {
+        const uint32_t rows = c->height - y < c->strip_rows ? c->height - y : c->strip_rows;
+        st = remap_strip(b, frame + (size_t)y * c->width, c->width * sizeof(qvr_sabella_q), y, rows, fs);
+    }
+    return st;
+}
+
+/* SABELLA_MDI_REMAP_FRAME: the records of the whole frame into the buffer behind the pixels. */
+static qvr_status render_records_frame(const target_scene *s, const remap_buffers *b, const qvr_camera *cam,
+                                       const work_area *w, qvr_stats *stats)
+{
+    records_keeper k = {(qvr_sabella_q *)(void *)b->records, s->width, NULL, 0};
+    return qvr_render(w->ctx, cam, records_sink, &k, stats);
+}
+#endif
+
+/* Renders the scene's frame into fs on a context prepared with render_config(): directly, or for
+ * a re-mapped scene as records re-mapped strip by strip (one qvr_render_rows call per strip into
+ * the worker memory, then qvr_sabella_remap) or kept as a frame and then re-mapped. *stage names
+ * the call that failed. A build without QVR_ENABLE_SABELLA_MAP never gets here with a re-mapped
+ * scene (qvr_init refused its records' format) and has no qvr_sabella_remap to call. */
+static qvr_status render_frame(const target_scene *s, const qvr_render_config *cfg, const qvr_camera *cam,
+                               const work_area *w, frame_state *fs, qvr_stats *stats, const char **stage)
+{
+    *stage = "qvr_render";
+    if (!scene_is_remap(s))
+        return qvr_render(w->ctx, cam, sink, fs, stats);
+#if QVR_ENABLE_SABELLA_MAP
+    const remap_buffers b = remap_layout(s, cfg, w);
+    qvr_status st = QVR_OK;
+    if (s->sabella == SABELLA_MDI_REMAP_FRAME) {
+        st = render_records_frame(s, &b, cam, w, stats);
+        if (st == QVR_OK) {
+            *stage = "qvr_sabella_remap";
+            st = remap_frame(&b, fs);
+        }
+        return st;
+    }
+    for (uint32_t y = 0; y < s->height && st == QVR_OK; y += cfg->strip_rows) {
+        const uint32_t rows = s->height - y < cfg->strip_rows ? s->height - y : cfg->strip_rows;
+        records_keeper k = {NULL, s->width, NULL, 0};
+        qvr_stats part = {0};
+        *stage = "qvr_render_rows";
+        st = qvr_render_rows(w->ctx, cam, y, y + rows, b.records, b.records_size, records_sink, &k, &part);
+        stats_add(stats, &part);
+        if (st == QVR_OK) {
+            *stage = "qvr_sabella_remap";
+            st = remap_strip(&b, k.strip, k.strip_stride, y, rows, fs);
+        }
+    }
+    return st;
+#else
+    (void)cfg;
+    (void)cam;
+    (void)w;
+    (void)fs;
+    (void)stats;
+    return QVR_ERR_PARAM;
+#endif
+}
+
+/* A re-mapped scene's frame must be the direct mapped render's, byte for byte: that frame's hash
+ * (not handed to the port), on a context prepared with the scene's own configuration. */
+static qvr_status direct_hash(const target_scene *s, const qvr_render_config *cfg, const qvr_camera *cam,
+                              const work_area *w, uint64_t *hash, const char **stage)
+{
+    qvr_status st = scene_prepare(s, cfg, cam, w, stage);
+    if (st != QVR_OK)
+        return st;
+    frame_state fs = {FNV_OFFSET, s->width * qvr_pixel_bytes(cfg->format), (uint8_t)layout_of(cfg->format), false,
+                      false, 0, false};
+    qvr_stats stats = {0};
+    *stage = "qvr_render (direct)";
+    st = qvr_render(w->ctx, cam, sink, &fs, &stats);
+    *hash = fs.hash;
+    return st;
+}
+
 /* Renders one scene; returns 0 = ok, 1 = disabled as expected, 2 = error, 3 = too little RAM. */
 static int run_scene(const target_scene *s, const work_area *w)
 {
@@ -300,7 +589,11 @@ static int run_scene(const target_scene *s, const work_area *w)
     qvr_render_config cfg;
     qvr_camera cam;
     scene_setup(s, &cfg, &cam);
-    uint32_t bpp = qvr_pixel_bytes((qvr_pixel_format)s->format);
+    /* A core without QVR_ENABLE_SABELLA_MAP may not know the records' format: its size is the
+     * record's, so that the line and the refusal below read the same in every build. */
+    uint32_t bpp = s->format == QVR_PIXEL_SABELLA_Q ? (uint32_t)sizeof(qvr_sabella_q)
+                                                    : qvr_pixel_bytes((qvr_pixel_format)s->format);
+    const qvr_render_config rcfg = render_config(s, &cfg);
     put("scene ");
     put(s->name);
     put(" ");
@@ -311,25 +604,32 @@ static int run_scene(const target_scene *s, const work_area *w)
     put_u64(bpp);
     const char *feature = disabled_feature(s, vol);
 
-    size_t need = qvr_mem_required(vol, &cfg);
+    const size_t need = scene_mem_required(s, &cfg, false);
+    const size_t need_all = scene_mem_required(s, &cfg, true); /* with a re-mapped scene's direct render */
     qvr_status st = QVR_OK;
     const char *stage = "";
-    if (need == 0) {
+    uint64_t direct = 0;
+    work_area ws = *w;
+    size_t total = 0;
+    if (need == 0 || need_all == 0) {
         st = QVR_ERR_PARAM;
         stage = "qvr_mem_required returned 0";
-    } else if (need + scene_extra_bytes(s) > w->mem_size) {
+    } else if ((total = scene_work(s, &cfg, need_all, w, &ws)) > w->mem_size) {
         /* Not an error of the core: the board is too small for this scene (run.sh reports it
          * as skipped, naming both sizes). */
         put(" nomem ");
-        put_u64(need + scene_extra_bytes(s));
+        put_u64(total);
         put(" ");
         put_u64(w->mem_size);
         put("\n");
         return 3;
     } else {
-        st = scene_prepare(s, &cfg, &cam, w, &stage);
+        if (scene_is_remap(s))
+            st = direct_hash(s, &cfg, &cam, &ws, &direct, &stage);
+        if (st == QVR_OK)
+            st = scene_prepare(s, &rcfg, &cam, &ws, &stage);
     }
-    frame_state fs = {FNV_OFFSET, s->width * bpp, bpp == 2 || bpp == 8, true, false, 0, false};
+    frame_state fs = {FNV_OFFSET, s->width * bpp, (uint8_t)layout_of(s->format), true, false, 0, false};
     qvr_stats stats = {0};
     bool opened = false;
     if (st == QVR_OK && !feature) {
@@ -341,8 +641,7 @@ static int run_scene(const target_scene *s, const work_area *w)
     }
     if (st == QVR_OK) {
         fs.forward = opened;
-        st = qvr_render(w->ctx, &cam, sink, &fs, &stats);
-        stage = "qvr_render";
+        st = render_frame(s, &cfg, &cam, &ws, &fs, &stats, &stage);
     }
     bool closed = opened ? port_frame_end() : true;
     if (feature) {
@@ -370,6 +669,14 @@ static int run_scene(const target_scene *s, const work_area *w)
         put(" error frame output failed\n");
         return 2;
     }
+    if (scene_is_remap(s) && fs.hash != direct) {
+        put(" error the re-mapped frame (hash ");
+        put_hex64(fs.hash);
+        put(") differs from the direct mapped render (hash ");
+        put_hex64(direct);
+        put(")\n");
+        return 2;
+    }
     put(" ok hash=");
     put_hex64(fs.hash);
     put(" samples=");
@@ -390,8 +697,33 @@ static int run_scene(const target_scene *s, const work_area *w)
         put(" gradients=");
         put_u64(stats.gradients);
     }
+    if (scene_is_remap(s)) {
+        put(" direct=");
+        put_hex64(direct);
+    }
     put("\n");
     return 0;
+}
+
+/* One "mem WHAT WxH FORMAT band=ROWS strip=ROWS bytes=BYTES" line: qvr_mem_required() of cfg
+ * (make size). */
+static void put_mem_line(const char *what, const qvr_render_config *cfg, const char *format, uint32_t band)
+{
+    put("mem ");
+    put(what);
+    put(" ");
+    put_u64(cfg->width);
+    put("x");
+    put_u64(cfg->height);
+    put(" ");
+    put(format);
+    put(" band=");
+    put_u64(band);
+    put(" strip=");
+    put_u64(cfg->strip_rows);
+    put(" bytes=");
+    put_u64(qvr_mem_required(&test_volume, cfg));
+    put("\n");
 }
 
 /* qvr_mem_required() of the splatting methods for typical displays (RGB565 160x120 and 320x240):
@@ -416,19 +748,7 @@ static void print_splat_mem(void)
                     if (cfg.splat_rows && cfg.splat_rows < cfg.strip_rows)
                         cfg.strip_rows = cfg.splat_rows;
                 }
-                put("mem ");
-                put(what);
-                put(" ");
-                put_u64(sizes[z][0]);
-                put("x");
-                put_u64(sizes[z][1]);
-                put(" rgb565 band=");
-                put_u64(m == 0 ? 0 : cfg.splat_rows ? cfg.splat_rows : sizes[z][1]);
-                put(" strip=");
-                put_u64(cfg.strip_rows);
-                put(" bytes=");
-                put_u64(qvr_mem_required(&test_volume, &cfg));
-                put("\n");
+                put_mem_line(what, &cfg, "rgb565", m == 0 ? 0 : cfg.splat_rows ? cfg.splat_rows : sizes[z][1]);
             }
         }
     }
@@ -456,15 +776,29 @@ static void print_shade_mem(void)
             cfg.light_count = m == 4 ? 2u : 1u;
             if (m == 5)
                 cfg.light_grid_log2 = 2;
-            put("mem ");
-            put(what[m]);
-            put(" ");
-            put_u64(sizes[z][0]);
-            put("x");
-            put_u64(sizes[z][1]);
-            put(" rgb565 band=0 strip=8 bytes=");
-            put_u64(qvr_mem_required(&test_volume, &cfg));
-            put("\n");
+            put_mem_line(what[m], &cfg, "rgb565", 0);
+        }
+    }
+}
+
+/* qvr_mem_required() of Sabella's quantities for the same displays (RGB565 160x120 and 320x240,
+ * strips of 8 rows): the method's grey image, a mapped render (MDI: the core maps every strip as
+ * it is cast) and a render of the records (QVR_PIXEL_SABELLA_Q: its strip buffer holds 16 bytes
+ * per pixel); "mem sabella-* ..." lines for make size, band=0, which adds the whole frame of
+ * records a re-map without re-casting needs (width x height x 16 bytes, the caller's). 0 means
+ * the feature is compiled out. */
+static void print_sabella_mem(void)
+{
+    static const uint32_t sizes[2][2] = {{160, 120}, {320, 240}};
+    static const char *const what[3] = {"sabella-grey", "sabella-mdi", "sabella-q"};
+    for (int z = 0; z < 2; z++) {
+        for (int m = 0; m < 3; m++) {
+            qvr_render_config cfg = qvr_config_default(sizes[z][0], sizes[z][1]);
+            cfg.format = m == 2 ? QVR_PIXEL_SABELLA_Q : QVR_PIXEL_RGB565;
+            cfg.method = QVR_METHOD_SABELLA;
+            cfg.strip_rows = 8;
+            cfg.sabella_map = m == 1 ? QVR_SABELLA_MAP_MDI : QVR_SABELLA_MAP_NONE;
+            put_mem_line(what[m], &cfg, m == 2 ? "sabella_q" : "rgb565", 0);
         }
     }
 }
@@ -491,10 +825,21 @@ static int run_bench(const char *args, const work_area *w)
         put("bench: usage: bench SCENE REPEAT (SCENE of this image's volume, REPEAT 1..100)\n");
         return 2;
     }
+    const char *feature = disabled_feature(s, &test_volume);
+    if (feature) { /* left out of this build: nothing to count */
+        put("bench ");
+        put(name);
+        put(" disabled ");
+        put(feature);
+        put("\n");
+        return 0;
+    }
     qvr_render_config cfg;
     qvr_camera cam;
     scene_setup(s, &cfg, &cam);
-    size_t need = qvr_mem_required(&test_volume, &cfg) + scene_extra_bytes(s);
+    const qvr_render_config rcfg = render_config(s, &cfg);
+    work_area ws;
+    size_t need = scene_work(s, &cfg, scene_mem_required(s, &cfg, false), w, &ws);
     if (need > w->mem_size) {
         put("bench ");
         put(name);
@@ -506,13 +851,30 @@ static int run_bench(const char *args, const work_area *w)
         return 0;
     }
     const char *stage = "";
-    qvr_status st = scene_prepare(s, &cfg, &cam, w, &stage);
+    qvr_status st = scene_prepare(s, &rcfg, &cam, &ws, &stage);
     qvr_stats stats = {0};
-    for (uint32_t r = 0; r < repeat && st == QVR_OK; r++) {
-        frame_state fs = {FNV_OFFSET, 0, false, false, false, 0, false};
-        qvr_stats frame_stats = {0}; /* the statistics of the last frame are printed */
-        st = qvr_render(w->ctx, &cam, sink, &fs, &frame_stats);
-        stats = frame_stats;
+    if (s->sabella == SABELLA_MDI_REMAP_FRAME) {
+        /* The records once, then REPEAT re-maps of them: two runs differ by one re-map. */
+#if QVR_ENABLE_SABELLA_MAP
+        const remap_buffers b = remap_layout(s, &cfg, &ws);
+        if (st == QVR_OK)
+            st = render_records_frame(s, &b, &cam, &ws, &stats);
+        for (uint32_t r = 0; r < repeat && st == QVR_OK; r++) {
+            frame_state fs = {FNV_OFFSET, 0, HASH_BYTES, false, false, 0, false};
+            st = remap_frame(&b, &fs);
+        }
+        const qvr_stats none = {0}; /* what one re-map adds: no ray, no sample */
+        stats = none;
+#else
+        st = QVR_ERR_PARAM; /* qvr_init refused the records' format already */
+#endif
+    } else {
+        for (uint32_t r = 0; r < repeat && st == QVR_OK; r++) {
+            frame_state fs = {FNV_OFFSET, 0, HASH_BYTES, false, false, 0, false};
+            qvr_stats frame_stats = {0}; /* the statistics of the last frame are printed */
+            st = render_frame(s, &cfg, &cam, &ws, &fs, &frame_stats, &stage);
+            stats = frame_stats;
+        }
     }
     if (st != QVR_OK) {
         put("bench: ");
@@ -530,6 +892,10 @@ static int run_bench(const char *args, const work_area *w)
     put_u64(stats.rays_cast);
     put(" cells=");
     put_u64(stats.cells_visited);
+    if (s->sabella == SABELLA_MDI_REMAP_FRAME) {
+        put(" pixels=");
+        put_u64((uint64_t)s->width * s->height);
+    }
     put("\n");
     return 0;
 }
@@ -574,6 +940,22 @@ int app_main(void)
     }
     print_splat_mem();
     print_shade_mem();
+    print_sabella_mem();
+    /* A stack that reached its end may have run on into the working memory below it: every
+     * frame after that is suspect, so the run fails (the board's __stack_size must grow). */
+    size_t stack_limit = 0;
+    const size_t stack_peak = port_stack_peak(&stack_limit);
+    if (stack_limit) {
+        put("stack peak=");
+        put_u64(stack_peak);
+        put(" limit=");
+        put_u64(stack_limit);
+        put("\n");
+        if (stack_peak >= stack_limit) {
+            put("error: the stack reached its end (a frame may have overwritten the working memory)\n");
+            errors++;
+        }
+    }
     put("done ok=");
     put_u64(ok);
     put(" disabled=");

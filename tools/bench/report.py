@@ -41,6 +41,14 @@ a bar candidate either; its rows are series in the plots and have their own tabl
 shading adds to their error), and the peer's time over the fastest qvr central shaded setting
 whose max error and RMSE are both at most the peer's (equal or lower error, as the bar), and
 shading's cost in qvr (qvr-shade-fly step 1 over the unshaded default).
+
+Sabella's quantities (issue 13; OUTDIR/sabella.csv, from the qvr program, one thread, every size):
+per scene and size the mapped render (qvr render --method sabella --map mdi, median frame), the
+records' render of the same frame (--save-quantities: the cast without the mapping), a re-map of
+those records (qvr remap --map mdi --time N: the mean of N, no ray cast), the re-map's time over
+the mapped render's and over the records' render's, all measured seconds apart in the same run;
+the run has checked that the re-mapped image equals the render's byte for byte. Not a bar
+candidate and not in the plots (no reference error: the mapping is not emission-absorption).
 """
 import csv
 import os
@@ -323,7 +331,32 @@ def shade_markdown(rows):
     return lines
 
 
-def summary(rows, srows, skipped=(), stats=()):
+def sabella_markdown(sabrows):
+    """Sabella's table: a re-map of the kept records against the renders of the same frame."""
+    if not sabrows:
+        return []
+    lines = ['', 'Sabella\'s quantities (qvr only, one thread, MDI mapping with the defaults; "mapped render": '
+             '`qvr render --method sabella --map mdi`, median frame; "records": the same frame cast into '
+             'QVR_PIXEL_SABELLA_Q records, `--save-quantities`; "re-map": `qvr remap Q.qvrq --map mdi --time N`, '
+             'the mean of N re-maps of those records, no ray cast, byte for byte the mapped render\'s image; '
+             'measured in the same run):', '',
+             '| scene | size | mapped render ms | records ms | re-map ms (N) | re-map / mapped render | '
+             're-map / records |',
+             '|---|---|---:|---:|---:|---:|---:|']
+    order = {s: i for i, s in enumerate(SCENES)}
+    for r in sorted(sabrows, key=lambda r: (order.get(r['scene'], len(SCENES)), r['scene'],
+                                          int(r['width']) * int(r['height']))):
+        ren, rec, rem = fnum(r['render_ms_median']), fnum(r['records_ms_median']), fnum(r['remap_ms_mean'])
+        def share(a, b):
+            return '%.1f %%' % (100.0 * a / b) if a is not None and b else '-'
+        lines.append('| %s | %sx%s | %s | %s | %s (%s) | %s | %s |' % (
+            r['scene'], r['width'], r['height'], '%.3g' % ren if ren is not None else '-',
+            '%.3g' % rec if rec is not None else '-', '%.3g' % rem if rem is not None else '-', r['remaps'],
+            share(rem, ren), share(rem, rec)))
+    return lines
+
+
+def summary(rows, srows, skipped=(), stats=(), sabrows=()):
     lines = ['Measured by `make bench` (one thread, orthographic, azimuth 30, elevation 20; '
              'median of at least 5 frames, and of at least 0.2 s of frames, after a warm-up; '
              'renderers interleaved per scene and size; errors against `qvr reference` over the four '
@@ -357,6 +390,7 @@ def summary(rows, srows, skipped=(), stats=()):
     lines += bar_markdown(bar(rows), rows, skipped)
     lines += splat_markdown(rows, stats)
     lines += shade_markdown(rows)
+    lines += sabella_markdown(sabrows)
     lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',
               '| scene | size | renderer | setting | ms | vs VTK | max LSB | RMSE | PSNR dB |',
               '|---|---|---|---|---:|---:|---:|---:|---:|']
@@ -542,7 +576,9 @@ def main():
     skipped = load(kp) if os.path.exists(kp) else []
     tp = os.path.join(out, 'stats.csv')
     stats = load(tp) if os.path.exists(tp) else []
-    table = summary(rows, srows, skipped, stats)
+    bp = os.path.join(out, 'sabella.csv')
+    sabrows = load(bp) if os.path.exists(bp) else []
+    table = summary(rows, srows, skipped, stats, sabrows)
     with open(os.path.join(out, 'summary.md'), 'w') as f:
         f.write(table)
     text = bar_text(bar(rows), skipped)

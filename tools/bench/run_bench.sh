@@ -21,10 +21,17 @@
 #        shading, each against the shaded reference (qvr-bench ref --shade) of its gradient
 #        operator (the peers: central, which is theirs); full: at 64x64 and 256x256 only; smoke:
 #        three qvr settings.
+#        Both modes add Sabella's rows (issue 13), from the qvr program (BUILD/qvr): per scene and
+#        size, `qvr render --method sabella --map mdi` (one thread, --repeat, the median frame),
+#        the records' render of the same frame (--save-quantities Q.qvrq, timed the same way) and
+#        `qvr remap Q.qvrq --map mdi --time N` (the mean of N re-maps of that frame, no ray), in
+#        BUILD/bench*/sabella.csv with the re-map's time over the mapped render's, measured seconds
+#        apart; the re-mapped PNG must equal the mapped render's byte for byte (else the run fails).
 # BENCH_README (full only; default README.md) is the file whose bench table the report rewrites;
 # BENCH_README=- leaves every README alone (the tables are still in BUILD/bench/summary.md).
-# For development: BENCH_PARTS (default "base shade scaling"; smoke has no scaling) picks the
-# parts: base = the unshaded rows, shade = the shaded ones, scaling = the scaling runs; and
+# For development: BENCH_PARTS (default "base shade sabella scaling"; smoke has no scaling) picks
+# the parts: base = the unshaded rows, shade = the shaded ones, sabella = Sabella's render and
+# re-map rows, scaling = the scaling runs; and
 # BENCH_SCENES="ml41 blobs" restricts the scenes. A run with either set writes the same files
 # with fewer rows (and BENCH_README=- keeps the README's table).
 # A qvr setting the core refuses (a scheme or option not landed yet) is reported, listed in
@@ -43,7 +50,7 @@ VOL=$OUT/vol REF=$OUT/ref IMG=$OUT/img
 mkdir -p "$VOL" "$REF" "$IMG"
 AZ=30 EL=20
 log() { printf 'bench: %s\n' "$*" >&2; }
-PARTS=" ${BENCH_PARTS:-base shade scaling} "
+PARTS=" ${BENCH_PARTS:-base shade sabella scaling} "
 has_part() { [[ $PARTS == *" $1 "* ]]; }
 
 # ---- peers available? -------------------------------------------------------------------------
@@ -114,6 +121,18 @@ if [ "$MODE" = smoke ]; then SIZES="64x64"; REPS=1; else SIZES="64x64 160x120 25
 if [ "$MODE" = smoke ]; then SHADE_SIZES=$SIZES; else SHADE_SIZES="64x64 256x256"; fi
 in_shade_sizes() { [[ " $SHADE_SIZES " == *" $1 "* ]]; }
 CSV=$OUT/results.csv.part STATS=$OUT/stats.csv.part PREP=$OUT/prep.csv.part SKIP=$OUT/skipped.csv.part
+SABCSV=$OUT/sabella.csv.part
+QVR=$BUILD/qvr
+if has_part sabella && [ ! -x "$QVR" ]; then log "$QVR missing (make $QVR): Sabella rows skipped"; fi
+echo "scene,width,height,map,render_ms_median,records_ms_median,remap_ms_mean,remaps,remap_over_render,identical" > "$SABCSV"
+# Sabella's timings (full): like qvr-bench's, at least REPS frames and at least 0.2 s of them
+# (the median is reported), and re-maps for at least 0.2 s (the mean is reported); the counts
+# come from one calibration call each. Smoke: one frame, five re-maps.
+if [ "$MODE" = smoke ]; then SAB_MIN_MS=0; else SAB_MIN_MS=200; fi
+sab_count() { # ms-of-one minimum cap: how many for SAB_MIN_MS in all
+    awk -v t="$1" -v lo="$2" -v hi="$3" -v ms=$SAB_MIN_MS 'BEGIN { n = (t > 0) ? int(ms / t) + 1 : lo
+        if (n < lo) n = lo; if (n > hi) n = hi; print n }'
+}
 echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
 echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes,gradients" > "$STATS"
 echo "scene,renderer,setting,what,ms" > "$PREP"
@@ -195,6 +214,39 @@ vtk_job() { # job line (see vtk_bench.py); prints the reply line
 }
 score() { # ref image size -> "max_lsb rmse psnr"
     "$QB" score --ref "$1" --img "$2" --size "$3" | sed 's/[a-z_]*=//g'
+}
+
+sabella_row() { # scene size: qvr's mapped render, its records' render and a re-map of them
+    local scene=$1 size=$2 raw dims sp a q b line rms qms mms reps remaps
+    raw=$VOL/$(awk '$1 == "raw" { print $2 }' "$VOL/$scene.scene")
+    dims=$(awk '$1 == "dims" { print $2 "," $3 "," $4 }' "$VOL/$scene.scene")
+    sp=$(awk '$1 == "spacing" { print $2 "," $3 "," $4 }' "$VOL/$scene.scene")
+    a=$IMG/$scene-$size-sabella-mdi.png q=$IMG/$scene-$size-sabella.qvrq b=$IMG/$scene-$size-sabella-remap.png
+    local view=(--dims "$dims" --spacing "$sp" --method sabella --map mdi --size "$size"
+                --azimuth $AZ --elevation $EL --threads 1 --stats)
+    reps=1
+    if [ "$MODE" = full ]; then
+        line=$("$QVR" render --volume "$raw" "${view[@]}" -o "$a") || { log "FAIL: qvr render --map mdi ($scene $size)"; exit 1; }
+        reps=$(sab_count "$(sed -n 's/^render ms median \([0-9.]*\).*/\1/p' <<< "$line")" "$REPS" 1000)
+    fi
+    line=$("$QVR" render --volume "$raw" "${view[@]}" --repeat "$reps" -o "$a") ||
+        { log "FAIL: qvr render --map mdi ($scene $size)"; exit 1; }
+    rms=$(sed -n 's/^render ms median \([0-9.]*\).*/\1/p' <<< "$line")
+    # The records of the same frame (timed: the cast alone, no mapping), then the re-map of them.
+    line=$("$QVR" render --volume "$raw" "${view[@]}" --repeat "$reps" --save-quantities "$q") ||
+        { log "FAIL: qvr render --save-quantities ($scene $size)"; exit 1; }
+    qms=$(sed -n 's/^render ms median \([0-9.]*\).*/\1/p' <<< "$line")
+    remaps=5
+    if [ "$MODE" = full ]; then
+        line=$("$QVR" remap "$q" --map mdi --time 20) || { log "FAIL: qvr remap ($scene $size)"; exit 1; }
+        remaps=$(sab_count "$(sed -n 's/^remap ms mean \([0-9.]*\).*/\1/p' <<< "$line")" 20 100000)
+    fi
+    line=$("$QVR" remap "$q" --map mdi --time "$remaps" -o "$b") || { log "FAIL: qvr remap ($scene $size)"; exit 1; }
+    mms=$(sed -n 's/^remap ms mean \([0-9.]*\).*/\1/p' <<< "$line")
+    cmp -s "$a" "$b" || { log "FAIL: $scene $size: the re-mapped image $b differs from the mapped render $a"; exit 1; }
+    echo "$scene,${size%x*},${size#*x},mdi,$rms,$qms,$mms,$remaps,$(awk -v m="$mms" -v r="$rms" \
+        'BEGIN { if (r > 0) printf "%.4f", m / r; else print "-" }'),yes" >> "$SABCSV"
+    log "sabella $scene $size: mapped render $rms ms ($reps frames), records $qms ms, re-map $mms ms ($remaps)"
 }
 
 vp_row() { # scene size renderer setting-tag mode ert minop image [--shade]: one VolPack row
@@ -296,6 +348,9 @@ for s in $SCENES; do
                     vtk_row "$s" "$z" vtk-fp-shade "step=$step" shade "$step" 1 "$IMG/$s-$z-vtk-shade-$step.f32"
                 done
             fi
+        fi
+        if has_part sabella && [ -x "$QVR" ]; then
+            sabella_row "$s" "$z"
         fi
     done
 done
@@ -404,6 +459,7 @@ mv "$CSV" "$OUT/results.csv"
 mv "$STATS" "$OUT/stats.csv"
 mv "$PREP" "$OUT/prep.csv"
 mv "$SKIP" "$OUT/skipped.csv"
+mv "$SABCSV" "$OUT/sabella.csv"
 log "wrote $OUT/results.csv ($(($(wc -l < "$OUT/results.csv") - 1)) rows)"
 nskip=$(($(wc -l < "$OUT/skipped.csv") - 1))
 if [ "$nskip" -gt 0 ]; then
