@@ -46,9 +46,13 @@ include $(filter-out mk/core.mk mk/host.mk,$(sort $(wildcard mk/*.mk)))
 # TEST_TARGETS on its own and prints a summary (tests/run-targets.sh). The packages were checked
 # (and installed) while this Makefile was read. `make test-all-in-one` is the plain dependency
 # form (make -k stops nothing, but prints no summary).
+# Two lanes share the two cores: TEST_LANE_A (the cross-built, QEMU-run, fuzzing and benchmark
+# targets, whose build products no other target touches) beside the rest; TEST_LANES=1 runs
+# them all in one lane, in order.
+TEST_LANE_A ?= test-targets test-integer-only test-matrix test-v4l2 test-fuzz bench-smoke
 test:
-	@bash tests/run-targets.sh "make $(if $(filter 1,$(SAN)),SAN=1 )test" $(MAKE) --no-print-directory \
-	  $(if $(filter 1,$(SAN)),SAN=1) QVR_NO_ENSURE=1 -- $(TEST_TARGETS)
+	@TEST_LANE_A="$(TEST_LANE_A)" bash tests/run-targets.sh "make $(if $(filter 1,$(SAN)),SAN=1 )test" \
+	  $(MAKE) --no-print-directory $(if $(filter 1,$(SAN)),SAN=1) QVR_NO_ENSURE=1 -- $(TEST_TARGETS)
 
 test-all-in-one: $(TEST_TARGETS)
 	@echo "make test-all-in-one: all test targets passed ($(TEST_TARGETS))"

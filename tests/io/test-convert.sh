@@ -243,13 +243,18 @@ else
     bad "cannot fetch brainsmall.den: $(tail -1 "$out/fetch.log")"
 fi
 # the port test volumes (mk/ports.mk) against tools/vol2c's output for the same inputs, the
-# arguments being those of the old mk/ports.mk rules
+# arguments being those of the old mk/ports.mk rules; brain64 now leaves out brainsmall's first
+# and last two slices (mk/ports.mk: --crop 0,0,2,128,128,82), which vol2c cannot: it is given
+# the same slices cut out of the file (the 62-byte header, then slices 2..81 of 128x128 bytes)
 if [ -n "$portvol" ] && [ -x "$out/vol2c" ]; then
-    for c in "ml41 ml41.raw --dims 41,41,41" "ml41u16 ml41.raw --dims 41,41,41 --to-u16" \
-             "brain64 brainsmall.den --dims 128,128,84 --offset 62 --downsample 2"; do
+    slice=$((128 * 128))
+    { head -c 62 "$portvol/brainsmall.den" && tail -c +$((62 + 2 * slice + 1)) "$portvol/brainsmall.den" |
+        head -c $((80 * slice)); } >"$out/brainsmall-z2-82.den"
+    for c in "ml41 $portvol/ml41.raw --dims 41,41,41" "ml41u16 $portvol/ml41.raw --dims 41,41,41 --to-u16" \
+             "brain64 $out/brainsmall-z2-82.den --dims 128,128,80 --offset 62 --downsample 2"; do
         set -- $c
         v=$1 src=$2; shift 2
-        if "$out/vol2c" --input "$portvol/$src" "$@" --name "$v" --symbol test_volume -o "$out/port-$v-vol2c.c" &&
+        if "$out/vol2c" --input "$src" "$@" --name "$v" --symbol test_volume -o "$out/port-$v-vol2c.c" &&
             "$cc" -std=c99 $cflags -I"$root/src" "$here/dump_export.c" "$out/port-$v-vol2c.c" -o "$out/dump-port-$v-vol2c" &&
             "$cc" -std=c99 -Wall -Wextra -Werror -pedantic $cflags -I"$root/src" "$here/dump_export.c" "$portvol/$v.c" -o "$out/dump-port-$v" &&
             a=$("$out/dump-port-$v-vol2c" "$out/port-$v-vol2c.u16") && b=$("$out/dump-port-$v" "$out/port-$v.u16"); then
