@@ -31,52 +31,44 @@ for t in "$@"; do
     esac
 done
 
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
 if [ "${TEST_LANES:-2}" = 1 ] || [ ${#lane_a[@]} -eq 0 ] || [ ${#lane_b[@]} -eq 0 ]; then
-    summary=()
-    failed=0
+    # one lane, in order, each target's output as it comes
     for t in "$@"; do
         printf '\n=== %s: make %s (t=%ss)\n' "$label" "$t" "$(now)"
         t0=$(date +%s)
-        if "${mk[@]}" "$t"; then
-            summary+=("PASS  $label  $t  $(( $(date +%s) - t0 ))s")
-        else
-            summary+=("FAIL  $label  $t  $(( $(date +%s) - t0 ))s")
-            failed=$((failed + 1))
-        fi
+        "${mk[@]}" "$t"
+        echo "$t $? $(( $(date +%s) - t0 ))" >>"$logs/A.res"
     done
-    printf '\n=== %s: summary (t=%ss)\n' "$label" "$(now)"
-    printf '  %s\n' "${summary[@]}"
-    echo "$label: $(( ${#summary[@]} - failed )) passed, $failed failed"
-    [ "$failed" -eq 0 ]
-    exit
+else
+    # run_lane NAME TARGET...: each target with its output into its own log, printed whole
+    # (under a lock, so the two lanes' logs never mix) when it ends; "TARGET STATUS SECONDS"
+    # into NAME.res.
+    run_lane() {
+        local name=$1 t t0 rc
+        shift
+        for t in "$@"; do
+            t0=$(date +%s)
+            "${mk[@]}" "$t" >"$logs/$t.log" 2>&1
+            rc=$?
+            echo "$t $rc $(( $(date +%s) - t0 ))" >>"$logs/$name.res"
+            (
+                flock 9
+                printf '\n=== %s: make %s (lane %s, ended at t=%ss, %ss)\n' "$label" "$t" "$name" "$(now)" \
+                    "$(( $(date +%s) - t0 ))"
+                cat "$logs/$t.log"
+            ) 9>"$logs/print.lock"
+        done
+    }
+    printf '\n=== %s: two lanes: A = %s; B = the rest (t=%ss)\n' "$label" "${lane_a[*]}" "$(now)"
+    run_lane A "${lane_a[@]}" &
+    pid_a=$!
+    run_lane B "${lane_b[@]}"
+    wait "$pid_a"
 fi
 
-logs=$(mktemp -d)
-trap 'rm -rf "$logs"' EXIT
-# run_lane NAME TARGET...: each target with its output into its own log, printed whole (under a
-# lock, so the two lanes' logs never mix) when it ends; "TARGET STATUS SECONDS" into NAME.res.
-run_lane() {
-    local name=$1 t t0 rc
-    shift
-    for t in "$@"; do
-        t0=$(date +%s)
-        "${mk[@]}" "$t" >"$logs/$t.log" 2>&1
-        rc=$?
-        echo "$t $rc $(( $(date +%s) - t0 ))" >>"$logs/$name.res"
-        (
-            flock 9
-            printf '\n=== %s: make %s (lane %s, ended at t=%ss, %ss)\n' "$label" "$t" "$name" "$(now)" \
-                "$(( $(date +%s) - t0 ))"
-            cat "$logs/$t.log"
-        ) 9>"$logs/print.lock"
-    done
-}
-printf '\n=== %s: two lanes: A = %s; B = the rest (t=%ss)\n' "$label" "${lane_a[*]}" "$(now)"
-run_lane A "${lane_a[@]}" &
-pid_a=$!
-run_lane B "${lane_b[@]}"
-wait "$pid_a"
-
+# the summary, in the targets' order, from the lanes' results
 summary=()
 failed=0
 for t in "$@"; do
