@@ -18,7 +18,13 @@
 #                        mapping (issue 13): qvr render --map equals --save-quantities + qvr
 #                        remap byte for byte (MDI, MCI, ranges, curves, formats, threads 1/2),
 #                        qvr reference --save-quantities, qvr remap --info/--time/help, every
-#                        refusal of the new options, qvr stream --animate hue|sat|val
+#                        refusal of the new options, qvr stream --animate hue|sat|val;
+#                        tests/host/test-host-vbuffer.sh: the V-buffer (issue 14): qvr render
+#                        --method vbuffer writes the bytes of --method raycast --integrate cell
+#                        (PNG and raw16; the demos and brainsmall, ortho and perspective, f2b
+#                        and b2f, --ert, --no-leap, every format, u8 and u16, threads 1 and 2,
+#                        --vbuffer-rows), its --stats/--stats-json counters, qvr stream and qvr
+#                        reference of vbuffer scenes, every refusal of the method's options
 #   make SAN=1 test-host the same on the ASan+UBSan build (build-san/qvr)
 
 .PHONY: test-host
@@ -27,11 +33,14 @@ $(BUILD)/tests/host/test_options: tests/host/test_options.c $(HOST_LIB) $(CORE_L
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) $< $(HOST_LIB) $(CORE_LIB) $(HOST_LDFLAGS) $(HOST_LIBS) -o $@
 
-test-host: $(BUILD)/qvr $(BUILD)/tests/host/test_options
+# brainsmall (real MRI data, for the V-buffer's scenes) comes from test-data (mk/tests.mk), as for
+# test-render; $(BRAINSMALL) is defined there, after this fragment, and expanded when the recipe runs.
+test-host: $(BUILD)/qvr $(BUILD)/tests/host/test_options test-data
 	@$(BUILD)/tests/host/test_options
 	@bash tests/host/test-host-cli.sh $(BUILD)/qvr $(BUILD)/tests/host/cli
 	@bash tests/host/test-host-defects.sh $(BUILD)/qvr $(BUILD)/tests/host/defects
 	@bash tests/host/test-host-sabella.sh $(BUILD)/qvr $(BUILD)/tests/host/sabella
+	@QVR_BRAINSMALL=$(BRAINSMALL) bash tests/host/test-host-vbuffer.sh $(BUILD)/qvr $(BUILD)/tests/host/vbuffer
 
 TEST_TARGETS += test-host
 

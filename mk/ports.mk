@@ -88,7 +88,7 @@ TFREE_cortex-m := -ffreestanding -fno-builtin
 TFREE_riscv    := -ffreestanding -fno-builtin
 
 # ---- feature configurations (the build matrix) ----------------------------------------------
-PORT_FEATURES := U16 CELL MIP SABELLA SABELLA_MAP B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT SHADE TF2D
+PORT_FEATURES := U16 CELL VBUFFER MIP SABELLA SABELLA_MAP B2F PERSPECTIVE DITHER PREINT REFINE SPLAT HSPLAT SHADE TF2D
 # Configuration names are the feature's in lower case, underscores as dashes (no-sabella-map).
 lc = $(shell echo $(1) | tr A-Z_ a-z-)
 MATRIX_CONFIGS := default minimal $(foreach f,$(PORT_FEATURES),no-$(call lc,$(f)))
@@ -104,6 +104,9 @@ CFGDEF_no-shade := -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0
 # Sabella's quantities and colour mapping need the method (src/qvr_config.h): no-sabella leaves out
 # both; no-sabella-map keeps the method's grey image.
 CFGDEF_no-sabella := -DQVR_ENABLE_SABELLA=0 -DQVR_ENABLE_SABELLA_MAP=0
+# The V-buffer integrates the cell scheme's segments (src/qvr_config.h: QVR_ENABLE_VBUFFER follows
+# QVR_ENABLE_CELL and needs it): no-cell leaves out both; no-vbuffer keeps the cell scheme.
+CFGDEF_no-cell := -DQVR_ENABLE_CELL=0 -DQVR_ENABLE_VBUFFER=0
 # Footprint builds (make size): -Os, all features, and the ray caster alone (uniform scheme,
 # emission-absorption, front to back, orthographic, u8: the minimal set).
 # os-no-preint and os-no-refine: all features but one, so that the difference to os-full is that
@@ -123,8 +126,13 @@ CFGDEF_no-sabella := -DQVR_ENABLE_SABELLA=0 -DQVR_ENABLE_SABELLA_MAP=0
 # per-ray quantities M, D, C, S, I, the QVR_PIXEL_SABELLA_Q format, the HSV mapping and
 # qvr_sabella_remap (QVR_ENABLE_SABELLA_MAP: its flash is os-sabella-map - os-sabella). Their RAM
 # (a mapped strip, a strip of records, a whole frame of records) is in the "mem sabella-*" lines.
+# The V-buffer (issue 14): os-cell is the ray caster alone plus the cell scheme (QVR_ENABLE_CELL,
+# the V-buffer off), os-vbuffer that plus the V-buffer (QVR_ENABLE_VBUFFER: its flash is
+# os-vbuffer - os-cell). Its RAM is QVR_VBUFFER_PIXEL_BYTES (112) per pixel of a band
+# (cfg.vbuffer_rows rows; the whole frame for 0) on top of the cell scheme's, in qvr_mem_required
+# (the "mem vbuffer-*" lines).
 SIZE_CONFIGS := os-full os-raycast os-raycast-prebuilt os-no-preint os-no-refine os-splat os-hsplat os-no-splat \
-                os-shade os-tf2d os-sabella os-sabella-map
+                os-shade os-tf2d os-sabella os-sabella-map os-cell os-vbuffer
 CFGDEF_os-full :=
 CFGDEF_os-raycast := $(CFGDEF_minimal)
 CFGDEF_os-raycast-prebuilt := $(CFGDEF_minimal) -DQVR_ENABLE_BLOCK_BUILD=0
@@ -137,6 +145,8 @@ CFGDEF_os-shade := $(filter-out -DQVR_ENABLE_SHADE=0,$(CFGDEF_minimal))
 CFGDEF_os-tf2d := $(filter-out -DQVR_ENABLE_SHADE=0 -DQVR_ENABLE_TF2D=0,$(CFGDEF_minimal))
 CFGDEF_os-sabella := $(filter-out -DQVR_ENABLE_SABELLA=0,$(CFGDEF_minimal))
 CFGDEF_os-sabella-map := $(filter-out -DQVR_ENABLE_SABELLA=0 -DQVR_ENABLE_SABELLA_MAP=0,$(CFGDEF_minimal))
+CFGDEF_os-cell := $(filter-out -DQVR_ENABLE_CELL=0,$(CFGDEF_minimal))
+CFGDEF_os-vbuffer := $(filter-out -DQVR_ENABLE_CELL=0 -DQVR_ENABLE_VBUFFER=0,$(CFGDEF_minimal))
 CFGOPT_os-full := -Os
 CFGOPT_os-raycast := -Os
 CFGOPT_os-raycast-prebuilt := -Os
@@ -149,6 +159,8 @@ CFGOPT_os-shade := -Os
 CFGOPT_os-tf2d := -Os
 CFGOPT_os-sabella := -Os
 CFGOPT_os-sabella-map := -Os
+CFGOPT_os-cell := -Os
+CFGOPT_os-vbuffer := -Os
 # u16 volumes with a 256-interval TF table: the default 4096 intervals need 66 KB of tables, more
 # than the micro:bit's 16 KiB RAM, so the u16 scenes also run in this configuration everywhere.
 CFGDEF_tf16-8 := -DQVR_TF16_LOG2=8
@@ -168,9 +180,13 @@ TOPT_cortex-m0 := -Os
 # QVR_ENABLE_SABELLA_MAP out, and tests/targets/run.sh lists those scenes as compiled out on this
 # board (TRIMMED_TARGETS); os-sabella and os-sabella-map (the ray caster with Sabella: small
 # enough) measure the switch on the M0.
-TFEAT_cortex-m0 := -DQVR_ENABLE_SABELLA_MAP=0
+# The V-buffer too (issue 14): with it and its scenes the brain64 image overflows the flash by
+# 876 bytes (the V-buffer is about 5 KB at -Os), and the micro:bit could not run one of its
+# scenes anyway: they need the cell scheme's tables, which alone are more than its 11.8 KB of
+# working memory. os-cell and os-vbuffer measure the switch on the M0.
+TFEAT_cortex-m0 := -DQVR_ENABLE_SABELLA_MAP=0 -DQVR_ENABLE_VBUFFER=0
 TRIMMED_TARGETS := cortex-m0
-TRIM_CONFIGS = $(filter-out os-sabella os-sabella-map,$(ALL_CONFIGS))
+TRIM_CONFIGS = $(filter-out os-sabella os-sabella-map os-cell os-vbuffer,$(ALL_CONFIGS))
 # Target builds are quiet (there are hundreds of them); V=1 shows the commands.
 PORT_Q := $(if $(filter 1,$(V)),,@)
 

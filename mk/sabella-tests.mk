@@ -14,7 +14,7 @@
 
 SABELLA_TEST_DIR  := $(BUILD)/tests/sabella
 SABELLA_TEST_SRCS := host-sim/ref/sabella_ref.c host-sim/ref/reference.c host-sim/io/demo_volumes.c
-SABELLA_TEST_HDRS := mk/sabella-tests.mk tests/test_common.h tests/test_render_util.h \
+SABELLA_TEST_HDRS := mk/sabella-tests.mk tests/test_common.h tests/test_render_util.h tests/test_volumes.h \
                      host-sim/ref/sabella_ref.h host-sim/ref/reference.h host-sim/io/demo_volumes.h \
                      host-sim/io/volume_io.h $(wildcard src/*.h)
 

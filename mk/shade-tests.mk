@@ -15,7 +15,7 @@
 
 SHADE_TEST_DIR  := $(BUILD)/tests/shade
 SHADE_TEST_SRCS := host-sim/ref/reference.c host-sim/io/demo_volumes.c
-SHADE_TEST_HDRS := mk/shade-tests.mk tests/test_common.h tests/test_render_util.h \
+SHADE_TEST_HDRS := mk/shade-tests.mk tests/test_common.h tests/test_render_util.h tests/test_volumes.h \
                    host-sim/ref/reference.h host-sim/io/demo_volumes.h host-sim/io/volume_io.h \
                    $(wildcard src/*.h)
 

@@ -16,7 +16,7 @@
 SPLAT_TEST_DIR  := $(BUILD)/tests/splat
 SPLAT_TEST_SRCS := host-sim/ref/splat_ref.c host-sim/ref/reference.c host-sim/io/demo_volumes.c \
                    host-sim/io/tf.c host-sim/tf/presets.c host-sim/common/err_line.c
-SPLAT_TEST_HDRS := mk/splat-tests.mk tests/test_common.h tests/test_render_util.h \
+SPLAT_TEST_HDRS := mk/splat-tests.mk tests/test_common.h tests/test_render_util.h tests/test_volumes.h \
                    host-sim/ref/splat_ref.h host-sim/ref/reference.h host-sim/io/demo_volumes.h \
                    host-sim/io/tf.h host-sim/io/volume_io.h $(wildcard src/*.h)
 

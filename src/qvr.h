@@ -194,9 +194,16 @@ typedef enum {
     QVR_METHOD_SPLAT = 3,               /**< splatting (Westover): the emission-absorption model
                                              of method 0, in object order, one footprint per
                                              voxel, composited in sheets (QVR_ENABLE_SPLAT) */
-    QVR_METHOD_HSPLAT = 4               /**< hierarchical splatting (Laur and Hanrahan): a
+    QVR_METHOD_HSPLAT = 4,              /**< hierarchical splatting (Laur and Hanrahan): a
                                              pyramid of mean classified nodes, a node drawn as one
                                              footprint where its error allows (QVR_ENABLE_HSPLAT) */
+    QVR_METHOD_VBUFFER = 5              /**< the V-buffer (Upson and Keeler): the emission-
+                                             absorption model of method 0 with the cell scheme's
+                                             in-cell integral (integration QVR_INTEGRATE_CELL),
+                                             the cells visited once each in visibility order and
+                                             every pixel ray's segment in a cell integrated there
+                                             into a per-pixel accumulator: the cell-scheme ray
+                                             caster's image, byte for byte (QVR_ENABLE_VBUFFER) */
 } qvr_method;
 
 /** Splatting reconstruction kernels, isotropic in index space (voxel steps), radius R. */
@@ -394,6 +401,12 @@ typedef struct {
     bool sabella_stop_all;      /**< early termination also ends M, D, S and C (default false:
                                      they cover the whole ray); needs quantities (a map or the
                                      SABELLA_Q format) */
+    /* The V-buffer (method QVR_METHOD_VBUFFER; must be 0 for the other methods; a core built
+     * without QVR_ENABLE_VBUFFER refuses the method and does not read it) */
+    uint32_t vbuffer_rows;      /**< image rows per pass over the cells (a band): each band
+                                     visits the cells whose projection reaches it; 0 (default)
+                                     = the whole row range in one pass. Working memory grows
+                                     with it (QVR_VBUFFER_PIXEL_BYTES per band pixel) */
 } qvr_render_config;
 
 /** Splatting kernel radius limits and defaults, Q16.16 voxel steps. */
@@ -401,6 +414,10 @@ typedef struct {
 #define QVR_SPLAT_RADIUS_MAX ((qvr_q16)(4 * 65536)) /* 4 */
 #define QVR_SPLAT_RADIUS_GAUSS ((qvr_q16)117965)    /* 1.8: sigma 0.6 */
 #define QVR_SPLAT_RADIUS_CONE ((qvr_q16)(65536 + 32768)) /* 1.5 */
+/** Working-memory bytes per pixel of a V-buffer band: the pixel ray's DDA start (its first
+ *  plane crossings, their spacings, start cell and point, direction, length and scale) and its
+ *  accumulator. */
+#define QVR_VBUFFER_PIXEL_BYTES 112u
 /** Working-memory bytes per pixel of a splatting band (image accumulator and sheet). */
 #define QVR_SPLAT_PIXEL_BYTES 32u
 
@@ -434,6 +451,16 @@ typedef struct {
     /* shading and 2D TFs (not written by a core built without QVR_ENABLE_SHADE) */
     uint64_t gradients;        /**< gradients evaluated at samples (shading, 2D TFs) */
     uint64_t shadow_samples;   /**< qvr_light_volume: samples of its shadow rays */
+    /* the V-buffer (not written by a core built without QVR_ENABLE_VBUFFER). It also counts
+     * rays_cast (pixel rays set up), samples (pixel-segments integrated), cells_visited (cells
+     * projected: those of the blocks whose projection reaches a band, once per such band),
+     * blocks_leapt (transparent blocks skipped, per band), rays_terminated_early (pixels whose
+     * opacity reached ert) and, with QVR_ENABLE_SPLAT, bands. */
+    uint64_t pixel_tests;      /**< (cell, pixel) pairs examined: pixels of the cells'
+                                    projected rectangles in the band */
+    uint32_t fallback_rays;    /**< pixels whose ray does not follow the frame's cell order
+                                    (perspective, a ray grazing the plane through the eye):
+                                    ray cast instead, the same result */
 } qvr_stats;
 
 /**

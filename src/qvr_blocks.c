@@ -89,20 +89,12 @@ void qvr__blocks_classify(qvr_context *ctx)
     const bool rho = QVR_ENABLE_SABELLA_MAP && ctx->cfg.method == QVR_METHOD_SABELLA;
     for (uint32_t i = 0; i < entries; i++)
         pre[i + 1] = pre[i] + (ctx->tf_sigma[i] != 0 || (rho && ctx->tf_alpha[i] != 0));
-    const uint32_t sh = ctx->value_shift;
     uint32_t box_lo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, box_hi[3] = {0, 0, 0};
     size_t b = 0;
     for (uint32_t bz = 0; bz < ctx->nblk[2]; bz++)
         for (uint32_t by = 0; by < ctx->nblk[1]; by++)
             for (uint32_t bx = 0; bx < ctx->nblk[0]; bx++, b++) {
-                uint32_t lo = ctx->block_minmax[2 * b] >> sh;
-                uint32_t hi = (ctx->block_minmax[2 * b + 1] + (1u << sh) - 1u) >> sh;
-                /* Clamped so that a volume's own table (qvr_volume.block_minmax) that does not
-                 * match its voxels can give a wrong image but never index outside the prefix
-                 * table; a built table never needs either clamp. */
-                if (hi > entries - 1) hi = entries - 1;
-                if (lo > hi) lo = hi;
-                bool empty = pre[hi + 1] == pre[lo];
+                const bool empty = qvr__range_transparent(ctx, ctx->block_minmax[2 * b], ctx->block_minmax[2 * b + 1]);
                 ctx->block_dist[b] = empty ? QVR__DIST_MAX : 0;
                 if (empty) continue;
                 const uint32_t bb[3] = {bx, by, bz};

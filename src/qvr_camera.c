@@ -132,14 +132,14 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     const int32_t up[3] = {qvr__mul_q30(right[1], fwd[2]) - qvr__mul_q30(right[2], fwd[1]),
                            qvr__mul_q30(right[2], fwd[0]) - qvr__mul_q30(right[0], fwd[2]),
                            qvr__mul_q30(right[0], fwd[1]) - qvr__mul_q30(right[1], fwd[0])};
-#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE || QVR_ENABLE_VBUFFER
     for (int a = 0; a < 3; a++) {
         fr->right[a] = right[a];
         fr->up[a] = up[a];
         fr->fwd[a] = fwd[a];
     }
 #endif
-#if QVR_ENABLE_SPLAT
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_VBUFFER
     fr->view_height_q16 = hv;
 #endif
 
@@ -175,7 +175,7 @@ qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_f
     fr->g_min_q20 = 0;
     for (int a = 0; a < 3; a++) {
         G[a] = (int64_t)((r << 30) / srel[a]);                            /* Q.20 */
-#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_SHADE || QVR_ENABLE_VBUFFER
         fr->G_q20[a] = G[a];
 #endif
         if (G[a] > fr->g_min_q20) fr->g_min_q20 = G[a];

@@ -114,6 +114,14 @@
 #if QVR_ENABLE_SABELLA_MAP && !QVR_ENABLE_SABELLA
 #error "QVR_ENABLE_SABELLA_MAP needs QVR_ENABLE_SABELLA"
 #endif
+#ifndef QVR_ENABLE_VBUFFER
+#define QVR_ENABLE_VBUFFER QVR_ENABLE_CELL /**< the V-buffer (QVR_METHOD_VBUFFER): cell-order
+                                       traversal with per-pixel accumulation; needs
+                                       QVR_ENABLE_CELL's in-cell integral */
+#endif
+#if QVR_ENABLE_VBUFFER && !QVR_ENABLE_CELL
+#error "QVR_ENABLE_VBUFFER needs QVR_ENABLE_CELL"
+#endif
 #ifndef QVR_ENABLE_DITHER
 #define QVR_ENABLE_DITHER 1       /**< ordered dithering for RGB565 */
 #endif

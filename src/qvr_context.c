@@ -33,6 +33,9 @@ qvr_render_config qvr_config_default(uint32_t width, uint32_t height)
 #if QVR_ENABLE_SABELLA
     c.sabella_exposure = 0;
 #endif
+#if QVR_ENABLE_VBUFFER
+    c.vbuffer_rows = 0;
+#endif
     c.shade = false;
     c.scatter = false;
     c.tf2d = false;
@@ -138,9 +141,25 @@ qvr_status qvr__config_check(const qvr_render_config *c)
         return QVR_ERR_IMAGE_SIZE;
     if (c->strip_rows < 1 || c->strip_rows > c->height) return QVR_ERR_STRIP;
     if (qvr_pixel_bytes(c->format) == 0) return QVR_ERR_FORMAT;
-    if (c->method > (QVR_ENABLE_SPLAT ? QVR_METHOD_HSPLAT : QVR_METHOD_MIP) || c->integration > QVR_INTEGRATE_PREINT ||
-        c->order > QVR_ORDER_BACK_TO_FRONT)
+#if QVR_ENABLE_VBUFFER
+    const bool vbuffer = c->method == QVR_METHOD_VBUFFER;
+#else
+    const bool vbuffer = false;
+#endif
+    if ((c->method > (QVR_ENABLE_SPLAT ? QVR_METHOD_HSPLAT : QVR_METHOD_MIP) && !vbuffer) ||
+        c->integration > QVR_INTEGRATE_PREINT || c->order > QVR_ORDER_BACK_TO_FRONT)
         return QVR_ERR_PARAM;
+#if QVR_ENABLE_VBUFFER
+    /* the V-buffer integrates the cell scheme's segments: no uniform step, no refinement (it has
+     * no rays to choose); its band height means nothing to the other methods */
+    if (vbuffer) {
+        if (c->integration != QVR_INTEGRATE_CELL || c->step != QVR_Q16_ONE || c->refine_tol != 0 ||
+            c->vbuffer_rows > c->height)
+            return QVR_ERR_PARAM;
+    } else if (c->vbuffer_rows != 0) {
+        return QVR_ERR_PARAM;
+    }
+#endif
 #if !QVR_ENABLE_CELL
     if (c->integration == QVR_INTEGRATE_CELL) return QVR_ERR_PARAM;
 #endif

@@ -31,10 +31,47 @@ QVR__INLINE int32_t qvr__voxel_at(const void *voxels, size_t k, bool u8)
 }
 
 #define QVR__MAGIC 0x51565231u  /* "QVR1" */
-#define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__FRAC_BITS 11       /* trilinear fractions and interpolated values: Q.11 */
 #define QVR__FRAC_ONE (1 << QVR__FRAC_BITS)            /* 1.0 in Q.11 */
 #define QVR__FRAC_MASK (QVR__FRAC_ONE - 1)             /* fraction bits of a Q.11 value */
+
+/* The eight voxels of the cell whose first voxel is at index i (strides dy, dz), in the order
+ * v000, v100, v010, v110, v001, v101, v011, v111 (x fastest): two rows of two planes. */
+QVR__INLINE void qvr__cell_voxels(const void *voxels, size_t i, size_t dy, size_t dz, bool u8, int32_t v[8])
+{
+    const size_t q = i + dz;
+    v[0] = qvr__voxel_at(voxels, i, u8);
+    v[1] = qvr__voxel_at(voxels, i + 1, u8);
+    v[2] = qvr__voxel_at(voxels, i + dy, u8);
+    v[3] = qvr__voxel_at(voxels, i + dy + 1, u8);
+    v[4] = qvr__voxel_at(voxels, q, u8);
+    v[5] = qvr__voxel_at(voxels, q + 1, u8);
+    v[6] = qvr__voxel_at(voxels, q + dy, u8);
+    v[7] = qvr__voxel_at(voxels, q + dy + 1, u8);
+}
+
+/* a + (b - a) f / 2048 (floor), f UQ0.11, for Q.11 values of u8 data (the product fits int32)
+ * or of u16 data (an exact 64-bit product). */
+QVR__INLINE int32_t qvr__lerp11(int32_t a, int32_t b, int32_t f, bool u8)
+{
+    return a + (u8 ? ((b - a) * f) >> QVR__FRAC_BITS : (int32_t)(qvr__smul64(b - a, f) >> QVR__FRAC_BITS));
+}
+
+/* Trilinear value (Q.11) of a cell's eight voxels v (qvr__cell_voxels' order) at fractions
+ * fx, fy, fz (UQ0.11, 0..2048): along x, then y, then z, each lerp floored. u8 is a constant at
+ * every call, so each caller gets one specialised copy. Exact for u8; for u16 the x products fit
+ * int32 (at most 65535 * 2048) and the others are 64-bit. Worst error against the exact
+ * trilinear value: 3 floors, under 3 LSB of Q.11. */
+QVR__INLINE int32_t qvr__trilinear8(const int32_t v[8], int32_t fx, int32_t fy, int32_t fz, bool u8)
+{
+    const int32_t a00 = (v[0] << QVR__FRAC_BITS) + (v[1] - v[0]) * fx;
+    const int32_t a10 = (v[2] << QVR__FRAC_BITS) + (v[3] - v[2]) * fx;
+    const int32_t a01 = (v[4] << QVR__FRAC_BITS) + (v[5] - v[4]) * fx;
+    const int32_t a11 = (v[6] << QVR__FRAC_BITS) + (v[7] - v[6]) * fx;
+    const int32_t b0 = qvr__lerp11(a00, a10, fy, u8), b1 = qvr__lerp11(a01, a11, fy, u8);
+    return qvr__lerp11(b0, b1, fz, u8);
+}
+#define QVR__BLOCK (1u << QVR_BLOCK_LOG2)
 #define QVR__DIST_MAX 255u      /* block distance map: "no light within 254 blocks" */
 
 /* The samples of a ray in walk order: sample j at base + j*inc (Q16.32). What parallel rays
@@ -133,6 +170,17 @@ typedef struct {
 #endif
 } qvr_ray;
 
+#if QVR_ENABLE_CELL
+/* The four integrals (sigma and c*sigma, UQ36.28) at one table position u (Q.11), remembered
+ * so that a segment starting where the previous one ended does not evaluate them again (a
+ * memo: the values are the same either way). */
+typedef struct {
+    uint32_t u;
+    bool valid;
+    uint64_t v[4];
+} qvr__integrals;
+#endif
+
 /* What a ray gives: premultiplied colour and transmittance, UQ1.31, and two flags for the
  * refinement's silhouette test. */
 #define QVR__RAY_HIT 1u         /* the ray sampled the content box (or, MIP, found a value) */
@@ -173,6 +221,10 @@ static inline void qvr__stats_zero(qvr_stats *st)
 #if QVR_ENABLE_SHADE
     st->gradients = st->shadow_samples = 0;
 #endif
+#if QVR_ENABLE_VBUFFER
+    st->pixel_tests = 0;
+    st->fallback_rays = 0;
+#endif
 }
 
 /* qvr_context.c */
@@ -183,6 +235,21 @@ size_t qvr__worker_bytes(const qvr_render_config *c);
 /* qvr_blocks.c */
 void qvr__blocks_build(const qvr_context *ctx, uint16_t *minmax);
 void qvr__blocks_classify(qvr_context *ctx);
+/* Whether the TF's extinction (for Sabella's quantities: also its density) is zero over the
+ * voxel values [vmin, vmax] (after qvr_set_tf): the table is linear between entries, so it is
+ * iff the entries from floor(vmin) to ceil(vmax) (table positions) are all zero, one look-up
+ * in the prefix counts of nonzero entries each. Every trilinear value inside a cell or block
+ * lies within its voxels' [min, max], so such a cell or block adds exactly nothing. The
+ * positions are clamped to the table (a volume's own min-max table that does not match its
+ * voxels can give a wrong image but never index outside it). */
+static inline bool qvr__range_transparent(const qvr_context *ctx, uint32_t vmin, uint32_t vmax)
+{
+    const uint32_t entries = (1u << ctx->tf_log2) + 1u, sh = ctx->value_shift;
+    uint32_t lo = vmin >> sh, hi = (vmax + (1u << sh) - 1u) >> sh;
+    if (hi > entries - 1) hi = entries - 1;
+    if (lo > hi) lo = hi;
+    return ctx->nonzero_prefix[hi + 1] == ctx->nonzero_prefix[lo];
+}
 
 /* qvr_camera.c */
 qvr_status qvr__frame_setup(const qvr_context *ctx, const qvr_camera *cam, qvr_frame *fr);
@@ -194,6 +261,24 @@ bool qvr__ray_setup(const qvr_frame *fr, uint32_t px, uint32_t py, uint32_t w, u
 #endif
 
 /* qvr_raycast.c */
+#if QVR_ENABLE_VBUFFER
+/* A V-buffer pixel's accumulator: premultiplied colour and, front to back, the transmittance T
+ * (back to front: the opacity A until the band is finished), UQ1.31. */
+typedef struct {
+    uint32_t c[3];
+    uint32_t T;
+} qvr__pixel_acc;
+/* The cell scheme's segment [t0, t1] (Q16.16, t1 > t0) of the ray from p (Q16.16) along dir
+ * (Q2.30), k its unit distances per index length, inside cell (its eight voxels v, in
+ * qvr__cell_voxels' order), composited into px exactly as the ray caster's cell walk composites
+ * it; front to back, true once T < t_stop (UQ1.31; 0 = never). integrals: a memo of the integral
+ * tables (any state). */
+bool qvr__vbuffer_segment(const qvr_context *ctx, const int32_t v[8], const int32_t cell[3], const int32_t p[3],
+                          const int32_t dir[3], int32_t t0, int32_t t1, qvr__len k, qvr__integrals *integrals,
+                          qvr__pixel_acc *px, uint32_t t_stop, bool f2b);
+/* qvr_vbuffer.c: bytes of a worker's band memory (without alignment slack). */
+size_t qvr__vbuffer_worker_bytes(const qvr_render_config *c);
+#endif
 void qvr__cast(const qvr_context *ctx, const qvr_ray *ray, qvr_ray_result *out, qvr_stats *st);
 #if QVR_ENABLE_SABELLA_MAP
 /* qvr__cast that also gives the ray's Sabella record (quantity mode: qvr__sabella_quantities). */
@@ -249,11 +334,21 @@ void qvr__background31(const qvr_render_config *cfg, uint32_t bg31[3]);
 /* Unit distances per full uniform step, cfg.step / cfg.unit_distance, in UQ32.32. */
 uint64_t qvr__uniform_ds_q32(const qvr_render_config *cfg);
 
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_VBUFFER
+/* One finished image row of an object-order band (splatting, the V-buffer): per pixel
+ * premultiplied colour c[3] and transmittance T, UQ1.31, in the first 4 words of each pixel,
+ * pixels stride words apart. Returns QVR_OK or the sink's abort. */
+typedef qvr_status (*qvr__row_fn)(void *job, uint32_t py, const uint32_t *rgbt, uint32_t stride);
+#endif
+#if QVR_ENABLE_VBUFFER
+/* qvr_vbuffer.c: renders rows [row0, row1) in bands of cfg.vbuffer_rows, handing each finished
+ * row to row_fn. */
+qvr_status qvr__vbuffer_rows(const qvr_context *ctx, const qvr_frame *fr, uint32_t row0, uint32_t row1,
+                             void *mem, qvr_stats *st, qvr__row_fn row_fn, void *job);
+#endif
+
 /* qvr_splat.c */
 #if QVR_ENABLE_SPLAT
-/* One finished image row of a splatted band: per pixel premultiplied colour c[3] and
- * transmittance T, UQ1.31 (4 words per pixel). Returns QVR_OK or the sink's abort. */
-typedef qvr_status (*qvr__row_fn)(void *job, uint32_t py, const uint32_t *rgbt);
 /* Bytes of a worker's band memory (without alignment slack). */
 size_t qvr__splat_worker_bytes(const qvr_render_config *c);
 /* Renders rows [row0, row1) in bands, handing each finished row to row_fn. */

@@ -95,31 +95,14 @@ typedef struct {
 #define QVR__W_QUANT(w) false
 #endif
 
-/* a + (b - a) f / 2048 (floor), f UQ0.11, for Q.11 values of u8 data (the product fits int32)
- * or of u16 data (an exact 64-bit product). */
-QVR__INLINE int32_t qvr__lerp11(int32_t a, int32_t b, int32_t f, bool u8)
-{
-    return a + (u8 ? ((b - a) * f) >> QVR__FRAC_BITS : (int32_t)(qvr__smul64(b - a, f) >> QVR__FRAC_BITS));
-}
-
 /* Trilinear value at fractions (UQ0.11, 0..2048) inside the cell whose first voxel is at
- * index i, Q.11. u8 is a constant at every call, so each caller gets one specialised copy. The
- * eight voxels are read from two rows of two planes (q = i + dz). */
+ * index i, Q.11 (qvr__trilinear8 of its eight voxels). */
 QVR__INLINE int32_t qvr__trilinear_at(const void *voxels, size_t i, size_t dy, size_t dz,
                                       int32_t fx, int32_t fy, int32_t fz, bool u8)
 {
-    const size_t q = i + dz;
-    const int32_t v000 = qvr__voxel_at(voxels, i, u8), v100 = qvr__voxel_at(voxels, i + 1, u8);
-    const int32_t v010 = qvr__voxel_at(voxels, i + dy, u8), v110 = qvr__voxel_at(voxels, i + dy + 1, u8);
-    const int32_t v001 = qvr__voxel_at(voxels, q, u8), v101 = qvr__voxel_at(voxels, q + 1, u8);
-    const int32_t v011 = qvr__voxel_at(voxels, q + dy, u8), v111 = qvr__voxel_at(voxels, q + dy + 1, u8);
-    /* along x the products fit int32 for both types: at most 65535 * 2048 */
-    const int32_t a00 = (v000 << QVR__FRAC_BITS) + (v100 - v000) * fx;
-    const int32_t a10 = (v010 << QVR__FRAC_BITS) + (v110 - v010) * fx;
-    const int32_t a01 = (v001 << QVR__FRAC_BITS) + (v101 - v001) * fx;
-    const int32_t a11 = (v011 << QVR__FRAC_BITS) + (v111 - v011) * fx;
-    const int32_t b0 = qvr__lerp11(a00, a10, fy, u8), b1 = qvr__lerp11(a01, a11, fy, u8);
-    return qvr__lerp11(b0, b1, fz, u8);
+    int32_t v[8];
+    qvr__cell_voxels(voxels, i, dy, dz, u8, v);
+    return qvr__trilinear8(v, fx, fy, fz, u8);
 }
 
 /* Fraction (UQ0.11) of a Q16.32 position inside a cell whose index is its high word. */
@@ -275,13 +258,6 @@ static inline uint32_t qvr__mean_sigma(uint64_t ds, uint32_t du)
     return m > 0xFFFFFFFFu ? 0xFFFFFFFFu : (uint32_t)m;
 }
 
-/* The four integrals (sigma and c*sigma) at one table position, remembered so that a segment
- * starting where the previous one ended does not evaluate them again. */
-typedef struct {
-    uint32_t u;
-    bool valid;
-    uint64_t v[4];
-} qvr__integrals;
 
 static inline void qvr__integrals_at(const qvr_context *ctx, uint32_t u, qvr__integrals *I)
 {
@@ -1280,6 +1256,20 @@ static inline int32_t qvr__trilinear_cell(const qvr__walk *w, const int32_t cell
     return qvr__trilinear_at(w->ctx->vol.voxels, i, w->sy, w->sz, fx, fy, fz, true);
 }
 
+/* The point p + t dir (Q16.16) of a walk from p (Q16.16) along dir (Q2.30) at t (Q16.16): the
+ * product truncated (floor) to Q16.16, as the cell scheme evaluates its segment ends. */
+QVR__INLINE void qvr__cell_point(const int32_t p[3], const int32_t dir[3], int32_t t, int32_t pos[3])
+{
+    for (int b = 0; b < 3; b++) pos[b] = p[b] + (int32_t)(qvr__smul64(t, dir[b]) >> 30);
+}
+
+/* Unit distances of the segment [t0, t1] (Q16.16): (t1 - t0) k, k the ray's unit distances
+ * per index-space length (qvr__len; rounded to 32 significant bits). */
+QVR__INLINE qvr__len qvr__cell_ds(int32_t t0, int32_t t1, qvr__len k)
+{
+    return qvr__len_from_u64(qvr__umul64((uint32_t)(t1 - t0), k.m), k.e + 16);
+}
+
 static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[3],
                             const int32_t dir[3], int32_t t_len, qvr__len k)
 {
@@ -1310,12 +1300,11 @@ static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[
          * lie within the cell's voxel range: a cell of a transparent block adds exactly
          * nothing, walked or leapt. */
         int32_t pos[3];
-        for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(seg.t0, dir[b]) >> 30);
+        qvr__cell_point(p_in, dir, seg.t0, pos);
         const int32_t f0 = qvr__trilinear_cell(w, seg.cell, pos);
-        for (int b = 0; b < 3; b++) pos[b] = p_in[b] + (int32_t)(qvr__smul64(seg.t1, dir[b]) >> 30);
+        qvr__cell_point(p_in, dir, seg.t1, pos);
         const int32_t f1 = qvr__trilinear_cell(w, seg.cell, pos);
-        /* ds = (t1 - t0) * k: a Q16.16 length times the ray's normalised scale */
-        const qvr__len ds = qvr__len_from_u64(qvr__umul64((uint32_t)(seg.t1 - seg.t0), k.m), k.e + 16);
+        const qvr__len ds = qvr__cell_ds(seg.t0, seg.t1, k);
         segments++;
         s->hit = true;
         if (mip) {
@@ -1356,6 +1345,51 @@ static void qvr__walk_cells(const qvr__walk *w, qvr__acc *s, const int32_t p_in[
     w->st->cells_visited += cells;
     w->st->blocks_leapt += leapt;
 }
+#endif
+
+#if QVR_ENABLE_VBUFFER
+/* The V-buffer's pixel-segment (qvr_vbuffer.c): the emission-absorption segment [t0, t1] of a
+ * pixel ray inside one cell, evaluated and composited exactly as qvr__walk_cells does it (the
+ * same points, trilinear values, length, in-cell integral and compositor), from the cell's
+ * eight voxels v loaded once for all the pixels it covers. */
+static bool qvr__vbuffer_segment_t(const qvr_context *ctx, const int32_t v[8], const int32_t cell[3],
+                                   const int32_t p[3], const int32_t dir[3], int32_t t0, int32_t t1,
+                                   qvr__len k, qvr__integrals *integrals, qvr__pixel_acc *px, uint32_t t_stop,
+                                   bool f2b, bool u8)
+{
+    int32_t pos[3];
+    qvr__cell_point(p, dir, t0, pos);
+    const int32_t f0 = qvr__trilinear8(v, qvr__frac11_q16(pos[0], cell[0]), qvr__frac11_q16(pos[1], cell[1]),
+                                       qvr__frac11_q16(pos[2], cell[2]), u8);
+    qvr__cell_point(p, dir, t1, pos);
+    const int32_t f1 = qvr__trilinear8(v, qvr__frac11_q16(pos[0], cell[0]), qvr__frac11_q16(pos[1], cell[1]),
+                                       qvr__frac11_q16(pos[2], cell[2]), u8);
+    qvr__acc s;
+    s.T = s.A = px->T;
+    s.c[0] = px->c[0];
+    s.c[1] = px->c[1];
+    s.c[2] = px->c[2];
+    s.t_stop = t_stop;
+    s.stopped = false;
+    qvr__segment(ctx, &s, f0, f1, qvr__cell_ds(t0, t1, k), integrals, f2b);
+    px->T = f2b ? s.T : s.A;
+    px->c[0] = s.c[0];
+    px->c[1] = s.c[1];
+    px->c[2] = s.c[2];
+    return s.stopped;
+}
+
+bool qvr__vbuffer_segment(const qvr_context *ctx, const int32_t v[8], const int32_t cell[3], const int32_t p[3],
+                          const int32_t dir[3], int32_t t0, int32_t t1, qvr__len k, qvr__integrals *integrals,
+                          qvr__pixel_acc *px, uint32_t t_stop, bool f2b)
+{
+#if QVR_ENABLE_U16
+    if (ctx->vol.type != QVR_VOXEL_U8)
+        return qvr__vbuffer_segment_t(ctx, v, cell, p, dir, t0, t1, k, integrals, px, t_stop, f2b, false);
+#endif
+    return qvr__vbuffer_segment_t(ctx, v, cell, p, dir, t0, t1, k, integrals, px, t_stop, f2b, true);
+}
+
 #endif
 
 /* One ray; q (quantity mode only, else NULL) receives its Sabella record. */

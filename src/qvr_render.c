@@ -357,14 +357,15 @@ static qvr_status qvr__emit(qvr__frame_job *J, qvr_sink_fn sink, void *user, uin
     return QVR_OK;
 }
 
-#if QVR_ENABLE_SPLAT
-/* A finished row of a splatted band (4 words per pixel: c[3], T) into the strip buffer; a full
- * strip, or the range's last row, goes to the sink. */
-static qvr_status qvr__splat_row(void *job, uint32_t py, const uint32_t *rgbt)
+#if QVR_ENABLE_SPLAT || QVR_ENABLE_VBUFFER
+/* A finished row of an object-order band (4 words per pixel: c[3], T, pixels stride words
+ * apart) into the strip buffer; a full strip, or the range's last row, goes to the sink. */
+static qvr_status qvr__band_row(void *job, uint32_t py, const uint32_t *rgbt, uint32_t stride)
 {
     qvr__frame_job *J = (qvr__frame_job *)job;
     for (uint32_t px = 0; px < J->ctx->cfg.width; px++) {
-        const qvr_ray_result r = {{rgbt[4 * px], rgbt[4 * px + 1], rgbt[4 * px + 2]}, rgbt[4 * px + 3], 0};
+        const uint32_t *q = rgbt + (size_t)stride * px;
+        const qvr_ray_result r = {{q[0], q[1], q[2]}, q[3], 0};
         qvr__put(J, &r QVR__Q_ARG(NULL), px, py);
     }
     if (py + 1 - J->pix_y0 == J->ctx->cfg.strip_rows || py + 1 == J->row1) {
@@ -392,6 +393,9 @@ size_t qvr__worker_bytes(const qvr_render_config *c)
 #if QVR_ENABLE_SPLAT
     if (c->method == QVR_METHOD_SPLAT || c->method == QVR_METHOD_HSPLAT)
         return ((row * rows + 7u) & ~(size_t)7u) + qvr__splat_worker_bytes(c);
+#endif
+#if QVR_ENABLE_VBUFFER
+    if (c->method == QVR_METHOD_VBUFFER) return ((row * rows + 7u) & ~(size_t)7u) + qvr__vbuffer_worker_bytes(c);
 #endif
 #if QVR_ENABLE_SABELLA_MAP
     if (qvr__sabella_quantities(c) && c->format != QVR_PIXEL_SABELLA_Q)
@@ -488,7 +492,15 @@ qvr_status qvr_render_rows(const qvr_context *ctx, const qvr_camera *cam, uint32
         J.sink = sink;
         J.user = user;
         return qvr__splat_rows(ctx, &fr, row0, row1,
-                               mem + ((J.stride * strip + 7u) & ~(size_t)7u), st, qvr__splat_row, &J);
+                               mem + ((J.stride * strip + 7u) & ~(size_t)7u), st, qvr__band_row, &J);
+    }
+#endif
+#if QVR_ENABLE_VBUFFER
+    if (cfg->method == QVR_METHOD_VBUFFER) {
+        J.sink = sink;
+        J.user = user;
+        return qvr__vbuffer_rows(ctx, &fr, row0, row1,
+                                 mem + ((J.stride * strip + 7u) & ~(size_t)7u), st, qvr__band_row, &J);
     }
 #endif
     for (uint32_t py = row0; py < row1; py++) {

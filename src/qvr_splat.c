@@ -987,7 +987,7 @@ qvr_status qvr__splat_rows(const qvr_context *ctx, const qvr_frame *fr, uint32_t
                 qvr__image_px *w = S.img + (size_t)(py - S.y0) * S.W;
                 for (uint32_t x = 0; x < S.W; x++) w[x].t = QVR_UQ31_ONE - w[x].t;
             }
-            s = row_fn(job, py, (const uint32_t *)(const void *)im);
+            s = row_fn(job, py, (const uint32_t *)(const void *)im, 4u);
             if (s != QVR_OK) return s;
         }
     }

@@ -40,6 +40,12 @@ scenes=(
   # (the raw16 file is the RGBA16 mapping: rgb, alpha V).
   "ml41-sabella-mdi|--demo ml41 --method sabella --map mdi --tau 0.25 --azimuth 30 --elevation 20 --size 48x48 --format rgb888"
   "blobs-sabella-mci-curves-cell-b2f|--demo blobs --method sabella --map mci --tau 2 --gamma 1.5 --integrate cell --order b2f --view-height 48 --azimuth 60 --elevation 15 --hue-range 0.1,0.9 --hue 270,30 --sat-range 0.2,0.6 --val-curve 0,0,0.3,0.6,1,1 --size 40x40 --format rgb888"
+  # the V-buffer (issue 14): the cell scheme's segments in cell order. The first scene is
+  # ml41-ramp-cell-b2f-persp's with --method vbuffer: its files must be byte-identical to that
+  # scene's (checked below); the second works in bands of 5 rows, front to back with early
+  # termination, RGB565 dithered, on u16 data.
+  "ml41-vbuffer-b2f-persp|--demo ml41 --tf vtk-ramp --method vbuffer --order b2f --perspective --fov 40 --azimuth -65 --elevation 10 --size 48x40 --format rgb888"
+  "blobs16-vbuffer-bands-rgb565|--demo blobs16 --tf vtk-tent --method vbuffer --vbuffer-rows 5 --azimuth 45 --elevation 45 --view-height 30 --size 32x32 --format rgb565 --dither"
 )
 
 fail=0
@@ -71,6 +77,15 @@ for entry in "${scenes[@]}"; do
         fi
     done
 done
+# The V-buffer's golden scene is the cell ray caster's scene in cell order: the same bytes.
+if [ "$mode" = check ] && [ -f "$out/ml41-vbuffer-b2f-persp.rgba" ]; then
+    for ext in rgba png; do
+        if ! cmp -s "$golden_dir/ml41-vbuffer-b2f-persp.$ext" "$golden_dir/ml41-ramp-cell-b2f-persp.$ext"; then
+            echo "golden: FAIL ml41-vbuffer-b2f-persp.$ext differs from the cell ray caster's ml41-ramp-cell-b2f-persp.$ext"
+            fail=1
+        fi
+    done
+fi
 if [ "$mode" = check ]; then
     if [ $fail -ne 0 ]; then echo "golden: FAIL (outputs in $out)"; exit 1; fi
     echo "golden: $n scenes byte-identical to $golden_dir/ (PNG and raw16)"

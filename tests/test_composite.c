@@ -693,20 +693,6 @@ static void test_leap_changes_nothing(void **state)
 
 /* ---- row ranges and adaptive refinement ---- */
 
-typedef struct {
-    uint8_t *img;
-    uint32_t width, bpp;
-} rows_sink;
-
-static bool rows_sink_fn(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride)
-{
-    rows_sink *s = user;
-    for (uint32_t r = 0; r < rows; r++)
-        memcpy(s->img + ((size_t)(y0 + r) * s->width) * s->bpp, (const uint8_t *)pixels + r * stride,
-               (size_t)s->width * s->bpp);
-    return true;
-}
-
 /* Renders the frame through qvr_render_rows in the given row ranges (cuts ascending, ending at
  * H), each range with fresh worker memory, all on one context. */
 static void *render_in_ranges(const qvr_volume *vol, const qvr_tf_point *tf, size_t n,
@@ -719,14 +705,14 @@ static void *render_in_ranges(const qvr_volume *vol, const qvr_tf_point *tf, siz
     qvr_context *ctx = malloc(qvr_context_size());
     assert_int_equal(qvr_init(ctx, mem, need, vol, cfg), QVR_OK);
     assert_int_equal(qvr_set_tf(ctx, tf, n), QVR_OK);
-    rows_sink s = {calloc((size_t)cfg->width * cfg->height, qvr_pixel_bytes(cfg->format)), cfg->width,
+    test_rows_sink s = {calloc((size_t)cfg->width * cfg->height, qvr_pixel_bytes(cfg->format)), cfg->width,
                    qvr_pixel_bytes(cfg->format)};
     memset(total, 0, sizeof *total);
     uint32_t y = 0;
     for (size_t c = 0; c < ncuts; c++) {
         void *wm = malloc(wneed);
         qvr_stats st;
-        assert_int_equal(qvr_render_rows(ctx, cam, y, cuts[c], wm, wneed, rows_sink_fn, &s, &st), QVR_OK);
+        assert_int_equal(qvr_render_rows(ctx, cam, y, cuts[c], wm, wneed, test_rows_sink_fn, &s, &st), QVR_OK);
         total->rays_cast += st.rays_cast;
         total->pixels_interpolated += st.pixels_interpolated;
         free(wm);

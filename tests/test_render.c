@@ -107,14 +107,19 @@ static void run_volume(const volume_case *vc)
             if (build_scene(opts, &s) != 0) fail_msg("cannot build scene %s", opts);
             s.cfg.format = QVR_PIXEL_RGBA16;
             W = s.cfg.width, H = s.cfg.height;
-            if (!ref || ref_method != (int)s.cfg.method) {
+            /* the V-buffer's model is emission-absorption: the reference of that method */
+            const int model = s.cfg.method == QVR_METHOD_VBUFFER ? (int)QVR_METHOD_EMISSION_ABSORPTION : (int)s.cfg.method;
+            if (!ref || ref_method != model) {
                 free(ref);
                 ref = malloc((size_t)W * H * 4 * sizeof *ref);
                 assert_non_null(ref);
                 ref_options ro = {ref_tolerance(), 0, 0, NULL};
-                qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &s.cfg, ref, &ro);
+                qvr_render_config rcfg = s.cfg;
+                rcfg.method = (qvr_method)model;
+                rcfg.vbuffer_rows = 0;
+                qvr_status st = ref_render(&s.vol, s.tf, s.tf_n, &s.cam, &rcfg, ref, &ro);
                 if (st != QVR_OK) fail_msg("reference: %s", qvr_status_str(st));
-                ref_method = (int)s.cfg.method;
+                ref_method = model;
             }
             void *img;
             qvr_stats stats;
@@ -180,6 +185,9 @@ static const render_case ml41_cases[] = {
     {"ea uniform step 0.25 b2f", "--integrate uniform --step 0.25 --order b2f", 1.2, 68.0},
     {"ea cell f2b", "--integrate cell --order f2b --ert 1", 27.0, 42.0},
     {"ea cell b2f", "--integrate cell --order b2f", 27.0, 42.0},
+    /* the V-buffer: the cell scheme's segments in cell order, the cell rows' bounds */
+    {"vbuffer f2b", "--method vbuffer --order f2b --ert 1", 27.0, 42.0},
+    {"vbuffer b2f", "--method vbuffer --order b2f", 27.0, 42.0},
     {"ea uniform default ERT", "--integrate uniform", 18.0, 45.0},
     {"sabella cell", "--method sabella --integrate cell", 19.0, 44.0},
     {"mip uniform step 0.25", "--method mip --step 0.25", 22.0, 40.0},
@@ -194,6 +202,7 @@ static const render_case blobs_cases[] = {
     {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 5.0, 71.0},
     {"ea cell f2b", "--integrate cell --order f2b --ert 1", 5.0, 66.0},
     {"ea cell b2f", "--integrate cell --order b2f", 5.0, 66.0},
+    {"vbuffer f2b", "--method vbuffer --order f2b --ert 1", 5.0, 66.0},
     {"sabella uniform", "--method sabella --integrate uniform", 0.8, 73.0},
     {"mip cell", "--method mip --integrate cell", 12.0, 66.0},
 };
@@ -206,6 +215,7 @@ static const render_case brain_cases[] = {
     {"ea uniform step 0.25 f2b", "--integrate uniform --step 0.25 --ert 1", 0.35, 84.0},
     {"ea cell f2b", "--integrate cell --order f2b --ert 1", 4.5, 62.0},
     {"ea cell b2f", "--integrate cell --order b2f", 4.5, 62.0},
+    {"vbuffer b2f", "--method vbuffer --order b2f", 4.5, 62.0},
     {"mip cell", "--method mip --integrate cell", 11.0, 59.0},
 };
 

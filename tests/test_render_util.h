@@ -201,4 +201,20 @@ static inline qvr_tf_point tf_point(double value, double r, double g, double b, 
     return p;
 }
 
+/* A sink for qvr_render_rows that copies each strip into a whole-frame image (rows in any
+ * order, any number of calls): img holds width x height pixels of bpp bytes. */
+typedef struct {
+    uint8_t *img;
+    uint32_t width, bpp;
+} test_rows_sink;
+
+static inline bool test_rows_sink_fn(void *user, uint32_t y0, uint32_t rows, const void *pixels, size_t stride)
+{
+    test_rows_sink *s = user;
+    for (uint32_t r = 0; r < rows; r++)
+        memcpy(s->img + (size_t)(y0 + r) * s->width * s->bpp, (const uint8_t *)pixels + r * stride,
+               (size_t)s->width * s->bpp);
+    return true;
+}
+
 #endif

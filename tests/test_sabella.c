@@ -46,10 +46,10 @@
  *      core's D, which must lie within the same bound of the true peak.
  */
 #include "test_render_util.h"
+#include "test_volumes.h"
 
 #include <math.h>
 
-#include "io/demo_volumes.h"
 #include "ref/reference.h"
 #include "ref/sabella_ref.h"
 
@@ -76,43 +76,18 @@ typedef struct {
 
 static void scene_demo(sscene *s, const char *demo)
 {
-    vio_volume v;
-    char err[256] = "";
     memset(s, 0, sizeof *s);
-    if (demo_make(demo, &v, err, sizeof err) != 0) fail_msg("demo %s: %s", demo, err);
-    s->store = v.voxels;
-    s->vol.voxels = v.voxels;
-    s->vol.type = v.type;
-    s->vol.nx = v.dims[0], s->vol.ny = v.dims[1], s->vol.nz = v.dims[2];
-    for (int a = 0; a < 3; a++) s->vol.spacing[a] = (qvr_q16)llround(v.spacing[a] * 65536.0);
+    s->store = test_volume_demo(demo, &s->vol);
     s->name = demo;
 }
 
-/* brainsmall: 62-byte header, then 128x128x84 u8; false (a line) when absent unless asked for
- * by QVR_BRAINSMALL. */
+/* brainsmall; false when absent (test_volume_brainsmall). */
 static bool scene_brainsmall(sscene *s)
 {
-    const char *env = getenv("QVR_BRAINSMALL");
-    const char *path = env && *env ? env : "build/data/brainsmall.den";
-    const size_t n = (size_t)128 * 128 * 84;
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        if (env && *env) fail_msg("%s missing: run tests/data/fetch-brainsmall.sh", path);
-        printf("    brainsmall: %s not found: scene skipped\n", path);
-        return false;
-    }
-    uint8_t *v = malloc(n);
-    assert_non_null(v);
-    if (fseek(f, 62, SEEK_SET) != 0 || fread(v, 1, n, f) != n) fail_msg("%s: short file", path);
-    fclose(f);
-    s->store = v;
-    s->vol.voxels = v;
-    s->vol.type = QVR_VOXEL_U8;
-    s->vol.nx = 128, s->vol.ny = 128, s->vol.nz = 84;
-    s->vol.spacing[0] = s->vol.spacing[1] = s->vol.spacing[2] = 65536;
+    s->store = test_volume_brainsmall(&s->vol);
     s->name = "brainsmall";
-    return true;
+    return s->store != NULL;
 }
 
 static qvr_camera mkcam(qvr_projection p, double az, double el)

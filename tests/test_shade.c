@@ -19,10 +19,10 @@
  * Environment: QVR_BRAINSMALL=path (default build/data/brainsmall.den).
  */
 #include "test_render_util.h"
+#include "test_volumes.h"
 
 #include <time.h>
 
-#include "io/demo_volumes.h"
 #include "qvr_internal.h"
 #include "ref/reference.h"
 
@@ -77,15 +77,8 @@ static void tf_mri(shscene *s)
 
 static void scene_demo(shscene *s, const char *demo)
 {
-    vio_volume v;
-    char err[256] = "";
     memset(s, 0, sizeof *s);
-    if (demo_make(demo, &v, err, sizeof err) != 0) fail_msg("demo %s: %s", demo, err);
-    s->store = v.voxels;
-    s->vol.voxels = v.voxels;
-    s->vol.type = v.type;
-    s->vol.nx = v.dims[0], s->vol.ny = v.dims[1], s->vol.nz = v.dims[2];
-    for (int a = 0; a < 3; a++) s->vol.spacing[a] = (qvr_q16)llround(v.spacing[a] * 65536.0);
+    s->store = test_volume_demo(demo, &s->vol);
     s->name = demo;
     if (strcmp(demo, "ml41") == 0)
         tf_ml41(s);
@@ -93,31 +86,12 @@ static void scene_demo(shscene *s, const char *demo)
         tf_blobs(s);
 }
 
-/* brainsmall (VolPack's MRI head: a 62-byte header, then 128x128x84 u8): QVR_BRAINSMALL, else
- * build/data/brainsmall.den (make test-shade fetches it). false when absent and not asked for by
- * QVR_BRAINSMALL (the scene is then skipped with a line). */
+/* brainsmall with the mri TF; false when absent (test_volume_brainsmall). */
 static bool scene_brainsmall(shscene *s)
 {
-    const char *env = getenv("QVR_BRAINSMALL");
-    const char *path = env && *env ? env : "build/data/brainsmall.den";
-    const size_t n = (size_t)128 * 128 * 84;
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        if (env && *env) fail_msg("%s missing: run tests/data/fetch-brainsmall.sh", path);
-        printf("    brainsmall: %s not found (tests/data/fetch-brainsmall.sh): scene skipped\n",
-               path);
-        return false;
-    }
-    uint8_t *v = malloc(n);
-    assert_non_null(v);
-    if (fseek(f, 62, SEEK_SET) != 0 || fread(v, 1, n, f) != n) fail_msg("%s: short file", path);
-    fclose(f);
-    s->store = v;
-    s->vol.voxels = v;
-    s->vol.type = QVR_VOXEL_U8;
-    s->vol.nx = 128, s->vol.ny = 128, s->vol.nz = 84;
-    s->vol.spacing[0] = s->vol.spacing[1] = s->vol.spacing[2] = 65536;
+    s->store = test_volume_brainsmall(&s->vol);
+    if (!s->store) return false;
     s->name = "brainsmall";
     tf_mri(s);
     return true;

@@ -23,10 +23,10 @@
  * QVR_ENABLE_SPLAT).
  */
 #include "test_render_util.h"
+#include "test_volumes.h"
 
 #include <pthread.h>
 
-#include "io/demo_volumes.h"
 #include "io/tf.h"
 #include "qvr_tables.h"
 #include "ref/reference.h"
@@ -36,29 +36,8 @@
 
 /* ---- scenes ---------------------------------------------------------------------------------- */
 
-typedef struct {
-    qvr_volume vol;
-    void *store;
-    qvr_tf_point tf[QVR_MAX_TF_POINTS];
-    size_t tf_n;
-    char name[32];
-} sscene;
+typedef test_scene sscene;
 
-static void scene_demo(sscene *s, const char *demo, const char *preset)
-{
-    vio_volume v;
-    char err[256] = "";
-    memset(s, 0, sizeof *s);
-    if (demo_make(demo, &v, err, sizeof err) != 0) fail_msg("demo %s: %s", demo, err);
-    s->store = v.voxels;
-    s->vol.voxels = v.voxels;
-    s->vol.type = v.type;
-    s->vol.nx = v.dims[0], s->vol.ny = v.dims[1], s->vol.nz = v.dims[2];
-    for (int a = 0; a < 3; a++) s->vol.spacing[a] = (qvr_q16)llround(v.spacing[a] * 65536.0);
-    s->vol.block_minmax = NULL;
-    if (tf_preset(preset, v.type, s->tf, &s->tf_n) != 0) fail_msg("no TF preset %s", preset);
-    snprintf(s->name, sizeof s->name, "%s", demo);
-}
 
 /* A u8 volume of n^3 zeros (the caller sets voxels) with spacing sp. */
 static uint8_t *scene_empty(sscene *s, uint32_t n, const double sp[3], const char *name)
@@ -98,14 +77,6 @@ static qvr_render_config splat_cfg(uint32_t W, uint32_t H, qvr_method m, qvr_spl
     return c;
 }
 
-static qvr_camera mkcam(qvr_projection p, double az, double el)
-{
-    qvr_camera c = qvr_camera_default();
-    c.projection = p;
-    c.azimuth_deg = (qvr_q16)llround(az * 65536.0);
-    c.elevation_deg = (qvr_q16)llround(el * 65536.0);
-    return c;
-}
 
 static const char *kname(qvr_splat_kernel k) { return k == QVR_KERNEL_CONE ? "cone" : "gauss"; }
 static const char *pname(qvr_projection p) { return p == QVR_PERSPECTIVE ? "persp" : "ortho"; }
@@ -325,7 +296,7 @@ static void test_a_closed_form(void **state)
         s.tf[0] = tf_point(0, 1, 1, 1, 0);
         s.tf[1] = tf_point(255, 1, 1, 1, a_tf);
         s.tf_n = 2;
-        qvr_camera cam = mkcam(oc->proj, oc->az, oc->el);
+        qvr_camera cam = test_camera(oc->proj, oc->az, oc->el);
         qvr_render_config cfg = splat_cfg(W, H, QVR_METHOD_SPLAT, oc->kern, QVR_PIXEL_RGBA16,
                                           QVR_ORDER_FRONT_TO_BACK);
         double alpha, rgb[3];
@@ -457,7 +428,7 @@ static void test_b_constant_block(void **state)
         s.tf[0] = tf_point(0, 1, 0.5, 0.25, 0);
         s.tf[1] = tf_point(1, 1, 0.5, 0.25, 0.1);
         s.tf_n = 2;
-        qvr_camera cam = mkcam(QVR_ORTHOGRAPHIC, 0, 0); /* forward = +y exactly */
+        qvr_camera cam = test_camera(QVR_ORTHOGRAPHIC, 0, 0); /* forward = +y exactly */
         qvr_render_config cfg = splat_cfg(W, H, QVR_METHOD_SPLAT, kern, QVR_PIXEL_RGBA16,
                                           QVR_ORDER_FRONT_TO_BACK);
         double alpha, rgb[3];
@@ -554,43 +525,17 @@ static const vol_case c_scenes[] = {
 };
 #define N_C_SCENES (sizeof c_scenes / sizeof c_scenes[0])
 
-/* brainsmall (VolPack's MRI head: a 62-byte header, then 128x128x84 u8): QVR_BRAINSMALL, else
- * build/data/brainsmall.den (make test-splat fetches it, as make test-render does). NULL when
- * absent and not asked for by QVR_BRAINSMALL (then the scene is skipped with a line). */
-static uint8_t *load_brainsmall(void)
-{
-    const char *env = getenv("QVR_BRAINSMALL");
-    const char *path = env && *env ? env : "build/data/brainsmall.den";
-    const size_t n = (size_t)128 * 128 * 84;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        if (env && *env) fail_msg("%s missing: run tests/data/fetch-brainsmall.sh", path);
-        printf("    brainsmall: %s not found (tests/data/fetch-brainsmall.sh): scene skipped\n", path);
-        return NULL;
-    }
-    uint8_t *v = malloc(n);
-    assert_non_null(v);
-    if (fseek(f, 62, SEEK_SET) != 0 || fread(v, 1, n, f) != n) fail_msg("%s: short file", path);
-    fclose(f);
-    return v;
-}
-
 static bool load_case(sscene *s, const vol_case *vc)
 {
     if (strcmp(vc->demo, "brainsmall") == 0) {
         memset(s, 0, sizeof *s);
-        uint8_t *v = load_brainsmall();
-        if (!v) return false;
-        s->store = v;
-        s->vol.voxels = v;
-        s->vol.type = QVR_VOXEL_U8;
-        s->vol.nx = 128, s->vol.ny = 128, s->vol.nz = 84;
-        s->vol.spacing[0] = s->vol.spacing[1] = s->vol.spacing[2] = 65536;
+        s->store = test_volume_brainsmall(&s->vol);
+        if (!s->store) return false;
         if (tf_preset(vc->tf, QVR_VOXEL_U8, s->tf, &s->tf_n) != 0) fail_msg("no TF %s", vc->tf);
         snprintf(s->name, sizeof s->name, "%s", vc->label);
         return true;
     }
-    scene_demo(s, vc->demo, vc->tf);
+    test_scene_demo(s, vc->demo, vc->tf);
     if (vc->sp[0] > 0)
         for (int a = 0; a < 3; a++) s->vol.spacing[a] = (qvr_q16)llround(vc->sp[a] * 65536.0);
     snprintf(s->name, sizeof s->name, "%s", vc->label);
@@ -618,7 +563,7 @@ static bool load_case(sscene *s, const vol_case *vc)
 
 static qvr_camera case_cam(const vol_case *vc, qvr_projection proj)
 {
-    qvr_camera c = mkcam(proj, vc->az, vc->el);
+    qvr_camera c = test_camera(proj, vc->az, vc->el);
     if (vc->zoom) {
         if (proj == QVR_PERSPECTIVE) c.fov_deg = 15 * 65536;
         else c.view_height_r = 65536;
@@ -1072,7 +1017,7 @@ static void test_g_popping(void **state)
             double *rs[2], *rr[2];
             int axis[2];
             for (int v = 0; v < 2; v++) {
-                qvr_camera cam = mkcam(proj, pairs[pr][v], 0);
+                qvr_camera cam = test_camera(proj, pairs[pr][v], 0);
                 qvr_render_config cs = splat_cfg(W, H, QVR_METHOD_SPLAT, QVR_KERNEL_GAUSS,
                                                  QVR_PIXEL_RGB888, QVR_ORDER_FRONT_TO_BACK);
                 qvr_render_config cr = splat_cfg(W, H, QVR_METHOD_EMISSION_ABSORPTION,

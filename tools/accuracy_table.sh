@@ -19,6 +19,8 @@ settings=(
   "uniform step 1, perspective|--integrate uniform --perspective"
   "cell|--integrate cell"
   "cell, b2f|--integrate cell --order b2f"
+  "V-buffer|--method vbuffer|--integrate cell"
+  "V-buffer, perspective|--method vbuffer --perspective|--integrate cell --perspective"
   "MIP uniform|--method mip"
   "MIP cell|--method mip --integrate cell"
   "Sabella|--method sabella --gamma 2 --tau 2 --exposure 1"
@@ -59,7 +61,9 @@ body = ("## Accuracy: the fixed-point core against the double reference\n\n"
         "step's discretisation of the Marschner-Lobb signal (it falls with the step); the cell\n"
         "scheme takes the field linear across each cell; preint takes it linear between the uniform\n"
         "steps' points and integrates each segment through the TF's pre-integration tables;\n"
-        "refine 1 LSB interpolates the pixels whose 8x8 squares' corner rays agree within 1 LSB.\n\n" + table + "\n")
+        "refine 1 LSB interpolates the pixels whose 8x8 squares' corner rays agree within 1 LSB;\n"
+        "the V-buffer integrates the cell scheme's segments in cell order (its image is the cell\n"
+        "rows' byte for byte).\n\n" + table + "\n")
 s = open("README.md").read()
 s = re.sub(r"<!-- accuracy:begin -->.*?<!-- accuracy:end -->",
            "<!-- accuracy:begin -->\n" + body + "<!-- accuracy:end -->", s, flags=re.S)

@@ -395,7 +395,7 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     *c = qvr_config_default(o->width, o->height);
     c->format = o->format;
     c->method = o->method;
-    c->integration = o->integration;
+    c->integration = cli_integration(o);
     c->order = o->order;
     c->leap = !o->no_leap;
     c->dither = o->dither;
@@ -456,6 +456,9 @@ int cli_make_scene(const cli_options *o, scene_desc *s, char *err, size_t errlen
     }
     if (o->have_splat_rows)
         c->splat_rows = o->splat_rows;
+    /* cli_check let it through only for --method vbuffer (0, the default, for the others) */
+    if (o->have_vbuffer_rows)
+        c->vbuffer_rows = o->vbuffer_rows;
     if (o->have_lod_error &&
         q16_opt_nonzero("--lod-error", o->lod_error, &c->lod_error, err, errlen) != 0)
         goto fail;

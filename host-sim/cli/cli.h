@@ -124,6 +124,9 @@ typedef struct {
     uint32_t splat_rows;          /* --splat-rows N: 1..height; default the whole image */
     double lod_error;             /* --lod-error E: 8-bit LSB, [0, 255]; hsplat only, default 0 */
     double lod_pixels;            /* --lod-pixels P: pixels, [0, 64]; hsplat only, default 0 */
+    /* the V-buffer (--method vbuffer) */
+    bool have_vbuffer_rows;
+    uint32_t vbuffer_rows;        /* --vbuffer-rows N: 1..height; default 0, a worker's rows */
     /* how the core renders (qvr render, qvr stream; not a property of the scene) */
     bool have_threads, have_repeat;
     uint32_t threads;             /* --threads N: default the online CPUs (pool_default_threads) */
@@ -150,6 +153,10 @@ void cli_defaults(cli_options *o);
 
 /** True if the option called name (e.g. "--tf") was given. */
 bool cli_given(const cli_options *o, const char *name);
+
+/** The integration the chosen method computes with: --integrate's (default uniform), or the
+ *  method's own where it has only one (--method vbuffer: the cell scheme, given or not). */
+qvr_integration cli_integration(const cli_options *o);
 
 /**
  * Parses the option at argv[*i] (also the --opt=value form). Returns 1 if it was a render option

@@ -32,7 +32,8 @@ static const char commands_text[] =
     "  qvr reference [options] -o OUT.png [--raw16 OUT.rgba] [--stats | --stats-json]\n"
     "                the same scene in double precision (the accuracy yardstick; it takes the\n"
     "                scene options of qvr render so that one command line describes one scene;\n"
-    "                --method splat|hsplat: the emission-absorption integral they approximate)\n"
+    "                --method splat|hsplat|vbuffer: the emission-absorption integral they\n"
+    "                approximate)\n"
     "  qvr compare A.rgba B.rgba --size WxH [--json]\n"
     "                max abs error (8-bit LSB), RMSE (8-bit LSB), PSNR (dB, peak 1.0),\n"
     "                per channel R G B A and overall, of two --raw16 images\n"
@@ -103,13 +104,15 @@ static int help(FILE *f, const char *cmd)
     if (bit == CLI_CMD_REFERENCE)
         fputs("  the scene of qvr render with the same options, in double precision. Options that\n"
               "  shape only the core's approximation (--step, --order, --ert, --no-leap,\n"
-              "  --strip-rows, --integrate uniform|cell, and the splatting options --kernel,\n"
-              "  --kernel-radius, --splat-rows, --lod-error, --lod-pixels, and --normals and\n"
-              "  --light-grid, the core's precomputed normals and light grid) are accepted with\n"
-              "  the methods qvr render takes them with, and do not change it. --shade, --scatter,\n"
-              "  --tf2d and --iso are the same models in double. --method splat and\n"
-              "  hsplat give the reference of a splatting scene: the emission-absorption\n"
-              "  integral, exactly as --method raycast.\n\n", f);
+              "  --strip-rows, --integrate uniform|cell, the splatting options --kernel,\n"
+              "  --kernel-radius, --splat-rows, --lod-error, --lod-pixels, the V-buffer's\n"
+              "  --vbuffer-rows, and --normals and --light-grid, the core's precomputed normals\n"
+              "  and light grid) are accepted with the methods qvr render takes them with, and\n"
+              "  do not change it.\n"
+              "  --shade, --scatter, --tf2d and --iso are the same models in double. --method\n"
+              "  splat and hsplat give the reference of a splatting scene: the emission-absorption\n"
+              "  integral, exactly as --method raycast; --method vbuffer that of a V-buffer\n"
+              "  scene, the same integral, which it computes cell by cell.\n\n", f);
     cli_print_options_help(f, bit);
     fputs(status_text, f);
     return 0;
@@ -148,13 +151,16 @@ static size_t pyramid_bytes(const scene_desc *s)
 
 /* --stats / --stats-json of qvr render: the ray caster's counters always; for splat and hsplat
  * also the splatting counters; for hsplat the cost of the pyramid too (qvr_set_tf's time, which
- * rebuilds it, and the working memory with the pyramid's share); with shading, scattering or a
- * 2D TF the gradients evaluated and the light grid's shadow samples. */
+ * rebuilds it, and the working memory with the pyramid's share); for vbuffer its own counters
+ * (pixel_tests, fallback_rays, bands), and in the text form what each ray-caster counter
+ * counts for it; with shading, scattering or a 2D TF the gradients evaluated and the light
+ * grid's shadow samples. */
 static void print_core_stats(const qvr_stats *st, const scene_run *run, const scene_desc *s,
                              bool json)
 {
     const bool splat = s->cfg.method == QVR_METHOD_SPLAT || s->cfg.method == QVR_METHOD_HSPLAT;
     const bool hier = s->cfg.method == QVR_METHOD_HSPLAT;
+    const bool vbuffer = s->cfg.method == QVR_METHOD_VBUFFER;
     /* the gradient and shadow counters with a model that takes them, or whenever counted */
     const bool shaded = s->cfg.shade || s->cfg.scatter || s->cfg.tf2d || st->gradients ||
                         st->shadow_samples;
@@ -173,6 +179,9 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, const sc
         if (hier)
             printf("\"set_tf_ms\":%.3f,\"mem_required\":%zu,\"pyramid_bytes\":%zu,",
                    run->set_tf_ms, run->mem_bytes, pyramid_bytes(s));
+        if (vbuffer)
+            printf("\"pixel_tests\":%llu,\"fallback_rays\":%u,\"bands\":%u,",
+                   (unsigned long long)st->pixel_tests, st->fallback_rays, st->bands);
         if (shaded)
             printf("\"gradients\":%llu,\"shadow_samples\":%llu,",
                    (unsigned long long)st->gradients, (unsigned long long)st->shadow_samples);
@@ -180,13 +189,26 @@ static void print_core_stats(const qvr_stats *st, const scene_run *run, const sc
                run->render_ms_median, run->setup_ms);
         return;
     }
-    printf("rays_cast %u\n", st->rays_cast);
-    printf("pixels_skipped %u\n", st->pixels_skipped);
-    printf("samples %llu\n", (unsigned long long)st->samples);
-    printf("cells_visited %llu\n", (unsigned long long)st->cells_visited);
-    printf("blocks_leapt %llu\n", (unsigned long long)st->blocks_leapt);
-    printf("rays_terminated_early %u\n", st->rays_terminated_early);
+    /* the V-buffer counts in the ray caster's counters: each line says what it means there */
+    printf("rays_cast %u%s\n", st->rays_cast, vbuffer ? " (pixel rays set up)" : "");
+    printf("pixels_skipped %u%s\n", st->pixels_skipped,
+           vbuffer ? " (pixels outside the volume's projected box)" : "");
+    printf("samples %llu%s\n", (unsigned long long)st->samples,
+           vbuffer ? " (pixel-segments integrated)" : "");
+    printf("cells_visited %llu%s\n", (unsigned long long)st->cells_visited,
+           vbuffer ? " (cells projected)" : "");
+    printf("blocks_leapt %llu%s\n", (unsigned long long)st->blocks_leapt,
+           vbuffer ? " (transparent blocks skipped, per band)" : "");
+    printf("rays_terminated_early %u%s\n", st->rays_terminated_early,
+           vbuffer ? " (pixels whose opacity reached --ert)" : "");
     printf("pixels_interpolated %u\n", st->pixels_interpolated);
+    if (vbuffer) {
+        printf("pixel_tests %llu ((cell, pixel) pairs examined)\n",
+               (unsigned long long)st->pixel_tests);
+        printf("fallback_rays %u (perspective pixels whose ray does not follow the cell order, "
+               "ray cast instead)\n", st->fallback_rays);
+        printf("bands %u (passes over the cells)\n", st->bands);
+    }
     if (splat) {
         printf("splats %llu\n", (unsigned long long)st->splats);
         printf("splat_pixels %llu\n", (unsigned long long)st->splat_pixels);
@@ -404,14 +426,18 @@ static int cmd_reference(int argc, char **argv)
         return fail(cmd, err);
     /* The yardstick of a splatting scene is the integral it approximates (qvr help reference):
      * the emission-absorption model of --method raycast, with the same volume, TF, unit distance
-     * and camera; the kernel, bands and level of detail only shape the approximation. */
-    if (s.cfg.method == QVR_METHOD_SPLAT || s.cfg.method == QVR_METHOD_HSPLAT) {
+     * and camera; the kernel, bands and level of detail only shape the approximation. So for
+     * the V-buffer: the emission-absorption integral of --method raycast --integrate cell (its
+     * cli_integration), which it computes in cell order; its bands shape only the memory. */
+    if (s.cfg.method == QVR_METHOD_SPLAT || s.cfg.method == QVR_METHOD_HSPLAT ||
+        s.cfg.method == QVR_METHOD_VBUFFER) {
         s.cfg.method = QVR_METHOD_EMISSION_ABSORPTION;
         s.cfg.splat_kernel = QVR_KERNEL_GAUSS;
         s.cfg.splat_radius = 0;
         s.cfg.splat_rows = 0;
         s.cfg.lod_error = 0;
         s.cfg.lod_pixels = 0;
+        s.cfg.vbuffer_rows = 0;
     }
     const size_t npix = (size_t)o.width * o.height;
     double *rgba = malloc(npix * 4 * sizeof *rgba);

@@ -79,13 +79,27 @@ typedef enum {
 
 enum { M_EA = 1u << QVR_METHOD_EMISSION_ABSORPTION, M_SAB = 1u << QVR_METHOD_SABELLA,
        M_MIP = 1u << QVR_METHOD_MIP, M_SPL = 1u << QVR_METHOD_SPLAT,
-       M_HSP = 1u << QVR_METHOD_HSPLAT };
+       M_HSP = 1u << QVR_METHOD_HSPLAT, M_VB = 1u << QVR_METHOD_VBUFFER };
 /* The ray casters (per-ray options: step, integration, refinement) and the object-order
- * splatters (kernel, bands, level of detail). */
+ * splatters (kernel, bands, level of detail). The V-buffer is neither: it visits the cells in
+ * object order but integrates the ray caster's cell scheme, so it takes the options of the
+ * emission-absorption model's compositing (order, ert, leaping, the 1D TF) and --integrate
+ * cell, and none of the per-ray or splatting ones. */
 #define M_RAYS (M_EA | M_SAB | M_MIP)
 #define M_SPLATS (M_SPL | M_HSP)
 enum { I_UNI = 1u << QVR_INTEGRATE_UNIFORM, I_CELL = 1u << QVR_INTEGRATE_CELL,
        I_PRE = 1u << QVR_INTEGRATE_PREINT };
+/* The integrations (--integrate) each method computes with, by method value (cli_check
+ * refuses --integrate with another; cli_integration: a method with one, the V-buffer's cell
+ * scheme, computes with it whether --integrate names it or not). */
+static const unsigned method_integrations[] = {
+    [QVR_METHOD_EMISSION_ABSORPTION] = I_UNI | I_CELL | I_PRE,
+    [QVR_METHOD_SABELLA] = I_UNI | I_CELL | I_PRE,
+    [QVR_METHOD_MIP] = I_UNI | I_CELL,
+    [QVR_METHOD_SPLAT] = 0,  /* no integration: --integrate is refused by its methods */
+    [QVR_METHOD_HSPLAT] = 0,
+    [QVR_METHOD_VBUFFER] = I_CELL,
+};
 enum { G_NONE, G_VOLUME, G_PROJECTION, G_STATS, G_WINDOW, G_SINK, G_TF2D };
 enum { S_VOLUME, S_TF, S_RENDER, S_SHADE, S_MAP, S_CAMERA, S_OUTPUT, S_STREAM, S_COUNT };
 
@@ -130,9 +144,16 @@ typedef struct {
 } opt_row;
 
 /* Index k of method_names is the method value k (mask_names and the messages rely on it). */
-static const char *const method_names[] = {"raycast", "sabella", "mip", "splat", "hsplat", NULL};
+static const char *const method_names[] = {"raycast", "sabella", "mip", "splat", "hsplat",
+                                           "vbuffer", NULL};
 static const int method_values[] = {QVR_METHOD_EMISSION_ABSORPTION, QVR_METHOD_SABELLA,
-                                    QVR_METHOD_MIP, QVR_METHOD_SPLAT, QVR_METHOD_HSPLAT};
+                                    QVR_METHOD_MIP, QVR_METHOD_SPLAT, QVR_METHOD_HSPLAT,
+                                    QVR_METHOD_VBUFFER};
+_Static_assert(sizeof method_values / sizeof *method_values == QVR_METHOD_VBUFFER + 1 &&
+                   sizeof method_names / sizeof *method_names == QVR_METHOD_VBUFFER + 2 &&
+                   sizeof method_integrations / sizeof *method_integrations ==
+                       QVR_METHOD_VBUFFER + 1,
+               "method_names, method_values and method_integrations are indexed by method value");
 static const char *const kernel_names[] = {"gauss", "cone", NULL};
 static const int kernel_values[] = {QVR_KERNEL_GAUSS, QVR_KERNEL_CONE};
 static const char *const integrate_names[] = {"uniform", "cell", "preint", NULL};
@@ -198,7 +219,7 @@ static const opt_row rows[] = {
      .help = "the same window from the P1-th and P2-th percentiles of the file's values"},
     /* ---- transfer function ---- */
     {"--tf", "FILE|PRESET", K_STR, S_TF, R_ | F_ | S_, OFF(tf_spec), NOHAVE,
-     .methods = M_EA | M_MIP | M_SPLATS, .need = NEED_TF1D, .defval = "vtk-ramp",
+     .methods = M_EA | M_MIP | M_SPLATS | M_VB, .need = NEED_TF1D, .defval = "vtk-ramp",
      .help = "a preset (" TF_PRESET_NAMES ") or a TF file of lines `value r g b alpha` (value "
              "as the core sees the voxel: 0..255 u8, 0..65535 u16; r g b alpha in [0,1]); a bare "
              "preset name is the preset even if a file of that name exists (a note says so): "
@@ -230,11 +251,15 @@ static const opt_row rows[] = {
      .defval = "raycast",
      .help = "raycast (emission-absorption), sabella (grey, from the voxel value: no TF), mip, "
              "splat (the emission-absorption model in object order: one footprint per voxel, "
-             "Westover), hsplat (hierarchical splatting over a pyramid, Laur and Hanrahan); "
-             "qvr reference renders splat and hsplat scenes as raycast, the exact "
-             "emission-absorption integral they approximate"},
+             "Westover), hsplat (hierarchical splatting over a pyramid, Laur and Hanrahan), "
+             "vbuffer (the V-buffer, Upson and Keeler: the cells visited once each in "
+             "visibility order, every pixel ray's segment in a cell integrated there into the "
+             "pixel's accumulator; the emission-absorption model with --integrate cell, whose "
+             "ray-cast image it gives byte for byte); qvr reference renders splat, hsplat and "
+             "vbuffer scenes as raycast, the exact emission-absorption integral they "
+             "approximate"},
     {"--integrate", "I", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(integration), NOHAVE,
-     ENUM(integrate), .methods = M_RAYS, .defval = "uniform",
+     ENUM(integrate), .methods = M_RAYS | M_VB, .defval = "uniform; vbuffer: cell, its only one",
      .help = "uniform steps, cell (per-cell pre-integrated) or preint (uniform steps, each "
              "segment pre-integrated; not with mip, not in qvr reference)"},
     {"--step", "S", K_DEC, S_RENDER, R_ | F_ | S_, OFF(step), NOHAVE, .lo = 1.0 / 1024, .hi = 4,
@@ -242,18 +267,21 @@ static const opt_row rows[] = {
      .defval = "1",
      .help = "uniform sample spacing in smallest-voxel-spacing units"},
     {"--order", "O", K_ENUM, S_RENDER, R_ | F_ | S_, OFF(order), NOHAVE, ENUM(order),
-     .methods = M_EA | M_SAB | M_SPLATS, .defval = "f2b",
-     .help = "compositing order (the splatters: the order sheets are composited in)"},
+     .methods = M_EA | M_SAB | M_SPLATS | M_VB, .defval = "f2b",
+     .help = "compositing order (the splatters: the order sheets are composited in; vbuffer: "
+             "the order the cells are visited in)"},
     {"--ert", "T", K_DEC, S_RENDER, R_ | F_ | S_, OFF(ert), OFF(have_ert), .lo = 0,
-     .lo_open = true, .hi = 1, .methods = M_EA | M_SAB | M_SPLATS, .need = NEED_F2B,
+     .lo_open = true, .hi = 1, .methods = M_EA | M_SAB | M_SPLATS | M_VB, .need = NEED_F2B,
      .defval = "1-2^-9, light neglected < half an 8-bit LSB",
      .help = "stop a ray once its opacity reaches T (the splatters: a pixel takes no more "
-             "splats); 1 = never early"},
-    {"--no-leap", NULL, K_FLAG, S_RENDER, R_ | F_ | S_, OFF(no_leap), NOHAVE, .methods = M_RAYS,
-     .help = "do not leap transparent blocks (the splatters always skip them)"},
+             "splats; vbuffer: a pixel takes no more cell segments); 1 = never early"},
+    {"--no-leap", NULL, K_FLAG, S_RENDER, R_ | F_ | S_, OFF(no_leap), NOHAVE,
+     .methods = M_RAYS | M_VB,
+     .help = "do not leap transparent blocks (vbuffer: do not skip a transparent block's "
+             "cells; the splatters always skip them)"},
     {"--unit-distance", "U", K_DEC, S_RENDER, R_ | F_ | S_, OFF(unit_distance),
      OFF(have_unit_distance), .lo = 1.0 / 16, .hi = 1024, .range_text = "[1/16, 1024]",
-     .methods = M_EA | M_SAB | M_SPLATS, .defval = "1",
+     .methods = M_EA | M_SAB | M_SPLATS | M_VB, .defval = "1",
      .help = "opacity unit distance in smallest voxel spacings"},
     {"--gamma", "G", K_DEC, S_RENDER, R_ | F_ | S_, OFF(gamma), OFF(have_gamma), .lo = 0.1,
      .hi = 8, .methods = M_SAB, .defval = "1", .help = "Sabella exponent"},
@@ -299,6 +327,13 @@ static const opt_row rows[] = {
      .methods = M_SPLATS, .defval = "the whole image",
      .help = "image rows per object-order pass (a band; each band visits the voxels whose "
              "footprints reach it, and the working memory holds one band)"},
+    {"--vbuffer-rows", "N", K_UINT, S_RENDER, R_ | F_ | S_, OFF(vbuffer_rows),
+     OFF(have_vbuffer_rows), .lo = 1, .hi = QVR_MAX_IMAGE_DIM,
+     .range_text = "1..height (at most " STR(QVR_MAX_IMAGE_DIM) ")", .methods = M_VB,
+     .defval = "the whole row range of a worker",
+     .help = "image rows per pass over the cells (a band: each band visits the cells whose "
+             "projection reaches it, and the working memory holds one band: "
+             "QVR_VBUFFER_PIXEL_BYTES per pixel)"},
     {"--lod-error", "E", K_DEC, S_RENDER, R_ | F_ | S_, OFF(lod_error), OFF(have_lod_error),
      .lo = 0, .hi = 255, .methods = M_HSP, .defval = "0 = never: the flat splatter's image",
      .help = "draw a pyramid node of 2^L voxels whole when the RMS error of its voxels' "
@@ -465,7 +500,10 @@ static const opt_row rows[] = {
      .help = "render statistics as `name value` lines, with the median frame time and the setup "
              "time; splat and hsplat add splats, splat_pixels, nodes_visited, voxels_skipped, "
              "sheets and bands; hsplat adds the pyramid's cost: set_tf ms (qvr_set_tf rebuilds "
-             "it), mem_required and pyramid_bytes; --shade, --scatter, --tf2d and --iso add "
+             "it), mem_required and pyramid_bytes; vbuffer counts cells projected in "
+             "cells_visited and pixel-segments integrated in samples, and adds pixel_tests "
+             "((cell, pixel) pairs examined), fallback_rays (perspective pixels ray cast "
+             "instead) and bands; --shade, --scatter, --tf2d and --iso add "
              "gradients and shadow_samples (qvr reference: its field evaluations)",
      .elsewhere = "it prints its own summary"},
     {"--stats-json", NULL, K_FLAG, S_OUTPUT, R_ | F_, OFF(stats_json), NOHAVE, .group = G_STATS,
@@ -931,6 +969,19 @@ bool cli_given(const cli_options *o, const char *name)
     return r && o->given[r - rows];
 }
 
+qvr_integration cli_integration(const cli_options *o)
+{
+    const unsigned own = (unsigned)o->method < sizeof method_integrations / sizeof *method_integrations
+                             ? method_integrations[o->method]
+                             : 0;
+    if (!own || (own & (own - 1))) /* none (the splatters) or a choice: --integrate's */
+        return o->integration;
+    unsigned k = 0; /* the method's one integration (the V-buffer's cell scheme) */
+    while (!(own & (1u << k)))
+        k++;
+    return (qvr_integration)k;
+}
+
 const char *cli_first_given_except(const cli_options *o, const char *except)
 {
     for (size_t k = 0; k < NROWS; k++)
@@ -952,8 +1003,10 @@ static void mask_names(unsigned mask, const char *const *names, const char *join
                                      names[k]);
 }
 
-/* "raycast, sabella and mip": the bits of mask in names[], as a sentence lists them. */
-static void and_list(unsigned mask, const char *const *names, char *buf, size_t len)
+/* "raycast, sabella and mip" (last = " and "): the bits of mask in names[], as a sentence
+ * lists them. */
+static void word_list(unsigned mask, const char *const *names, const char *last, char *buf,
+                      size_t len)
 {
     int total = 0, count = 0;
     for (int k = 0; names[k]; k++)
@@ -964,8 +1017,13 @@ static void and_list(unsigned mask, const char *const *names, char *buf, size_t 
         if (mask & (1u << k)) {
             count++;
             used += (size_t)snprintf(buf + used, len - used, "%s%s",
-                                     count == 1 ? "" : count == total ? " and " : ", ", names[k]);
+                                     count == 1 ? "" : count == total ? last : ", ", names[k]);
         }
+}
+
+static void and_list(unsigned mask, const char *const *names, char *buf, size_t len)
+{
+    word_list(mask, names, " and ", buf, len);
 }
 
 static void command_list(unsigned cmds, char *buf, size_t len)
@@ -1078,6 +1136,8 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
     const unsigned cmd = o->command ? o->command : CLI_CMD_RENDER;
     const char *cname = cli_command_name(cmd);
     char list[200];
+    /* the integration the method computes with (the V-buffer: the cell scheme, given or not) */
+    const qvr_integration integration = cli_integration(o);
     for (size_t k = 0; k < NROWS; k++) {
         if (!o->given[k])
             continue;
@@ -1094,15 +1154,30 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
                 r->name, method_names[o->method],
                 (m & M_SPLATS) && !(r->methods & M_SPLATS)
                     ? "splats voxels in object order and casts no rays"
-                    : (m & M_RAYS) && !(r->methods & M_RAYS) ? "casts rays and splats nothing"
-                                                              : "ignores it",
+                : (m & M_RAYS) && r->methods == M_VB ? "casts one ray per pixel, in image order"
+                : (m & M_RAYS) && !(r->methods & M_RAYS) ? "casts rays and splats nothing"
+                : m == M_VB ? "composites the unshaded emission-absorption model of the 1D TF "
+                              "cell by cell in object order, with the cell scheme's integral"
+                            : "ignores it",
                 list);
         }
-        if (r->integrations && !(r->integrations & (1u << o->integration))) {
+        /* --integrate itself: one of the integrations its method computes with */
+        if (r->off == OFF(integration) &&
+            !(method_integrations[o->method] & (1u << o->integration))) {
+            word_list(method_integrations[o->method], integrate_names, " or ", list,
+                      sizeof list);
+            BAD("--integrate %s does not apply to --method %s (%s: use %s)",
+                integrate_names[o->integration], method_names[o->method],
+                o->method == QVR_METHOD_MIP ? "a maximum is not an integral"
+                                            : "it integrates each cell's pixel segments with the "
+                                              "ray caster's cell scheme",
+                list);
+        }
+        if (r->integrations && !(r->integrations & (1u << integration))) {
             and_list(r->integrations, integrate_names, list, sizeof list);
             BAD("%s does not apply to --integrate %s, which %s (it applies to --integrate %s)",
-                r->name, integrate_names[o->integration],
-                o->integration == QVR_INTEGRATE_CELL
+                r->name, integrate_names[integration],
+                integration == QVR_INTEGRATE_CELL
                     ? "walks whole cells"
                     : "pre-integrates the 1D TF between samples", list);
         }
@@ -1210,9 +1285,6 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
     if (o->integration == QVR_INTEGRATE_PREINT && cmd == CLI_CMD_REFERENCE)
         BAD("--integrate preint: the reference integrates exactly and accepts uniform or cell "
             "only");
-    if (o->integration == QVR_INTEGRATE_PREINT && o->method == QVR_METHOD_MIP)
-        BAD("--integrate preint does not apply to --method mip (a maximum is not an integral: "
-            "use uniform or cell)");
     if (o->have_strip_rows && o->strip_rows > o->height)
         BAD("--strip-rows %u is taller than the image (%u rows; --strip-rows 1..height)",
             o->strip_rows, o->height);
@@ -1227,6 +1299,9 @@ int cli_check(const cli_options *o, char *err, size_t errlen)
     if (o->have_splat_rows && o->splat_rows > o->height)
         BAD("--splat-rows %u is taller than the image (%u rows; --splat-rows 1..height)",
             o->splat_rows, o->height);
+    if (o->have_vbuffer_rows && o->vbuffer_rows > o->height)
+        BAD("--vbuffer-rows %u is taller than the image (%u rows; --vbuffer-rows 1..height)",
+            o->vbuffer_rows, o->height);
     return check_paths(o, err, errlen);
 }
 

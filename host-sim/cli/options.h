@@ -18,7 +18,9 @@
  *    --iso; --albedo, --light-grid need --scatter; --iso-width, --gmag-max need --iso; --tf is
  *    refused with --tf2d, whose table replaces it; the mapping options --hue-range ...
  *    --val-curve need --map (qvr remap: mdi by default), --exposure is refused with --map,
- *    --refine with --map or --save-quantities, --quantities-stop-early needs one of them).
+ *    --refine with --map or --save-quantities, --quantities-stop-early needs one of them);
+ *  - --integrate names an integration its method computes with (mip: not preint; vbuffer: cell
+ *    only, which is also its integration when --integrate is not given, cli_integration).
  */
 #ifndef QVR_HOST_OPTIONS_H
 #define QVR_HOST_OPTIONS_H

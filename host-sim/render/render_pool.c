@@ -67,6 +67,8 @@ static void stats_add(qvr_stats *a, const qvr_stats *b)
     a->bands += b->bands;
     a->gradients += b->gradients;
     a->shadow_samples += b->shadow_samples;
+    a->pixel_tests += b->pixel_tests;
+    a->fallback_rays += b->fallback_rays;
 }
 
 /* Takes chunks until none is left (or one failed). */
@@ -204,12 +206,19 @@ pool *pool_create(const qvr_render_config *cfg, uint32_t threads, char *err, siz
 }
 
 /* Chunk height: a multiple of the row granule, of the strip height when that stays small, and
- * about four chunks per worker for load balance. The splatting methods traverse the volume once
- * per row range, so they get one chunk per worker. */
-static uint32_t pool_chunk_rows(const qvr_render_config *cfg, uint32_t n)
+ * about four chunks per worker for load balance. The object-order methods (the splatters, the
+ * V-buffer) traverse the volume once per row range, so they get one chunk per worker; the
+ * V-buffer's a multiple of its band height, so that the bands, and with them its counters, are
+ * those of one worker whatever the number of workers. */
+uint32_t pool_chunk_rows(const qvr_render_config *cfg, uint32_t n)
 {
+    n = n < 1 ? 1 : n;
     if (cfg->method == QVR_METHOD_SPLAT || cfg->method == QVR_METHOD_HSPLAT)
         return (uint32_t)((cfg->height + n - 1) / n);
+    if (cfg->method == QVR_METHOD_VBUFFER) {
+        const uint32_t rows = (uint32_t)((cfg->height + n - 1) / n), band = cfg->vbuffer_rows;
+        return band ? (rows + band - 1) / band * band : rows;
+    }
     uint32_t g = qvr_row_granule(cfg);
     uint32_t base = g;
     uint32_t s = cfg->strip_rows;
@@ -226,6 +235,16 @@ static uint32_t pool_chunk_rows(const qvr_render_config *cfg, uint32_t n)
     }
     uint64_t k = cfg->height / ((uint64_t)base * n * 4);
     return base * (k > 1 ? (uint32_t)k : 1u);
+}
+
+qvr_render_config pool_config(const qvr_render_config *cfg, uint32_t threads)
+{
+    qvr_render_config c = *cfg;
+    /* a V-buffer band of 0 rows is a chunk's whole row range, but the core sizes the worker
+     * memory for the whole frame: with several workers, each would hold the frame's pixels */
+    if (c.method == QVR_METHOD_VBUFFER && c.vbuffer_rows == 0 && threads > 1)
+        c.vbuffer_rows = pool_chunk_rows(&c, threads);
+    return c;
 }
 
 qvr_status pool_render(pool *p, const qvr_context *ctx, const qvr_render_config *cfg,

@@ -45,6 +45,17 @@ uint32_t pool_threads(const pool *p);
 qvr_status pool_render(pool *p, const qvr_context *ctx, const qvr_render_config *cfg,
                        const qvr_camera *cam, void *image, qvr_stats *stats);
 
+/**
+ * The configuration to initialise the context and the pool with for `threads` workers: cfg,
+ * except that a V-buffer band of 0 rows (a worker's whole chunk) becomes the chunk's height,
+ * so that each worker's memory (qvr_worker_mem_required: QVR_VBUFFER_PIXEL_BYTES per band pixel)
+ * holds its chunk's rows rather than the whole frame's. The image is the same.
+ */
+qvr_render_config pool_config(const qvr_render_config *cfg, uint32_t threads);
+
+/** The rows of the chunks pool_render hands out to n workers for frames of cfg. */
+uint32_t pool_chunk_rows(const qvr_render_config *cfg, uint32_t n);
+
 /** Stops and joins the threads and frees the pool; NULL is fine. */
 void pool_destroy(pool *p);
 

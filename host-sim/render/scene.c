@@ -91,7 +91,9 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
 {
     const uint32_t threads = run && run->threads ? run->threads : 1;
     const uint32_t repeat = run && run->repeat ? run->repeat : 1;
-    size_t mem_size = qvr_mem_required(&s->vol, &s->cfg);
+    /* the scene's configuration, its working memory shaped for the workers (pool_config) */
+    const qvr_render_config cfg = pool_config(&s->cfg, threads);
+    size_t mem_size = qvr_mem_required(&s->vol, &cfg);
     if (mem_size == 0) {
         /* Invalid arguments: let qvr_init name the problem. */
         qvr_status st = qvr_volume_check(&s->vol);
@@ -105,7 +107,7 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
     qvr_status st = QVR_ERR_MEM;
     if (ctx && mem && ms) {
         double t0 = now_ms();
-        st = qvr_init(ctx, mem, mem_size, &s->vol, &s->cfg);
+        st = qvr_init(ctx, mem, mem_size, &s->vol, &cfg);
         double tinit = now_ms();
         if (st == QVR_OK)
             st = scene_set_tf(ctx, s);
@@ -122,13 +124,13 @@ qvr_status scene_render_run(const scene_desc *s, void *out, qvr_stats *stats, sc
         }
         if (st == QVR_OK) {
             char err[256];
-            p = pool_create(&s->cfg, threads, err, sizeof err);
+            p = pool_create(&cfg, threads, err, sizeof err);
             if (!p)
                 st = QVR_ERR_MEM;
         }
         for (uint32_t k = 0; st == QVR_OK && k < repeat; k++) {
             double a = now_ms();
-            st = pool_render(p, ctx, &s->cfg, &s->cam, out, stats);
+            st = pool_render(p, ctx, &cfg, &s->cam, out, stats);
             ms[k] = now_ms() - a;
         }
         if (st == QVR_OK && stats)

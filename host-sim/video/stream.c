@@ -68,8 +68,10 @@ static qvr_status render_frame(renderer *r, const scene_desc *f, int changes, qv
 {
     qvr_status st = QVR_OK;
     const bool new_tf = !r->ready || changes >= 2;
+    /* the configuration shaped for the pool's workers (a V-buffer's bands: pool_config) */
+    const qvr_render_config cfg = pool_config(&f->cfg, pool_threads(r->pool));
     if (!r->ready || changes == 3) {
-        st = qvr_init(r->ctx, r->mem, r->mem_size, &f->vol, &f->cfg);
+        st = qvr_init(r->ctx, r->mem, r->mem_size, &f->vol, &cfg);
         if (st == QVR_OK)
             st = scene_set_tf(r->ctx, f);
     } else if (changes == 2) {
@@ -80,7 +82,7 @@ static qvr_status render_frame(renderer *r, const scene_desc *f, int changes, qv
     if (st != QVR_OK)
         return st;
     r->ready = true;
-    return pool_render(r->pool, r->ctx, &f->cfg, &f->cam, r->image, stats);
+    return pool_render(r->pool, r->ctx, &cfg, &f->cam, r->image, stats);
 }
 
 /* A frame of a mapping animation: casts the rays into quantities the first time (*cast_ms: the
@@ -252,6 +254,7 @@ int stream_open(stream_session **out, int argc, char **argv)
         if (!rr->quantities)
             return open_error("out of memory for the quantity buffer");
     }
+    rr->qcfg = pool_config(&rr->qcfg, o->threads);
     rr->mem_size = qvr_mem_required(&ss->scene.vol, &rr->qcfg);
     if (rr->mem_size == 0)
         return open_error("the core refused the scene (qvr_mem_required: an invalid volume or "

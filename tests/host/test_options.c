@@ -22,7 +22,13 @@
  *                           curves, cfg.sabella_mapping pointing at the scene's mapping, no
  *                           exposure with a map, --quantities-stop-early), and that every frame
  *                           of --animate hue|sat|val is a mapping the core accepts, frame 0 and
- *                           frame P the one given; exit 0 or 1
+ *                           frame P the one given;
+ *                           5. the V-buffer (issue 14): --method vbuffer takes the cell scheme
+ *                           (cli_integration, given or not), --vbuffer-rows, the options that
+ *                           apply to it; every refusal (--integrate uniform|preint, --step, the
+ *                           shading, Sabella, splatting and refinement options, bad band heights)
+ *                           is one line naming the option; what cli_make_scene hands the core
+ *                           (which the core accepts); the help lists it; exit 0 or 1
  *   test_options --print    prints the generated text (to update cli_volume_usage)
  */
 #include <math.h>
@@ -113,6 +119,30 @@ static char *help_of(unsigned cmd)
     return text;
 }
 
+/* The help of one command with its wrapped lines joined (the help wraps at 96 columns with a
+ * 25-column indent), so that a phrase can be matched across a wrap; malloc'd, NULL on failure. */
+static char *help_flat(unsigned cmd)
+{
+    char *text = help_of(cmd);
+    char *flat = text ? malloc(strlen(text) + 1) : NULL;
+    if (!flat) {
+        free(text);
+        return NULL;
+    }
+    size_t n = 0;
+    for (const char *p = text; *p; p++) {
+        if (*p == '\n' && !strncmp(p + 1, "                         ", 25)) {
+            flat[n++] = ' ';
+            p += 25;
+            continue;
+        }
+        flat[n++] = *p;
+    }
+    flat[n] = '\0';
+    free(text);
+    return flat;
+}
+
 static void test_volume_usage(void)
 {
     char buf[8192];
@@ -179,7 +209,8 @@ static void test_splat_refusals(void)
                 "--integrate does not apply to --method hsplat|casts no rays");
         refused(cmd, "--method splat --integrate uniform", "--integrate does not apply to --method splat");
         refused(cmd, "--method hsplat --no-leap",
-                "--no-leap does not apply to --method hsplat|casts no rays|raycast, sabella and mip");
+                "--no-leap does not apply to --method hsplat|casts no rays|raycast, sabella, mip and "
+                "vbuffer");
         refused(cmd, "--method splat --gamma 2", "--gamma does not apply to --method splat|sabella");
         refused(cmd, "--method hsplat --tau 2", "--tau does not apply to --method hsplat|sabella");
         /* ranges */
@@ -195,7 +226,8 @@ static void test_splat_refusals(void)
         refused(cmd, "--method hsplat --lod-error -1", "--lod-error -1|[0, 255]");
         refused(cmd, "--method hsplat --lod-pixels 65", "--lod-pixels 65: expected a number in [0, 64]");
         refused(cmd, "--method hsplat --kernel cone --kernel gauss", "--kernel is given twice");
-        refused(cmd, "--method splatter", "--method splatter: expected one of raycast, sabella, mip, splat, hsplat");
+        refused(cmd, "--method splatter",
+                "--method splatter: expected one of raycast, sabella, mip, splat, hsplat, vbuffer");
     }
     /* refinement is a ray caster's (and not the reference's at all) */
     refused("render", "--method splat --refine 2", "--refine does not apply to --method splat|casts no rays");
@@ -301,7 +333,7 @@ static void test_splat_help(void)
     static const char *const want[] = {
         "splat (the emission-absorption model in object order",
         "hsplat (hierarchical splatting",
-        "qvr reference renders splat and hsplat scenes as raycast",
+        "qvr reference renders splat, hsplat and vbuffer scenes as raycast",
         "\n  --kernel K ", "gauss, cone (default gauss)",
         "\n  --kernel-radius R ", "[0.5, 4]", "gauss 1.8 (sigma 0.6), cone 1.5",
         "\n  --splat-rows N ", "1..height (at most 4096)",
@@ -311,29 +343,16 @@ static void test_splat_help(void)
         "[--method raycast, sabella, mip]",
     };
     for (int c = 0; c < 3; c++) {
-        char *text = help_of(cmds[c]);
+        char *flat = help_flat(cmds[c]);
         checks++;
-        if (!text) {
+        if (!flat) {
             fail("open_memstream failed");
             return;
         }
-        /* the help wraps lines at 96 columns with a 25-column indent: unwrap before matching */
-        char *flat = malloc(strlen(text) + 1);
-        size_t n = 0;
-        for (const char *p = text; *p; p++) {
-            if (*p == '\n' && !strncmp(p + 1, "                         ", 25)) {
-                flat[n++] = ' ';
-                p += 25;
-                continue;
-            }
-            flat[n++] = *p;
-        }
-        flat[n] = '\0';
         for (size_t k = 0; k < sizeof want / sizeof *want; k++)
             if (!strstr(flat, want[k]))
                 fail("qvr help %s lacks '%s'", cli_command_name(cmds[c]), want[k]);
         free(flat);
-        free(text);
     }
 }
 
@@ -665,6 +684,197 @@ static void test_sabella_animations(void)
     }
 }
 
+/* ---- the V-buffer (issue 14) ---------------------------------------------------------------- */
+
+static void test_vbuffer_parse(void)
+{
+    cli_options o;
+    accepted("render", "--method vbuffer", &o);
+    /* its integration is the cell scheme whether --integrate cell is given or not */
+    if (o.method != QVR_METHOD_VBUFFER || o.have_vbuffer_rows ||
+        cli_integration(&o) != QVR_INTEGRATE_CELL)
+        fail("--method vbuffer: method %d, have_vbuffer_rows %d, integration %d (want %d, 0, cell)",
+             (int)o.method, (int)o.have_vbuffer_rows, (int)cli_integration(&o),
+             (int)QVR_METHOD_VBUFFER);
+    accepted("render", "--method vbuffer --integrate cell --vbuffer-rows 7 --size 9x7", &o);
+    if (!o.have_vbuffer_rows || o.vbuffer_rows != 7 || cli_integration(&o) != QVR_INTEGRATE_CELL)
+        fail("--vbuffer-rows 7 --integrate cell: rows %u integration %d", o.vbuffer_rows,
+             (int)cli_integration(&o));
+    /* the ray casters keep the integration given (default uniform) */
+    accepted("render", "--method raycast", &o);
+    if (cli_integration(&o) != QVR_INTEGRATE_UNIFORM)
+        fail("--method raycast: integration %d, not uniform", (int)cli_integration(&o));
+    accepted("render", "--method sabella --integrate preint", &o);
+    if (cli_integration(&o) != QVR_INTEGRATE_PREINT)
+        fail("--method sabella --integrate preint: integration %d", (int)cli_integration(&o));
+    /* what applies to the V-buffer: the emission-absorption compositing, strips, threads,
+     * camera, outputs */
+    accepted("render", "--method vbuffer --order b2f --no-leap --strip-rows 3 --threads 2 "
+             "--perspective --fov 40 --tf mri --unit-distance 2 --repeat 2 --stats", &o);
+    accepted("render", "--method vbuffer --ert 1 --format rgb565 --dither --background 1,0,0.5 "
+             "-o x.png --raw16 x.rgba", &o);
+    accepted("render", "--method vbuffer --ert 0.5 --format gray8 --azimuth 30 --elevation -20 "
+             "--distance 3 --ortho --view-height 2 --size 4096x1 --vbuffer-rows 1 -o x.png", &o);
+    accepted("render", "--method vbuffer --window 10,200 --stats-json", &o);
+    /* stream and reference take the same scene options */
+    accepted("stream", "--method vbuffer --vbuffer-rows 4 --integrate cell --no-leap --dump-dir .",
+             &o);
+    accepted("reference", "--method vbuffer --vbuffer-rows 4 --order b2f --no-leap", &o);
+    accepted("reference", "--method vbuffer --integrate cell --ert 0.9", &o);
+}
+
+static void test_vbuffer_refusals(void)
+{
+    static const char *const cmds[] = {"render", "reference", "stream"};
+    for (int c = 0; c < 3; c++) {
+        const char *cmd = cmds[c];
+        /* only the cell scheme: no uniform step, no pre-integrated steps */
+        refused(cmd, "--method vbuffer --integrate uniform",
+                "--integrate uniform does not apply to --method vbuffer|cell scheme|use cell");
+        refused(cmd, "--method vbuffer --integrate preint",
+                "--integrate preint does not apply to --method vbuffer|use cell");
+        refused(cmd, "--integrate uniform --method vbuffer",
+                "--integrate uniform does not apply to --method vbuffer");
+        /* --step is refused even at its default value: the method has no step */
+        refused(cmd, "--method vbuffer --step 1",
+                "--step does not apply to --method vbuffer|cell by cell|raycast, sabella and mip");
+        refused(cmd, "--method vbuffer --integrate cell --step 0.5",
+                "--step does not apply to --method vbuffer");
+        /* shading, scattering, 2D TFs: the ray caster's */
+        refused(cmd, "--method vbuffer --shade", "--shade does not apply to --method vbuffer|"
+                "(it applies to --method raycast)");
+        refused(cmd, "--method vbuffer --scatter", "--scatter does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --light 10,20", "--light does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --ambient 0.2", "--ambient does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --gradient sobel",
+                "--gradient does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --iso 100", "--iso does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --tf2d x.tf2d", "--tf2d does not apply to --method vbuffer");
+        /* Sabella */
+        refused(cmd, "--method vbuffer --map mdi", "--map does not apply to --method vbuffer|sabella");
+        refused(cmd, "--method vbuffer --gamma 2", "--gamma does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --tau 2", "--tau does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --exposure 2", "--exposure does not apply to --method vbuffer");
+        /* splatting */
+        refused(cmd, "--method vbuffer --kernel cone",
+                "--kernel does not apply to --method vbuffer|splat and hsplat");
+        refused(cmd, "--method vbuffer --kernel-radius 2",
+                "--kernel-radius does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --splat-rows 4", "--splat-rows does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --lod-error 4", "--lod-error does not apply to --method vbuffer");
+        refused(cmd, "--method vbuffer --lod-pixels 2", "--lod-pixels does not apply to --method vbuffer");
+        /* back-to-front compositing never stops early, here as in the ray caster */
+        refused(cmd, "--method vbuffer --order b2f --ert 0.5",
+                "--ert does not apply to --order b2f");
+        /* --vbuffer-rows: the V-buffer's, 1..height */
+        refused(cmd, "--vbuffer-rows 4",
+                "--vbuffer-rows does not apply to --method raycast|(it applies to --method vbuffer)");
+        refused(cmd, "--method mip --vbuffer-rows 4", "--vbuffer-rows does not apply to --method mip");
+        refused(cmd, "--method splat --vbuffer-rows 4",
+                "--vbuffer-rows does not apply to --method splat|casts no rays");
+        refused(cmd, "--method hsplat --vbuffer-rows 4", "--vbuffer-rows does not apply to --method hsplat");
+        refused(cmd, "--method sabella --vbuffer-rows 4", "--vbuffer-rows does not apply to --method sabella");
+        refused(cmd, "--method vbuffer --vbuffer-rows 0",
+                "--vbuffer-rows 0: expected an integer in 1..height (at most 4096)");
+        refused(cmd, "--method vbuffer --vbuffer-rows 4097", "--vbuffer-rows 4097|1..height");
+        refused(cmd, "--method vbuffer --vbuffer-rows 2.5", "--vbuffer-rows 2.5|1..height");
+        refused(cmd, "--method vbuffer --vbuffer-rows -1", "--vbuffer-rows -1|1..height");
+        refused(cmd, "--method vbuffer --size 16x16 --vbuffer-rows 17",
+                "--vbuffer-rows 17 is taller than the image (16 rows; --vbuffer-rows 1..height)");
+        refused(cmd, "--method vbuffer --vbuffer-rows 3 --vbuffer-rows 3", "--vbuffer-rows is given twice");
+        refused(cmd, "--method vbuffer --method raycast", "--method is given twice");
+        /* the mip message of the same check is unchanged */
+        refused(cmd, "--method mip --integrate preint",
+                "--integrate preint does not apply to --method mip (a maximum is not an integral: "
+                "use uniform or cell)");
+    }
+    /* refinement and the quantity file: qvr render's, not the V-buffer's */
+    refused("render", "--method vbuffer --refine 2",
+            "--refine does not apply to --method vbuffer|raycast, sabella and mip");
+    refused("stream", "--method vbuffer --refine 2 --dump-dir .",
+            "--refine does not apply to --method vbuffer");
+    refused("render", "--method vbuffer --refine-levels 2",
+            "--refine-levels does not apply to --method vbuffer");
+    refused("render", "--method vbuffer --save-quantities q.qvrq",
+            "--save-quantities does not apply to --method vbuffer");
+    refused("render", "--method vbuffer --quantities-stop-early",
+            "--quantities-stop-early does not apply to --method vbuffer");
+    refused("reference", "--method vbuffer --threads 2", "--threads does not apply to qvr reference");
+}
+
+/* What cli_make_scene hands the core: the cell scheme, step 1, no refinement (the core's rules
+ * for the method, qvr.h), the band height given or 0; and 0 bands for every other method. */
+static void test_vbuffer_scene(void)
+{
+    static const struct {
+        const char *words;
+        qvr_method method;
+        qvr_integration integration;
+        uint32_t rows;
+    } cases[] = {
+        {"--method vbuffer", QVR_METHOD_VBUFFER, QVR_INTEGRATE_CELL, 0},
+        {"--method vbuffer --integrate cell", QVR_METHOD_VBUFFER, QVR_INTEGRATE_CELL, 0},
+        {"--method vbuffer --vbuffer-rows 1", QVR_METHOD_VBUFFER, QVR_INTEGRATE_CELL, 1},
+        {"--method vbuffer --vbuffer-rows 12 --order b2f --perspective", QVR_METHOD_VBUFFER,
+         QVR_INTEGRATE_CELL, 12},
+        {"--method raycast --integrate cell", QVR_METHOD_EMISSION_ABSORPTION, QVR_INTEGRATE_CELL, 0},
+        {"--method raycast", QVR_METHOD_EMISSION_ABSORPTION, QVR_INTEGRATE_UNIFORM, 0},
+        {"--method splat --splat-rows 3", QVR_METHOD_SPLAT, QVR_INTEGRATE_UNIFORM, 0},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        char words[256];
+        cli_options o;
+        scene_desc s;
+        snprintf(words, sizeof words, "--demo blobs --size 16x12 %s", cases[k].words);
+        if (scene_of(words, &o, &s) != 0)
+            continue;
+        const qvr_render_config *c = &s.cfg;
+        if (c->method != cases[k].method || c->integration != cases[k].integration ||
+            c->vbuffer_rows != cases[k].rows || c->step != 65536 || c->refine_tol != 0)
+            fail("%s: the core gets method %d integration %d vbuffer_rows %u step %d refine_tol %d",
+                 words, (int)c->method, (int)c->integration, c->vbuffer_rows, (int)c->step,
+                 (int)c->refine_tol);
+        /* the core accepts it (qvr_mem_required is 0 for a configuration it refuses) */
+        checks++;
+        if (qvr_mem_required(&s.vol, c) == 0)
+            fail("%s: the core refuses the configuration cli_make_scene built", words);
+        scene_free(&s);
+    }
+}
+
+static void test_vbuffer_help(void)
+{
+    static const unsigned cmds[] = {CLI_CMD_RENDER, CLI_CMD_REFERENCE, CLI_CMD_STREAM};
+    static const char *const want[] = {
+        "vbuffer (the V-buffer, Upson and Keeler",
+        "raycast, sabella, mip, splat, hsplat, vbuffer (default raycast)",
+        "\n  --vbuffer-rows N ", "1..height (at most 4096)", "[--method vbuffer]",
+        "QVR_VBUFFER_PIXEL_BYTES per pixel",
+        /* --integrate, --no-leap */
+        "[--method raycast, sabella, mip, vbuffer]",
+        /* --order, --ert, --unit-distance */
+        "[--method raycast, sabella, splat, hsplat, vbuffer]",
+        /* --tf */
+        "[--method raycast, mip, splat, hsplat, vbuffer]",
+    };
+    for (int c = 0; c < 3; c++) {
+        char *flat = help_flat(cmds[c]);
+        checks++;
+        if (!flat) {
+            fail("open_memstream failed");
+            return;
+        }
+        for (size_t k = 0; k < sizeof want / sizeof *want; k++)
+            if (!strstr(flat, want[k]))
+                fail("qvr help %s lacks '%s'", cli_command_name(cmds[c]), want[k]);
+        /* the stats line names the V-buffer's counters (qvr render only: reference prints
+         * its evaluations, stream its own summary) */
+        if (cmds[c] == CLI_CMD_RENDER && !strstr(flat, "pixel_tests") )
+            fail("qvr help render: --stats does not name pixel_tests");
+        free(flat);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--print")) {
@@ -682,6 +892,10 @@ int main(int argc, char **argv)
     test_shade_refusals();
     test_sabella_mapping_scene();
     test_sabella_animations();
+    test_vbuffer_parse();
+    test_vbuffer_refusals();
+    test_vbuffer_scene();
+    test_vbuffer_help();
     if (failures) {
         printf("test_options: FAIL (%d of %d checks)\n", failures, checks);
         return 1;
@@ -689,6 +903,6 @@ int main(int argc, char **argv)
     printf("test_options: passed (%d checks: cli_volume_usage matches the option table; the "
            "splatting options' parsing, quantisation, refusals and help; the shading, "
            "scattering, 2D TF and Sabella options' scenes and refusals; Sabella's colour mapping "
-           "and its animations)\n", checks);
+           "and its animations; the V-buffer's options, refusals, scene and help)\n", checks);
     return 0;
 }

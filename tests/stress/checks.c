@@ -15,7 +15,7 @@
 enum {
     INV_STATUS = 0, INV_PROTOCOL, INV_RANGE_PREMUL, INV_ZERO_TF, INV_MISS_EMPTY, INV_SABELLA_GREY,
     INV_CLOSED_FORM, INV_REFERENCE, INV_STRIPS, INV_ORDER, INV_LEAP, INV_ERT, INV_ERT_MONOTONE,
-    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_PRECISION, INV_SAB_CLAMP, INV_DS_ZERO, INV_COUNT
+    INV_FORMAT8, INV_STATS, INV_REF_STATUS, INV_REF_CLOSED_FORM, INV_RAY_ENDS, INV_PRECISION, INV_SAB_CLAMP, INV_DS_ZERO, INV_VBUFFER, INV_COUNT
 };
 
 static const char *const inv_names[INV_COUNT] = {
@@ -25,14 +25,15 @@ static const char *const inv_names[INV_COUNT] = {
     "reference-status", "reference-closed-form", "ray-end-points(1/256 voxel)",
     "step-length precision (relative error of ds or k <= 2^-8)",
     "sabella: reference/closed form where tau*rho^gamma > 16 ln 2 (core clamps sigma)",
-    "ds = 0: image depends on uninitialised memory (per-step alpha table never built)"};
+    "ds = 0: image depends on uninitialised memory (per-step alpha table never built)",
+    "vbuffer = cell ray caster (byte for byte, whole frame or in bands)"};
 
 /* Short keys for --known (stress_set_known): invariants listed there are reported as KNOWN and
  * not counted as failures. */
 static const char *const inv_keys[INV_COUNT] = {
     "status", "protocol", "premul", "zero-tf", "miss", "sabella-grey", "closed-form", "reference",
     "strips", "order", "leap", "ert", "ert-monotone", "formats", "stats", "ref-status",
-    "ref-closed-form", "ray-ends", "precision", "sabella-clamp", "ds-zero"};
+    "ref-closed-form", "ray-ends", "precision", "sabella-clamp", "ds-zero", "vbuffer"};
 static bool inv_known[INV_COUNT];
 
 int stress_set_known(const char *list)
@@ -267,6 +268,31 @@ int stress_check_scene(const stress_scene *s, const stress_options *o, stress_to
     uint16_t *i_f2b = render(&c, &v_f2b, "f2b-no-ert", &st_f2b, &hash);
     uint16_t *i_b2f = render(&c, &v_b2f, "b2f", &st_b2f, &hash);
     uint16_t *i_leap = render(&c, &v_leap, "leap-toggled", &st_leap, &hash);
+#if QVR_ENABLE_VBUFFER
+    /* The V-buffer (issue 14) integrates the cell scheme's segments in cell order: its frame must
+     * be the cell ray caster's byte for byte, whole or in bands (every third scene: bands of a
+     * random height). Not hashed: the campaign's image hash stays the ray caster's. */
+    if (cfg->method == QVR_METHOD_EMISSION_ABSORPTION && cfg->integration == QVR_INTEGRATE_CELL && !cfg->shade &&
+        !cfg->scatter && !cfg->tf2d && cfg->refine_tol == 0) {
+        qvr_render_config v_vb = *cfg, v_twin = *cfg;
+        v_vb.method = QVR_METHOD_VBUFFER;
+        v_vb.step = v_twin.step = QVR_Q16_ONE;            /* the V-buffer has no step */
+        v_vb.vbuffer_rows = (s->seed % 3) == 0 ? 1u + (uint32_t)(s->seed / 3 % H) : 0u;
+        uint16_t *i_vb = render(&c, &v_vb, "vbuffer", NULL, NULL);
+        uint16_t *i_twin = cfg->step == QVR_Q16_ONE ? img : render(&c, &v_twin, "cell step 1", NULL, NULL);
+        const size_t bytes = (size_t)np * qvr_pixel_bytes(cfg->format);
+        if (i_vb && i_twin) t->vbuffer_scenes++;
+        if (i_vb && i_twin && memcmp(i_vb, i_twin, bytes) != 0) {
+            size_t k = 0;
+            while (((const uint8_t *)i_vb)[k] == ((const uint8_t *)i_twin)[k]) k++;
+            const size_t px = k / qvr_pixel_bytes(cfg->format);
+            violation(&c, INV_VBUFFER, "pixel (%zu,%zu): the V-buffer's frame (bands of %u rows) differs from the "
+                      "cell ray caster's", px % W, px / W, v_vb.vbuffer_rows);
+        }
+        if (i_twin != img) free(i_twin);
+        free(i_vb);
+    }
+#endif
     bool do_formats = (s->seed % 4) == 0;
     if (do_formats) check_formats(&c, img, &hash);
     t->image_hash += hash;   /* order-independent over scenes (workers split them) */

@@ -151,6 +151,7 @@ int main(int argc, char **argv)
             total.violations += t.violations;
             total.known += t.known;
             total.leap_scenes += t.leap_scenes;
+            total.vbuffer_scenes += t.vbuffer_scenes;
             for (int k = 0; k < TF_KIND_COUNT; k++) {
                 total.checked_by_tf[k] += t.checked_by_tf[k];
                 total.vacuous_by_tf[k] += t.vacuous_by_tf[k];
@@ -195,6 +196,8 @@ int main(int argc, char **argv)
             printf("stress:   %ld violation(s) of %s%s\n", total.by_invariant[k], stress_invariant_name(k),
                    stress_invariant_known(k) ? "  [KNOWN core bug: listed in --known, not counted]" : "");
     printf("stress: %ld scenes leapt transparent blocks in their main render\n", total.leap_scenes);
+    printf("stress: %ld scenes also rendered by the V-buffer, each compared byte for byte with the cell ray caster\n",
+           total.vbuffer_scenes);
     printf("stress: image hash %016llx\n", (unsigned long long)total.image_hash);
     long bad = total.violations + special_fail;
     printf("stress: %s: %ld scene violation(s), %d in the fixed tests\n", bad ? "FAIL" : "PASS",

@@ -127,6 +127,7 @@ stress_tol stress_pixel_tolerance(const stress_scene *s, const stress_bounds *b,
 /* checks.c */
 typedef struct {
     long scenes, pixels, ref_checked_pixels, ref_vacuous_pixels, violations, known, leap_scenes;
+    long vbuffer_scenes;           /* scenes also rendered by the V-buffer and compared */
     long by_invariant[32];
     double max_err_over_tol;   /* largest error/tolerance ratio seen (<= 1 passes) */
     long checked_by_tf[TF_KIND_COUNT], vacuous_by_tf[TF_KIND_COUNT]; /* reference coverage */

@@ -13,11 +13,16 @@
 # qvr_sabella_remap of a kept frame of records: no ray, so per pixel instead of per sample) share
 # one geometry (64x48, tests/targets/scenes.c); a closing table gives the re-map's instructions as
 # a share of the mapped render's and of the records' render, per target and volume.
+# The V-buffer (issue 14): g64-vb and c160-vb are the frames of g64-cell and c160-cell (the
+# cell-scheme ray caster) rendered by the V-buffer, g64-vb-band4 is g64-vb in bands of 4 rows
+# (tests/targets/scenes.c); a closing table gives the V-buffer's instructions per frame as a
+# multiple of the ray caster's on the same frame, per target and volume. (Its samples are
+# pixel-segments integrated, the ray caster's its cell segments: compare per frame.)
 # Results: stdout and TGT/bench-targets.md.
 set -u
 TGT=$1 PLUGIN=$2 TARGETS=$3 VOLSETS=$4
 : "${PORT_TIMEOUT:=60}"
-: "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip q-uni rgb888-mdi rgb888-mdi-remap}"
+: "${BENCH_KINDS:=g64-uni g64-cell g64-mip c160-uni c160-cell c160-mip q-uni rgb888-mdi rgb888-mdi-remap g64-vb g64-vb-band4 c160-vb}"
 ROOT=$(pwd)
 # TGT (the build's targets folder) may be relative to the source tree or absolute (BUILD=/path).
 case $TGT in /*) ;; *) TGT=$ROOT/$TGT ;; esac
@@ -131,6 +136,7 @@ for t in $TARGETS; do
                 ips="- ($(awk -v p="$per" -v n="$px" 'BEGIN { printf "%.1f", p / n }') per pixel)" ;;
             esac
             case $k in q-uni | rgb888-mdi | rgb888-mdi-remap) echo "$t $v $k $per" >>"$OUT/sabella.txt" ;; esac
+            case $k in g64-cell | g64-vb | g64-vb-band4 | c160-cell | c160-vb) echo "$t $v $k $per" >>"$OUT/vbuffer.txt" ;; esac
             fps=$(awk -v p="$per" -v m="$mhz" 'BEGIN { if (m == "-" || p <= 0) print "-"; else printf "%.1f (%d MHz)", m * 1e6 / p, m }')
             printf '%-10s %-20s %10s insns/frame %7s samples %7s insns/sample  mul64 %s div64 %s fps %s other:%s\n' \
                 "$t" "$s" "$per" "$samples" "$ips" "$mul" "$div" "$fps" "${other:- none}"
@@ -181,6 +187,31 @@ if [ -s "$OUT/sabella.txt" ]; then
         set -- $tv
         printf '  %-10s %-8s %10s %10s %14s  %s\n' "$1" "$2" "$q" "$m" "$r" "$rm"
         echo "| $1 | $2 | $q | $m | $r | $rm | $rq |" >>"$md"
+    done
+fi
+
+# The V-buffer against the cell-scheme ray caster on the same frames (the same bytes).
+if [ -s "$OUT/vbuffer.txt" ]; then
+    {
+        echo
+        echo "The V-buffer against the cell-scheme ray caster on the same frames (instructions per frame; the frames are identical, checked on every target by make test-targets): g64 = 64x64 GRAY8 orthographic, c160 = 160x120 RGB565 perspective, both front to back; the V-buffer with the whole frame in one band, and g64 in bands of 4 rows:"
+        echo
+        echo "| target | volume | g64 ray caster | g64 V-buffer | V-buffer / ray caster | g64 V-buffer, bands of 4 | bands of 4 / one band | c160 ray caster | c160 V-buffer | V-buffer / ray caster |"
+        echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+    } >>"$md"
+    echo
+    echo "V-buffer against the cell ray caster, instructions per frame: g64 cell / vb / ratio, vb bands of 4 / ratio to one band, c160 cell / vb / ratio:"
+    awk '{ v[$1 " " $2 " " $3] = $4; if (!(($1 " " $2) in seen)) { seen[$1 " " $2] = 1; order[++n] = $1 " " $2 } }
+        function ratio(a, b) { return (a != "" && b != "" && b > 0) ? sprintf("%.2f", a / b) : "-" }
+        function val(a) { return a == "" ? "-" : a }
+        END { for (i = 1; i <= n; i++) { k = order[i]
+                  gc = v[k " g64-cell"]; gv = v[k " g64-vb"]; gb = v[k " g64-vb-band4"]; cc = v[k " c160-cell"]; cv = v[k " c160-vb"]
+                  if (gv == "" && gb == "" && cv == "") continue # no V-buffer row (skipped on this board)
+                  printf "%s|%s|%s|%s|%s|%s|%s|%s|%s\n", k, val(gc), val(gv), ratio(gv, gc), val(gb), ratio(gb, gv), val(cc), val(cv), ratio(cv, cc) } }' \
+        "$OUT/vbuffer.txt" | while IFS='|' read -r tv gc gv gr gb br cc cv cr; do
+        set -- $tv
+        printf '  %-10s %-8s %10s %10s %5s  %10s %5s  %11s %11s %5s\n' "$1" "$2" "$gc" "$gv" "$gr" "$gb" "$br" "$cc" "$cv" "$cr"
+        echo "| $1 | $2 | $gc | $gv | $gr | $gb | $br | $cc | $cv | $cr |" >>"$md"
     done
 fi
 

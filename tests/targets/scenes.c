@@ -15,6 +15,7 @@
 #define RGB565 QVR_PIXEL_RGB565
 #define RGB888 QVR_PIXEL_RGB888
 #define RGBA16 QVR_PIXEL_RGBA16
+#define VB QVR_METHOD_VBUFFER
 #define SPLAT QVR_METHOD_SPLAT
 #define HSPLAT QVR_METHOD_HSPLAT
 #define GAUSS QVR_KERNEL_GAUSS
@@ -41,7 +42,8 @@
     {vol "-g64-sabella", vol, 64, 64, GRAY8, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 0, NO_SPLAT}, \
     SPLAT_SCENES_FOR(vol, tfam, az, el),                                                         \
     SHADE_SCENES_FOR(vol, tfam, az, el),                                                         \
-    SABELLA_SCENES_FOR(vol, tfam, az, el)
+    SABELLA_SCENES_FOR(vol, tfam, az, el),                                                       \
+    VBUFFER_SCENES_FOR(vol, tfam, az, el)
 
 /* Splatting (issue 11), the same volumes and TFs: the flat splatter with the Gaussian kernel,
  * orthographic, the whole frame in one band (RGBA16: every bit of the accumulated colour is
@@ -114,6 +116,33 @@
      GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MCI_REMAP_STRIP},                                      \
     {vol "-rgb888-mdi-remap", vol, 64, 48, RGB888, SAB, UNI, F2B, ORTHO, false, tfam, az, el, 0, 4, \
      GAUSS, 0, 0, 0, SHADING_NONE, SABELLA_MDI_REMAP_FRAME}
+
+/* The V-buffer (issue 14), the same volumes and TFs. Its defining property is checked on every
+ * target: target_test.c also renders each V-buffer scene with the cell-scheme ray caster (method
+ * QVR_METHOD_EMISSION_ABSORPTION, integration QVR_INTEGRATE_CELL, every other setting the same)
+ * and fails the scene unless the two frames hash the same; and the frame itself is compared with
+ * the x86-64 host's like every other. g64-vb and c160-vb are g64-cell and c160-cell (orthographic
+ * GRAY8 and perspective RGB565, front to back) rendered by the V-buffer, the whole frame in one
+ * band: make bench-targets counts both methods on the same frames; g64-vb-band4 is g64-vb in bands
+ * of 4 rows (each band visits the blocks and cells whose projection reaches it). Then the other
+ * options once each: RGB565 dithered (orthographic, strips of 4 rows), back to front under
+ * perspective into RGB888 (strips of 3), and back to front under perspective in bands of one row
+ * into RGBA16 (every bit of the accumulated colour compared; strips of 8 rows, so a strip spans 8
+ * bands). Every scene keeps the default early termination and block leaping. A band pixel costs
+ * QVR_VBUFFER_PIXEL_BYTES (112) of working memory on top of the cell scheme's tables (64x64 in
+ * one band: 448 KiB; 160x120: 2.1 MB; a band of one 40-pixel row: 4.4 KB): every board but the
+ * micro:bit has megabytes, and the micro:bit (about 11.8 KB free) cannot hold the cell scheme's
+ * tables alone (the cell scenes need 16.6-17.6 KB), so it skips all of them for RAM, whatever the
+ * band. ml41u16's scenes run in the tf16-8 configuration too (make test-targets). */
+#define VBUFFER_SCENES_FOR(vol, tfam, az, el)                                                    \
+    {vol "-g64-vb", vol, 64, 64, GRAY8, VB, CELL, F2B, ORTHO, false, tfam, az, el, 0, 0, NO_SPLAT},        \
+    {vol "-c160-vb", vol, 160, 120, RGB565, VB, CELL, F2B, PERSP, false, tfam, az, el, 0, 0, NO_SPLAT},    \
+    {vol "-g64-vb-band4", vol, 64, 64, GRAY8, VB, CELL, F2B, ORTHO, false, tfam, az, el, 0, 0,             \
+     GAUSS, 0, 4, 0, SHADING_NONE, SABELLA_NONE},                                                 \
+    {vol "-c64-vb-dither", vol, 64, 48, RGB565, VB, CELL, F2B, ORTHO, true, tfam, az + 60, el + 25, 0, 4, NO_SPLAT}, \
+    {vol "-rgb888-vb-b2f", vol, 48, 40, RGB888, VB, CELL, B2F, PERSP, false, tfam, az + 135, el - 30, 0, 3, NO_SPLAT}, \
+    {vol "-rgba16-vb-b2f-band1", vol, 40, 40, RGBA16, VB, CELL, B2F, PERSP, false, tfam, az - 40, el + 5, 0, 8, \
+     GAUSS, 0, 1, 0, SHADING_NONE, SABELLA_NONE}
 
 /* Hue 270 (violet) -> 20 (orange) over M in [0.05, 0.95], bent towards the dense end; saturation
  * 1 -> 0.15 over C in [0.2, 0.8] of 2R with a shoulder; value 0.05 -> 1 over tau I in [0, 0.9],

@@ -67,7 +67,9 @@ typedef struct {
      * which keep the config's defaults): */
     uint8_t kernel;                     /* cfg.splat_kernel (qvr_splat_kernel) */
     qvr_q16 splat_radius;               /* cfg.splat_radius, Q16.16 voxel steps; 0 = the kernel's default */
-    uint16_t splat_rows;                /* cfg.splat_rows, rows per band; 0 = the whole frame */
+    uint16_t band_rows;                 /* rows per band of the object-order methods: cfg.splat_rows
+                                           (splatting) or cfg.vbuffer_rows (QVR_METHOD_VBUFFER); 0 =
+                                           the whole frame; 0 for the ray-casting scenes */
     qvr_q16 lod_error;                  /* cfg.lod_error (HSPLAT), Q16.16 8-bit LSB; 0 = never */
     uint8_t shading;                    /* target_shading: SHADING_NONE for every scene but the
                                            shaded ones */

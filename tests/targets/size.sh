@@ -9,7 +9,9 @@
 #  x86-64), and the context size: the caller's RAM on top of the static RAM above; splatting's
 #  and shading's working memory for typical displays (the "mem" lines of the default images);
 #  the flash of splatting, of shading and 2D TFs and of Sabella's quantities and mapping
-#  (differences of the size configurations), and the RAM of Sabella's records ("mem sabella-*").
+#  (differences of the size configurations), and the RAM of Sabella's records ("mem sabella-*");
+#  the V-buffer's flash (os-vbuffer - os-cell) and working memory ("mem cell", "mem vbuffer":
+#  QVR_VBUFFER_PIXEL_BYTES = 112 per band pixel on top of the cell scheme's).
 # Output: stdout and TGT/size.md.
 set -u
 TGT=$1 TARGETS=$2 CONFIGS=$3 VOLSETS=$4
@@ -47,6 +49,8 @@ feature_name() {
     os-tf2d) echo "ray caster alone + shading and 2D TFs (SHADE, TF2D)" ;;
     os-sabella) echo "ray caster alone + Sabella's grey image (SABELLA)" ;;
     os-sabella-map) echo "ray caster alone + Sabella's quantities and HSV mapping (SABELLA, SABELLA_MAP)" ;;
+    os-cell) echo "ray caster alone + the cell scheme (CELL)" ;;
+    os-vbuffer) echo "ray caster alone + the cell scheme and the V-buffer (CELL, VBUFFER)" ;;
     *) echo "$1" ;;
     esac
 }
@@ -129,14 +133,14 @@ ctx32=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/
 ctx64=$(awk '$1 == "image" { for (i = 2; i <= NF; i++) if ($i ~ /^ctx=/) { sub(/ctx=/, "", $i); print $i; exit } }' "$tmp"/x86-64/*/console.log)
 {
     echo
-    echo "qvr_mem_required() per golden scene (bytes; the strip buffer is width x bytes per pixel x strip rows of it; a splatting scene's band is width x QVR_SPLAT_PIXEL_BYTES (32) x band rows, inside qvr_mem_required), and qvr_context_size(): ${ctx32:-?} bytes on 32-bit targets, ${ctx64:-?} on 64-bit."
+    echo "qvr_mem_required() per golden scene (bytes; the strip buffer is width x bytes per pixel x strip rows of it; a splatting scene's band is width x QVR_SPLAT_PIXEL_BYTES (32) x band rows, a V-buffer scene's width x QVR_VBUFFER_PIXEL_BYTES (112) x band rows, inside qvr_mem_required), and qvr_context_size(): ${ctx32:-?} bytes on 32-bit targets, ${ctx64:-?} on 64-bit."
     echo
-    echo "| scene | image | strip buffer | splat band | qvr_mem_required, 32-bit | qvr_mem_required, 64-bit |"
-    echo "|---|---|---:|---:|---:|---:|"
+    echo "| scene | image | strip buffer | splat band | V-buffer band | qvr_mem_required, 32-bit | qvr_mem_required, 64-bit |"
+    echo "|---|---|---:|---:|---:|---:|---:|"
 } >>"$md"
 echo
 echo "qvr_context_size(): ${ctx32:-?} bytes (32-bit), ${ctx64:-?} bytes (64-bit)"
-printf '%-26s %-12s %8s %8s %10s %10s\n' scene image strip band "mem 32-bit" "mem 64-bit"
+printf '%-30s %-12s %8s %8s %8s %10s %10s\n' scene image strip band vband "mem 32-bit" "mem 64-bit"
 field() { # LINE KEY: the value of KEY=... in a console line
     echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p" | head -n 1
 }
@@ -147,14 +151,17 @@ cat "$tmp"/cortex-m4f/*/console.log | awk '$1 == "scene" && $6 == "ok" { print $
     m64=$(field "$l64" mem)
     rows=$(field "$l32" strip) # the strip height the image used (target_test.c)
     band=$(field "$l32" band)
+    vband=$(field "$l32" vbuffer_band)
     set -- $l32
     [ -z "$rows" ] || [ "$rows" = 0 ] && rows=8
     [ "$rows" -gt "$4" ] && rows=$4
     strip=$(($3 * $5 * rows))
     bandb=-
     [ -n "$band" ] && bandb=$(($3 * 32 * band))
-    printf '%-26s %-12s %8d %8s %10s %10s\n' "$s" "${3}x${4}x$5" "$strip" "$bandb" "${m32:-?}" "${m64:-?}"
-    echo "| $s | ${3}x${4}, $5 B/px | $strip | $bandb | ${m32:-?} | ${m64:-?} |" >>"$md"
+    vbandb=-
+    [ -n "$vband" ] && vbandb=$(($3 * 112 * vband))
+    printf '%-30s %-12s %8d %8s %8s %10s %10s\n' "$s" "${3}x${4}x$5" "$strip" "$bandb" "$vbandb" "${m32:-?}" "${m64:-?}"
+    echo "| $s | ${3}x${4}, $5 B/px | $strip | $bandb | $vbandb | ${m32:-?} | ${m64:-?} |" >>"$md"
 done
 
 # Splatting's RAM for typical displays (the "mem" lines: qvr_mem_required() for RGB565 160x120 and
@@ -271,6 +278,44 @@ sabella_line() { # TARGET
 }
 for t in cortex-m4f cortex-m0; do
     l=$(sabella_line "$t")
+    [ -n "$l" ] || continue
+    echo
+    echo "$l"
+    printf '\n%s\n' "$l" >>"$md"
+done
+
+# The V-buffer's working memory for the same displays (the "mem cell" and "mem vbuffer" lines,
+# qvr_mem_required() on the 32-bit Cortex-M4F, RGB565, strips of 8 rows): the cell-scheme ray
+# caster, and the V-buffer with the whole frame in one band, in bands of 8 rows and of one row.
+{
+    echo
+    echo "The V-buffer's working memory for the same displays (qvr_mem_required() on 32-bit targets, bytes, RGB565, strips of 8 rows): the cell-scheme ray caster (its tables and one strip), and the V-buffer, which adds QVR_VBUFFER_PIXEL_BYTES = 112 bytes per pixel of a band (cfg.vbuffer_rows rows of the image width; the whole frame for 0): a pixel ray's DDA start and its accumulator:"
+    echo
+    echo "| volume | image | cell ray caster | V-buffer, full frame | V-buffer, band 8 | V-buffer, band 1 |"
+    echo "|---|---|---:|---:|---:|---:|"
+} >>"$md"
+echo
+echo "the V-buffer's working memory (qvr_mem_required, 32-bit, RGB565, strip 8): cell ray caster / V-buffer full frame / band 8 / band 1:"
+for v in $VOLSETS; do
+    log=$tmp/cortex-m4f/$v/console.log
+    [ -f "$log" ] || continue
+    for z in $(awk '$1 == "mem" && $2 == "vbuffer" { print $3 }' "$log" | sort -u -t x -k1,1n); do
+        h=${z#*x}
+        vget() { awk -v m="$1" -v z="$z" -v b="band=$2" '$1 == "mem" && $2 == m && $3 == z && $5 == b { sub(/bytes=/, "", $7); print $7; exit }' "$log"; }
+        ce=$(vget cell 0) vf=$(vget vbuffer "$h") v8=$(vget vbuffer 8) v1=$(vget vbuffer 1)
+        printf '  %-8s %-8s %8s %8s %8s %8s\n' "$v" "$z" "${ce:-?}" "${vf:-?}" "${v8:-?}" "${v1:-?}"
+        echo "| $v | $z | ${ce:-?} | ${vf:-?} | ${v8:-?} | ${v1:-?} |" >>"$md"
+    done
+done
+# The V-buffer's flash on the boards.
+vbuffer_line() { # TARGET
+    tv=$(echo "$1" | tr -- '-' '_')
+    eval "r=\${flash_${tv}_os_raycast:-} ce=\${flash_${tv}_os_cell:-} vb=\${flash_${tv}_os_vbuffer:-} vbr=\${ram_${tv}_os_vbuffer:-?}"
+    [ -n "$r" ] && [ -n "$ce" ] && [ -n "$vb" ] || return 0
+    echo "$1 V-buffer at -Os: the cell scheme (CELL) $((ce - r)) bytes flash over the ray caster alone ($r -> $ce), the V-buffer (VBUFFER) $((vb - ce)) more ($vb); static RAM $vbr bytes"
+}
+for t in cortex-m4f cortex-m0; do
+    l=$(vbuffer_line "$t")
     [ -n "$l" ] || continue
     echo
     echo "$l"

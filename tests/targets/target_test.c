@@ -9,12 +9,13 @@
  *   image volume=NAME target=T endian=little|big bits=32|64 work=BYTES ctx=BYTES
  *   scene NAME W H BPP ok hash=HEX16 samples=N rays=N mem=BYTES strip=ROWS [band=ROWS splats=N]
  *                                  [gradients=N] [direct=HEX16]
+ *                                  [vbuffer_band=ROWS cells=N pixel_tests=N fallback=N raycast=HEX16]
  *   scene NAME W H BPP disabled FEATURE STATUS   (a feature compiled out; the expected refusal)
  *   scene NAME W H BPP nomem NEED HAVE            (the board's RAM is too small for the scene)
  *   scene NAME W H BPP error WHAT                 (any failure: this scene fails on this target)
  *   mem METHOD WxH FORMAT band=ROWS strip=ROWS bytes=BYTES   (qvr_mem_required of the splatting
- *                                   methods, of shading and of Sabella's quantities for typical
- *                                   displays, after the scenes; make size)
+ *                                   methods, of shading, of Sabella's quantities and of the
+ *                                   V-buffer for typical displays, after the scenes; make size)
  *   stack peak=BYTES limit=BYTES   (the deepest stack use of the run, where the port measures it:
  *                                   port_stack_peak; a peak at the limit is an error)
  *   done ok=N disabled=N nomem=N errors=N
@@ -24,7 +25,13 @@
  * table (target_scene_tf2d_bytes), and a re-mapped Sabella scene's its buffers (a strip of pixels,
  * and for SABELLA_MDI_REMAP_FRAME the frame's records), which live at the end of the same working
  * memory; a re-mapped scene's mem= is that of the records' render, and direct= the hash of the
- * same frame rendered with the mapping (it must equal hash=, or the line says error).
+ * same frame rendered with the mapping (it must equal hash=, or the line says error). A V-buffer
+ * scene's frame is rendered a second time by the cell-scheme ray caster (its twin, twin_config:
+ * method QVR_METHOD_EMISSION_ABSORPTION, the same other settings): raycast= is that frame's hash,
+ * which must equal hash= (the V-buffer's defining property), or the line says error; its mem= is
+ * the V-buffer's, a nomem NEED the larger of the two; vbuffer_band= is cfg.vbuffer_rows (the
+ * frame's height for 0), cells=, pixel_tests= and fallback= the V-buffer's qvr_stats
+ * (cells_visited, pixel_tests, fallback_rays).
  * The hash is FNV-1a 64 of the pixels with 16-bit channels taken little-endian (and a Sabella
  * record's fields, qvr_sabella_q: four 16-bit, two 32-bit, each little-endian), so it is the same
  * on big- and little-endian targets; the frame files hold the native bytes, as the core wrote them.
@@ -51,6 +58,14 @@
 
 extern const qvr_volume test_volume;
 extern const char test_volume_name[];
+
+/* Keeps a helper's locals (a configuration of its own) out of the frame of its caller, which is on
+ * the stack under every render: the micro:bit's deepest scene leaves about 200 of its 4 KiB. */
+#if defined(__GNUC__)
+#define TARGET_NOINLINE __attribute__((noinline))
+#else
+#define TARGET_NOINLINE
+#endif
 
 /* ---- console formatting without a C library ---- */
 
@@ -161,6 +176,8 @@ static const char *disabled_feature(const target_scene *s, const qvr_volume *vol
         return "u16";
     if (!QVR_ENABLE_CELL && s->integration == QVR_INTEGRATE_CELL && s->method != QVR_METHOD_MIP)
         return "cell";
+    if (!QVR_ENABLE_VBUFFER && s->method == QVR_METHOD_VBUFFER)
+        return "vbuffer";
     if (!QVR_ENABLE_MIP && s->method == QVR_METHOD_MIP)
         return "mip";
     if (!QVR_ENABLE_SABELLA && s->method == QVR_METHOD_SABELLA)
@@ -189,6 +206,11 @@ static bool scene_is_splat(const target_scene *s)
     return s->method == QVR_METHOD_SPLAT || s->method == QVR_METHOD_HSPLAT;
 }
 
+static bool scene_is_vbuffer(const target_scene *s)
+{
+    return s->method == QVR_METHOD_VBUFFER;
+}
+
 static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camera *cam)
 {
     *cfg = qvr_config_default(s->width, s->height);
@@ -205,9 +227,11 @@ static void scene_setup(const target_scene *s, qvr_render_config *cfg, qvr_camer
     if (scene_is_splat(s)) { /* the ray-casting scenes keep the splatting defaults */
         cfg->splat_kernel = (qvr_splat_kernel)s->kernel;
         cfg->splat_radius = s->splat_radius;
-        cfg->splat_rows = s->splat_rows;
+        cfg->splat_rows = s->band_rows;
         cfg->lod_error = s->lod_error;
     }
+    if (scene_is_vbuffer(s)) /* the other methods must keep 0 */
+        cfg->vbuffer_rows = s->band_rows;
     switch ((target_shading)s->shading) { /* scenes.h names each configuration */
     case SHADING_NONE:
         break;
@@ -304,6 +328,27 @@ static bool scene_is_remap(const target_scene *s)
     return s->sabella == SABELLA_MCI_REMAP_STRIP || s->sabella == SABELLA_MDI_REMAP_FRAME;
 }
 
+/* A scene whose frame must equal another render's byte for byte, checked on the board itself (its
+ * twin, twin_config): a re-mapped Sabella scene (the direct mapped render) and a V-buffer scene
+ * (the cell-scheme ray caster). */
+static bool scene_has_twin(const target_scene *s)
+{
+    return scene_is_remap(s) || scene_is_vbuffer(s);
+}
+
+/* The twin's configuration: a re-mapped scene's own (mapped while rendering), a V-buffer scene's
+ * as the cell-scheme ray caster (same integration, order, format, camera, early termination and
+ * leaping; no bands, which only the V-buffer has). */
+static qvr_render_config twin_config(const target_scene *s, const qvr_render_config *cfg)
+{
+    qvr_render_config t = *cfg;
+    if (scene_is_vbuffer(s)) {
+        t.method = QVR_METHOD_EMISSION_ABSORPTION;
+        t.vbuffer_rows = 0;
+    }
+    return t;
+}
+
 /* A re-mapped Sabella scene renders its records: the scene's configuration in the
  * QVR_PIXEL_SABELLA_Q format, without a map (qvr_sabella_remap applies it afterwards). */
 static qvr_render_config records_config(const qvr_render_config *cfg)
@@ -354,15 +399,17 @@ static size_t scene_extra_bytes(const target_scene *s, const qvr_render_config *
     return 0;
 }
 
-/* qvr_mem_required() of the configuration qvr_init gets; for a re-mapped scene the larger of the
- * records' render and the direct mapped render (target_test.c renders both to compare them). */
-static size_t scene_mem_required(const target_scene *s, const qvr_render_config *cfg, bool with_direct)
+/* qvr_mem_required() of the configuration qvr_init gets; with_twin, for a scene with a twin the
+ * larger of its render and the twin's (target_test.c renders both to compare them): a re-mapped
+ * scene's records' render and direct mapped render, a V-buffer scene's and the ray caster's. */
+static size_t scene_mem_required(const target_scene *s, const qvr_render_config *cfg, bool with_twin)
 {
     const qvr_render_config r = render_config(s, cfg);
     size_t need = qvr_mem_required(&test_volume, &r);
-    if (with_direct && scene_is_remap(s)) {
-        size_t direct = qvr_mem_required(&test_volume, cfg);
-        need = direct == 0 ? 0 : direct > need ? direct : need;
+    if (with_twin && scene_has_twin(s)) {
+        const qvr_render_config t = twin_config(s, cfg);
+        size_t twin = qvr_mem_required(&test_volume, &t);
+        need = twin == 0 ? 0 : twin > need ? twin : need;
     }
     return need;
 }
@@ -565,18 +612,21 @@ static qvr_status render_frame(const target_scene *s, const qvr_render_config *c
 #endif
 }
 
-/* A re-mapped scene's frame must be the direct mapped render's, byte for byte: that frame's hash
- * (not handed to the port), on a context prepared with the scene's own configuration. */
-static qvr_status direct_hash(const target_scene *s, const qvr_render_config *cfg, const qvr_camera *cam,
-                              const work_area *w, uint64_t *hash, const char **stage)
+/* A scene with a twin must give the twin's frame byte for byte (a re-mapped scene the direct
+ * mapped render's, a V-buffer scene the cell-scheme ray caster's): the twin's hash (its frame is
+ * not handed to the port), on a context prepared with twin_config(). */
+TARGET_NOINLINE static qvr_status twin_hash(const target_scene *s, const qvr_render_config *cfg,
+                                            const qvr_camera *cam, const work_area *w, uint64_t *hash,
+                                            const char **stage)
 {
-    qvr_status st = scene_prepare(s, cfg, cam, w, stage);
+    const qvr_render_config t = twin_config(s, cfg);
+    qvr_status st = scene_prepare(s, &t, cam, w, stage);
     if (st != QVR_OK)
         return st;
-    frame_state fs = {FNV_OFFSET, s->width * qvr_pixel_bytes(cfg->format), (uint8_t)layout_of(cfg->format), false,
+    frame_state fs = {FNV_OFFSET, s->width * qvr_pixel_bytes(t.format), (uint8_t)layout_of(t.format), false,
                       false, 0, false};
     qvr_stats stats = {0};
-    *stage = "qvr_render (direct)";
+    *stage = scene_is_vbuffer(s) ? "qvr_render (the cell-scheme ray caster)" : "qvr_render (direct)";
     st = qvr_render(w->ctx, cam, sink, &fs, &stats);
     *hash = fs.hash;
     return st;
@@ -605,10 +655,10 @@ static int run_scene(const target_scene *s, const work_area *w)
     const char *feature = disabled_feature(s, vol);
 
     const size_t need = scene_mem_required(s, &cfg, false);
-    const size_t need_all = scene_mem_required(s, &cfg, true); /* with a re-mapped scene's direct render */
+    const size_t need_all = scene_mem_required(s, &cfg, true); /* with the twin's render */
     qvr_status st = QVR_OK;
     const char *stage = "";
-    uint64_t direct = 0;
+    uint64_t twin = 0;
     work_area ws = *w;
     size_t total = 0;
     if (need == 0 || need_all == 0) {
@@ -624,8 +674,11 @@ static int run_scene(const target_scene *s, const work_area *w)
         put("\n");
         return 3;
     } else {
-        if (scene_is_remap(s))
-            st = direct_hash(s, &cfg, &cam, &ws, &direct, &stage);
+        /* A V-buffer scene of a left-out feature renders no twin (the ray caster may well be
+         * built): the core refuses the scene itself below. A re-mapped scene's twin is refused
+         * first, with the status the matrix expects (its records' format is unknown there). */
+        if (scene_is_remap(s) || (scene_is_vbuffer(s) && !feature))
+            st = twin_hash(s, &cfg, &cam, &ws, &twin, &stage);
         if (st == QVR_OK)
             st = scene_prepare(s, &rcfg, &cam, &ws, &stage);
     }
@@ -669,11 +722,12 @@ static int run_scene(const target_scene *s, const work_area *w)
         put(" error frame output failed\n");
         return 2;
     }
-    if (scene_is_remap(s) && fs.hash != direct) {
-        put(" error the re-mapped frame (hash ");
+    if (scene_has_twin(s) && fs.hash != twin) {
+        put(scene_is_vbuffer(s) ? " error the V-buffer frame (hash " : " error the re-mapped frame (hash ");
         put_hex64(fs.hash);
-        put(") differs from the direct mapped render (hash ");
-        put_hex64(direct);
+        put(scene_is_vbuffer(s) ? ") differs from the cell-scheme ray caster's (hash "
+                                : ") differs from the direct mapped render (hash ");
+        put_hex64(twin);
         put(")\n");
         return 2;
     }
@@ -699,7 +753,19 @@ static int run_scene(const target_scene *s, const work_area *w)
     }
     if (scene_is_remap(s)) {
         put(" direct=");
-        put_hex64(direct);
+        put_hex64(twin);
+    }
+    if (scene_is_vbuffer(s)) {
+        put(" vbuffer_band=");
+        put_u64(cfg.vbuffer_rows ? cfg.vbuffer_rows : s->height);
+        put(" cells=");
+        put_u64(stats.cells_visited);
+        put(" pixel_tests=");
+        put_u64(stats.pixel_tests);
+        put(" fallback=");
+        put_u64(stats.fallback_rays);
+        put(" raycast=");
+        put_hex64(twin);
     }
     put("\n");
     return 0;
@@ -803,6 +869,31 @@ static void print_sabella_mem(void)
     }
 }
 
+/* qvr_mem_required() of the V-buffer for the same displays (RGB565 160x120 and 320x240, strips of
+ * 8 rows): the cell-scheme ray caster (its tables and one strip), and the V-buffer with the whole
+ * frame in one band, in bands of 8 rows and of one row (QVR_VBUFFER_PIXEL_BYTES per band pixel on
+ * top); "mem cell ..." and "mem vbuffer ..." lines for make size, band= the rows per band. 0 means
+ * the method is compiled out. */
+static void print_vbuffer_mem(void)
+{
+    static const uint32_t sizes[2][2] = {{160, 120}, {320, 240}};
+    static const uint32_t bands[3] = {0, 8, 1};
+    for (int z = 0; z < 2; z++) {
+        for (int b = -1; b < 3; b++) { /* -1: the ray caster */
+            qvr_render_config cfg = qvr_config_default(sizes[z][0], sizes[z][1]);
+            cfg.format = QVR_PIXEL_RGB565;
+            cfg.strip_rows = 8;
+            cfg.integration = QVR_INTEGRATE_CELL;
+            if (b >= 0) {
+                cfg.method = QVR_METHOD_VBUFFER;
+                cfg.vbuffer_rows = bands[b];
+            }
+            put_mem_line(b < 0 ? "cell" : "vbuffer", &cfg, "rgb565",
+                         b < 0 ? 0 : cfg.vbuffer_rows ? cfg.vbuffer_rows : sizes[z][1]);
+        }
+    }
+}
+
 /* "bench SCENE REPEAT" */
 static int run_bench(const char *args, const work_area *w)
 {
@@ -892,6 +983,10 @@ static int run_bench(const char *args, const work_area *w)
     put_u64(stats.rays_cast);
     put(" cells=");
     put_u64(stats.cells_visited);
+    if (scene_is_vbuffer(s)) {
+        put(" pixel_tests=");
+        put_u64(stats.pixel_tests);
+    }
     if (s->sabella == SABELLA_MDI_REMAP_FRAME) {
         put(" pixels=");
         put_u64((uint64_t)s->width * s->height);
@@ -941,6 +1036,7 @@ int app_main(void)
     print_splat_mem();
     print_shade_mem();
     print_sabella_mem();
+    print_vbuffer_mem();
     /* A stack that reached its end may have run on into the working memory below it: every
      * frame after that is suspect, so the run fails (the board's __stack_size must grow). */
     size_t stack_limit = 0;

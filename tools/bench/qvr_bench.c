@@ -35,7 +35,8 @@
  *               counter until the frame is done; the frame's wall-clock time is measured
  *   radius=R    splatting: cfg.splat_radius = R voxel steps (0.5..4; default the kernel's,
  *               QVR_SPLAT_RADIUS_GAUSS 1.8, _CONE 1.5)
- *   rows=N      splatting: cfg.splat_rows = N rows per band (1..4096; default the whole frame)
+ *   rows=N      splatting: cfg.splat_rows = N rows per band (1..4096; default the whole frame);
+ *               the V-buffer: cfg.vbuffer_rows likewise
  *   lod=E       hsplat: cfg.lod_error = E (8-bit LSB RMS, 0..255; default 0 = the flat image)
  *   pixels=P    hsplat: cfg.lod_pixels = P (projected footprint diameter in pixels, 0..64)
  *   shade=G     raycast: cfg.shade with cfg.gradient G = central | sobel (the other lighting
@@ -44,7 +45,10 @@
  *               (QVR_NORMALS_PRECOMPUTED: qvr_init quantises them into working memory, in prep_ms)
  * e.g. "raycast/uniform/2/0.998/1/refine=4/levels=3", "raycast/uniform/1/0.998/1/threads=2",
  * "splat/gauss/1/0.998/1/radius=2.4", "hsplat/gauss/1/0.998/1/lod=8", "splat/gauss/1/0.998/1/rows=1",
- * "raycast/uniform/1/0.998/1/shade=sobel/normals=pre".
+ * "raycast/uniform/1/0.998/1/shade=sobel/normals=pre", "vbuffer/cell/1/0.998/1/rows=16".
+ * method vbuffer (QVR_METHOD_VBUFFER) needs scheme cell and step 1, takes rows=N (cfg.vbuffer_rows)
+ * and names its rows qvr-vbuffer and qvr-vbuffer-bandN; each of its frames is checked to equal the
+ * cell ray caster's with the same settings byte for byte (a difference fails the run).
  * The CSV setting column is "step=S;ert=T;leap=L" (cell: "ert=T;leap=L") followed by
  * ";refine=T;levels=L" with refinement and ";threads=N" with N > 1; splatting's is
  * "kernel=K;radius=R;ert=T;leap=L" followed by ";lod=E" (hsplat), ";pixels=P" and ";rows=N" when
@@ -95,6 +99,11 @@ static const char *const default_settings[] = {
     "splat/gauss/1/0.998/1/radius=1.5", "splat/gauss/1/0.998/1/radius=1.8", "splat/gauss/1/0.998/1/radius=2.4",
     "splat/cone/1/0.998/1", "hsplat/gauss/1/0.998/1/lod=2", "hsplat/gauss/1/0.998/1/lod=8",
     "splat/gauss/1/0.998/1/rows=1",
+    /* the V-buffer (issue 14): the cell scheme's image in cell order (each row checked equal to the
+     * cell ray caster's); whole frame, without early termination, without leaping, in bands of
+     * 1 and 16 rows (a board with a strip of RAM) */
+    "vbuffer/cell/1/0.998/1", "vbuffer/cell/1/1/1", "vbuffer/cell/1/0.998/0", "vbuffer/cell/1/0.998/1/rows=1",
+    "vbuffer/cell/1/0.998/1/rows=16",
 };
 
 static int usage(const char *msg)
@@ -322,6 +331,7 @@ typedef struct {
     int shade;
     qvr_gradient gradient;
     qvr_normals normals;
+    int vbuffer;   /* the V-buffer (QVR_METHOD_VBUFFER): scheme cell, step 1; rows=N its bands */
     char renderer[48], tag[160];
 } setting;
 
@@ -401,8 +411,12 @@ static int parse_setting(const char *text, setting *st)
         st->method = QVR_METHOD_SPLAT, st->splat = 1;
     else if (!strcmp(m, "hsplat"))
         st->method = QVR_METHOD_HSPLAT, st->splat = 1;
+    else if (!strcmp(m, "vbuffer"))
+        st->method = QVR_METHOD_VBUFFER, st->vbuffer = 1;
     else
         return -1;
+    if (st->vbuffer && (strcmp(sc, "cell") != 0 || step != 1))
+        return -1; /* the V-buffer integrates the cell scheme's segments: no step */
     if (st->splat) { /* the scheme field names the kernel; the scheme stays uniform */
         st->scheme = QVR_INTEGRATE_UNIFORM;
         if (!strcmp(sc, "gauss"))
@@ -446,8 +460,12 @@ static int parse_setting(const char *text, setting *st)
     }
     if (have_levels && st->refine == 0)
         return -1; /* levels without refine means nothing */
-    if ((have_splat_field || have_lod_field) && !st->splat)
+    if (have_lod_field && !st->splat)
         return -1; /* splatting's options on a ray-casting method */
+    if (have_splat_field && !st->splat && !(st->vbuffer && st->radius == 0))
+        return -1; /* the kernel radius is splatting's; rows= splatting's and the V-buffer's bands */
+    if (st->vbuffer && (st->refine > 0 || st->shade || st->threads > 1))
+        return -1; /* no rays to refine, no shading; one thread (its rows are compared) */
     if (have_lod_field && st->method != QVR_METHOD_HSPLAT)
         return -1; /* the error bounds belong to the hierarchy */
     if (st->splat && st->refine > 0)
@@ -476,6 +494,16 @@ static int parse_setting(const char *text, setting *st)
             len += (size_t)snprintf(st->tag + len, sizeof st->tag - len, ";rows=%d", st->rows);
         if (st->threads > 1)
             snprintf(st->tag + len, sizeof st->tag - len, ";threads=%d", st->threads);
+        return 0;
+    }
+    if (st->vbuffer) {
+        if (st->rows > 0)
+            snprintf(st->renderer, sizeof st->renderer, "qvr-vbuffer-band%d", st->rows);
+        else
+            snprintf(st->renderer, sizeof st->renderer, "qvr-vbuffer");
+        len = (size_t)snprintf(st->tag, sizeof st->tag, "ert=%g;leap=%d", ert, leap);
+        if (st->rows > 0)
+            snprintf(st->tag + len, sizeof st->tag - len, ";rows=%d", st->rows);
         return 0;
     }
     if (st->shade) /* qvr-shade-fly, qvr-shade-pre (uniform); other schemes name theirs */
@@ -592,6 +620,34 @@ static qvr_status render_threaded(const qvr_context *ctx, const qvr_camera *cam,
     return (qvr_status)atomic_load(&job.status);
 }
 
+/* The V-buffer's defining property, checked on every bench row: its frame (img, RGBA16) is the
+ * cell-scheme ray caster's with the same settings, byte for byte. 0 when equal; -1 (with a
+ * line) otherwise or on failure. */
+static int vbuffer_check(const scene_desc *s, const uint16_t *img, const char *name)
+{
+    qvr_render_config c = s->cfg;
+    c.method = QVR_METHOD_EMISSION_ABSORPTION;
+    c.vbuffer_rows = 0;
+    const size_t need = qvr_mem_required(&s->vol, &c), n = (size_t)c.width * c.height * 4;
+    qvr_context *ctx = malloc(qvr_context_size());
+    void *mem = malloc(need ? need : 1);
+    uint16_t *twin = malloc(n * sizeof *twin);
+    int rc = -1;
+    strip_image ss = {(uint8_t *)twin, (size_t)c.width * 8, c.height};
+    if (ctx && mem && twin && need && qvr_init(ctx, mem, need, &s->vol, &c) == QVR_OK &&
+        qvr_set_tf(ctx, s->tf, s->tf_n) == QVR_OK && qvr_render(ctx, &s->cam, strip_sink_copy, &ss, NULL) == QVR_OK) {
+        rc = memcmp(twin, img, n * sizeof *twin) == 0 ? 0 : -1;
+        if (rc)
+            fprintf(stderr, "qvr-bench: %s: the V-buffer's frame differs from the cell ray caster's\n", name);
+    } else {
+        fprintf(stderr, "qvr-bench: %s: the cell ray caster's twin frame failed\n", name);
+    }
+    free(twin);
+    free(mem);
+    free(ctx);
+    return rc;
+}
+
 /* Returns 0 (measured), 1 (the core refused the setting: reported and skipped) or -1 (failure). */
 static int run_setting(const scene_desc *base, const setting *st, int reps, const float *ref, const char *name,
                        FILE *csv, FILE *stats, FILE *skipped, const char *save_dir)
@@ -617,6 +673,8 @@ static int run_setting(const scene_desc *base, const setting *st, int reps, cons
         s.cfg.lod_error = (qvr_q16)floor(st->lod * 65536.0 + 0.5);
         s.cfg.lod_pixels = (qvr_q16)floor(st->pixels * 65536.0 + 0.5);
     }
+    if (st->vbuffer)
+        s.cfg.vbuffer_rows = (uint32_t)st->rows;
     const unsigned w = s.cfg.width, h = s.cfg.height;
     const int nthreads = st->threads;
     size_t mem_size = qvr_mem_required(&s.vol, &s.cfg);
@@ -684,6 +742,8 @@ refused:
         rc = 1;
         goto done;
     }
+    if (st->vbuffer && vbuffer_check(&s, img, name) != 0)
+        goto done;
     for (size_t i = 0; i < (size_t)w * h * 4; i++)
         f[i] = (float)(img[i] / 65535.0);
     double med = bench_median(times, (size_t)done);
@@ -695,12 +755,12 @@ refused:
         fprintf(csv, "%s,%u,%u,%s,%s,%.4f,,,\n", name, w, h, st->renderer, st->tag, med);
     }
     if (stats)
-        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u,%llu,%llu,%llu,%llu,%u,%u,%zu,%llu\n", name, w, h,
+        fprintf(stats, "%s,%u,%u,%s,%s,%.3f,%u,%u,%llu,%llu,%llu,%u,%u,%llu,%llu,%llu,%llu,%u,%u,%zu,%llu,%llu,%u\n", name, w, h,
                 st->renderer, st->tag, prep_ms, qs.rays_cast, qs.pixels_skipped, (unsigned long long)qs.samples,
                 (unsigned long long)qs.cells_visited, (unsigned long long)qs.blocks_leapt, qs.rays_terminated_early,
                 qs.pixels_interpolated, (unsigned long long)qs.splats, (unsigned long long)qs.splat_pixels,
                 (unsigned long long)qs.nodes_visited, (unsigned long long)qs.voxels_skipped, qs.sheets, qs.bands,
-                mem_size, (unsigned long long)qs.gradients);
+                mem_size, (unsigned long long)qs.gradients, (unsigned long long)qs.pixel_tests, qs.fallback_rays);
     if (save_dir) {
         char path[1200], tag[128];
         snprintf(tag, sizeof tag, "%s", st->tag);

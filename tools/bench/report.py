@@ -159,6 +159,7 @@ def plots(out, rows):
                    'qvr-mip-uniform': '#8040c0', 'vtk-fp': '#d04000', 'vtk-fp (mip)': '#ff8080',
                    'volpack': '#a0a000', 'qvr-raycast-uniform (2 threads)': '#80b0ff',
                    'vtk-fp (2 threads)': '#ffb080',
+                   'qvr-vbuffer': '#008060',
                    'qvr-splat-gauss': '#c000c0', 'qvr-splat-cone': '#ff40a0', 'qvr-splat-band1': '#804060',
                    'qvr-hsplat-e2': '#606000', 'qvr-hsplat-e8': '#c08000', 'qvr-hsplat-e0': '#408080',
                    'qvr-shade-fly': '#003080', 'qvr-shade-pre': '#006040', 'vtk-fp-shade': '#802000',
@@ -281,6 +282,52 @@ def splat_markdown(rows, stats):
     return lines
 
 
+# The V-buffer table's columns: (renderer, setting), all compared with the cell ray caster's row of
+# the same ert and leap (the frames are equal byte for byte: qvr-bench checks every one).
+VBUFFER_COLUMNS = [('qvr-vbuffer', 'ert=0.998;leap=1'), ('qvr-vbuffer', 'ert=1;leap=1'),
+                   ('qvr-vbuffer', 'ert=0.998;leap=0'), ('qvr-vbuffer-band16', 'ert=0.998;leap=1;rows=16'),
+                   ('qvr-vbuffer-band1', 'ert=0.998;leap=1;rows=1')]
+
+
+def vbuffer_markdown(rows, stats):
+    """The V-buffer table: per scene and size, the V-buffer's time against the cell ray caster's."""
+    here_all = [r for r in rows if r['renderer'].startswith('qvr-vbuffer') and fnum(r['time_ms_median'])]
+    if not here_all:
+        return []
+    st = {(r['scene'], r['width'], r['height'], r['renderer'], r['setting']): r for r in stats}
+    lines = ['', 'The V-buffer (issue 14; one thread, the same scenes and views): cell order with per-pixel '
+             'accumulation, whose frame equals the cell-scheme ray caster\'s byte for byte (checked on every '
+             'row; so its error is the cell column\'s). Each cell: ms per frame and, in brackets, the cell ray '
+             'caster\'s time with the same ert and leap over it (> 1: the V-buffer is faster). band16 / band1: '
+             'bands of 16 rows / one row (the cells projected again per band). The last column: pixel tests '
+             'per pixel-segment integrated (the scan conversion\'s overhead).', '',
+             '| scene | size | cell ray caster ms | V-buffer | ert 1 | no leap | band16 | band1 | tests / segment |',
+             '|---|---|---:|---:|---:|---:|---:|---:|---:|']
+    for scene in SCENES:
+        for w, h in BAR_SIZES + ((512, 512),):
+            here = [r for r in here_all if r['scene'] == scene and int(r['width']) == w and int(r['height']) == h]
+            if not here:
+                continue
+            base = find(rows, scene, w, h, 'qvr-raycast-cell', 'ert=0.998;leap=1')
+            cells = []
+            for ren, setting in VBUFFER_COLUMNS:
+                r = find(rows, scene, w, h, ren, setting)
+                ert_leap = ';'.join(setting.split(';')[:2])
+                twin = find(rows, scene, w, h, 'qvr-raycast-cell', ert_leap)
+                if not r:
+                    cells.append('-')
+                    continue
+                t = float(r['time_ms_median'])
+                cells.append('%.3g (%s)' % (t, '%.2f' % (float(twin['time_ms_median']) / t) if twin and t > 0 else '-'))
+            s0 = st.get((scene, str(w), str(h), 'qvr-vbuffer', 'ert=0.998;leap=1'))
+            tps = '-'
+            if s0 and fnum(s0.get('samples')) and fnum(s0.get('pixel_tests')):
+                tps = '%.2f' % (float(s0['pixel_tests']) / float(s0['samples']))
+            lines.append('| %s | %dx%d | %s | %s | %s |' % (
+                scene, w, h, '%.3g' % float(base['time_ms_median']) if base else '-', ' | '.join(cells), tps))
+    return lines
+
+
 def shade_markdown(rows):
     """The shading table: per scene and size, qvr's shaded rows next to the peers' shaded ones."""
     here_all = [r for r in rows if is_shade(r['renderer']) and fnum(r['rmse']) is not None
@@ -389,6 +436,7 @@ def summary(rows, srows, skipped=(), stats=(), sabrows=()):
                     float(r['psnr_db'])))
     lines += bar_markdown(bar(rows), rows, skipped)
     lines += splat_markdown(rows, stats)
+    lines += vbuffer_markdown(rows, stats)
     lines += shade_markdown(rows)
     lines += sabella_markdown(sabrows)
     lines += ['', 'Maximum intensity projection (against the MIP reference; VolPack has none):', '',

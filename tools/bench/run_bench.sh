@@ -134,7 +134,7 @@ sab_count() { # ms-of-one minimum cap: how many for SAB_MIN_MS in all
         if (n < lo) n = lo; if (n > hi) n = hi; print n }'
 }
 echo "scene,width,height,renderer,setting,time_ms_median,max_lsb,rmse,psnr_db" > "$CSV"
-echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes,gradients" > "$STATS"
+echo "scene,width,height,renderer,setting,prep_ms,rays_cast,pixels_skipped,samples,cells_visited,blocks_leapt,rays_terminated_early,pixels_interpolated,splats,splat_pixels,nodes_visited,voxels_skipped,sheets,bands,mem_bytes,gradients,pixel_tests,fallback_rays" > "$STATS"
 echo "scene,renderer,setting,what,ms" > "$PREP"
 echo "scene,width,height,renderer,setting,status" > "$SKIP"
 
@@ -188,6 +188,8 @@ if [ "$MODE" = smoke ]; then
     SETTINGS="$SETTINGS,raycast/uniform/2/0.998/1/refine=4/levels=3,raycast/uniform/1/0.998/1/threads=2"
     # Splatting: the flat splatter (one row) and the hierarchy at lod_error 0 (must be its image).
     SETTINGS="$SETTINGS,splat/gauss/1/0.998/1,hsplat/gauss/1/0.998/1/lod=0"
+    # The V-buffer (its frame checked equal to the cell ray caster's), whole and in bands of one row.
+    SETTINGS="$SETTINGS,vbuffer/cell/1/0.998/1,vbuffer/cell/1/0.998/1/rows=1"
     MIP_SETTINGS="mip/uniform/1/1/1"
     VP_SETTINGS="classified:1:0" VTK_STEPS="1:1 1:2" VTK_MIP_STEPS="1"
     SHADE_CENTRAL="raycast/uniform/1/0.998/1/shade=central,raycast/uniform/1/0.998/1/shade=central/normals=pre"
@@ -426,7 +428,10 @@ if [ "$MODE" = full ] && has_part scaling; then
     }
     # The flat splatter next to the ray caster: where object order wins or loses with image size and
     # with empty space (its cost follows the visible voxels, the ray caster's the pixels).
+    # The V-buffer beside the cell ray caster it equals: cell order against ray order as the image
+    # and the empty space grow.
     QS="raycast/uniform/1/0.998/1,raycast/uniform/1/0.998/0,raycast/cell/1/0.998/1,splat/gauss/1/0.998/1"
+    QS="$QS,vbuffer/cell/1/0.998/1"
     # Time against image size: ml128, square images 64..512.
     for z in 64x64 128x128 256x256 512x512; do
         log "scaling: image $z"
