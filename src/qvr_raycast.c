@@ -288,11 +288,16 @@ static QVR__NOINLINE bool qvr__segment_eval(const qvr_context *ctx, int32_t f0, 
         qvr__integrals_at(ctx, u0, prev);
         end.valid = false;
         qvr__integrals_at(ctx, u1, &end);
-        /* S and K are non-decreasing in u, so every difference has the sign of u1 - u0 */
+        /* S and K are non-decreasing in u, so every difference has the sign of u1 - u0; but
+         * each value is rounded on its own (the table's entry plus the truncated partial
+         * interval), so where the integrand is zero two of them can come out one LSB out of
+         * order across a table entry: such a difference is 0, not a wrapped 2^64 - 1 (which
+         * made a colourless range's colour 1) */
         const qvr__integrals *a = u0 < u1 ? prev : &end, *b = u0 < u1 ? &end : prev;
-        uint64_t dS = b->v[0] - a->v[0];
+        const uint64_t dS = b->v[0] > a->v[0] ? b->v[0] - a->v[0] : 0u;
         sigma = qvr__mean_sigma(dS, du);
-        for (int ch = 0; ch < 3; ch++) c[ch] = qvr__ratio_uq15(b->v[ch + 1] - a->v[ch + 1], dS);
+        for (int ch = 0; ch < 3; ch++)
+            c[ch] = qvr__ratio_uq15(b->v[ch + 1] > a->v[ch + 1] ? b->v[ch + 1] - a->v[ch + 1] : 0u, dS);
         *prev = end;
         if (dS == 0) return false;
     }

@@ -207,6 +207,16 @@ static const render_case blobs_cases[] = {
     {"mip cell", "--method mip --integrate cell", 12.0, 66.0},
 };
 
+static const render_case blobs16_cases[] = {
+    /* blobs16 (u16) with vtk-ramp at the accuracy table's view (azimuth 30, elevation 20): the
+     * cell scheme and the V-buffer; the bound is blobs's. Under perspective one segment's
+     * colour integrals used to come out one LSB out of order in a colourless range and wrap
+     * (its colour 1: 23 LSB8 of blue on one pixel, now 0.35). */
+    {"ea cell f2b", "--integrate cell --order f2b --ert 1", 5.0, 66.0},
+    {"ea cell b2f", "--integrate cell --order b2f", 5.0, 66.0},
+    {"vbuffer f2b", "--method vbuffer --order f2b --ert 1", 5.0, 66.0},
+};
+
 static const render_case brain_cases[] = {
     /* brainsmall (128x128x84 u8 MRI) with the mri preset: noisy real data, sharp skin/air
      * boundary; a wide TF, so step 1 is already close. */
@@ -235,6 +245,14 @@ static void test_blobs(void **state)
     run_volume(&vc);
 }
 
+static void test_blobs16(void **state)
+{
+    (void)state;
+    volume_case vc = {"blobs16", "--demo blobs16 --azimuth 30 --elevation 20 --size 128x128", "--tf vtk-ramp",
+                      blobs16_cases, sizeof blobs16_cases / sizeof blobs16_cases[0]};
+    run_volume(&vc);
+}
+
 static void test_brainsmall(void **state)
 {
     (void)state;
@@ -257,6 +275,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ml41),
         cmocka_unit_test(test_blobs),
+        cmocka_unit_test(test_blobs16),
         cmocka_unit_test(test_brainsmall),
     };
     return cmocka_run_group_tests_name("test_render", tests, NULL, NULL);
